@@ -1,0 +1,37 @@
+cmake_minimum_required(VERSION 3.25)
+project(cellguard VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(CELLGUARD_WERROR "Treat warnings as errors" ON)
+option(CELLGUARD_BUILD_TESTS "Build the unit and integration tests" ON)
+option(CELLGUARD_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
+option(CELLGUARD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_C_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+# Every executable lands in <build>/bin.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/lib")
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/lib")
+
+include(cmake/CompilerFlags.cmake)
+include(cmake/Dependencies.cmake)
+include(cmake/BuildInfo.cmake)
+
+add_subdirectory(control)
+add_subdirectory(drivers)
+add_subdirectory(daemon)
+add_subdirectory(tools)
+
+if(CELLGUARD_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

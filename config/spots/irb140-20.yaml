@@ -1,0 +1,26 @@
+# Example spot table: 20 Sharp GP2Y0A02YK0F spots on an ABB IRB 140, in the link frames of
+# config/robots/irb140.urdf. xyz: spot position on the link's surface (m); direction: measuring axis
+# (the spot frame's z). channel: DAQ analog input. calibration: 'nominal' or a table file (relative to
+# this file).
+format: cellguard-spots/1
+spots:
+  - {id: 1, link: link_1, xyz: [0.02, 0.13, 0.12], direction: [0, 1, 0], channel: 0, calibration: nominal}
+  - {id: 2, link: link_1, xyz: [0.02, -0.13, 0.12], direction: [0, -1, 0], channel: 1, calibration: nominal}
+  - {id: 3, link: link_2, xyz: [0.08, 0, 0.12], direction: [1, 0, 0], channel: 2, calibration: nominal}
+  - {id: 4, link: link_2, xyz: [-0.08, 0, 0.12], direction: [-1, 0, 0], channel: 3, calibration: nominal}
+  - {id: 5, link: link_2, xyz: [0, 0.08, 0.12], direction: [0, 1, 0], channel: 4, calibration: nominal}
+  - {id: 6, link: link_2, xyz: [0, -0.08, 0.12], direction: [0, -1, 0], channel: 5, calibration: nominal}
+  - {id: 7, link: link_2, xyz: [0.08, 0, 0.26], direction: [1, 0, 0], channel: 6, calibration: ../calibration/spot-07.yaml}
+  - {id: 8, link: link_2, xyz: [-0.08, 0, 0.26], direction: [-1, 0, 0], channel: 7, calibration: nominal}
+  - {id: 9, link: link_2, xyz: [0, 0.08, 0.26], direction: [0, 1, 0], channel: 8, calibration: nominal}
+  - {id: 10, link: link_2, xyz: [0, -0.08, 0.26], direction: [0, -1, 0], channel: 9, calibration: nominal}
+  - {id: 11, link: link_3, xyz: [0.06, 0, 0.085], direction: [0, 0, 1], channel: 10, calibration: nominal}
+  - {id: 12, link: link_3, xyz: [0.06, 0, -0.085], direction: [0, 0, -1], channel: 11, calibration: nominal}
+  - {id: 13, link: link_3, xyz: [0.06, 0.085, 0], direction: [0, 1, 0], channel: 12, calibration: nominal}
+  - {id: 14, link: link_3, xyz: [0.06, -0.085, 0], direction: [0, -1, 0], channel: 13, calibration: nominal}
+  - {id: 15, link: link_3, xyz: [-0.105, 0, 0], direction: [-1, 0, 0], channel: 14, calibration: nominal}
+  - {id: 16, link: link_3, xyz: [-0.04, 0, 0.085], direction: [0, 0, 1], channel: 15, calibration: nominal}
+  - {id: 17, link: link_4, xyz: [-0.12, 0, 0.06], direction: [0, 0, 1], channel: 16, calibration: nominal}
+  - {id: 18, link: link_4, xyz: [-0.12, 0, -0.06], direction: [0, 0, -1], channel: 17, calibration: nominal}
+  - {id: 19, link: link_4, xyz: [-0.12, 0.06, 0], direction: [0, 1, 0], channel: 18, calibration: nominal}
+  - {id: 20, link: link_4, xyz: [-0.12, -0.06, 0], direction: [0, -1, 0], channel: 19, calibration: nominal}

@@ -1,0 +1,13 @@
+# The math layer: pure, deterministic, allocation-free after set-up. Depends on Eigen and urdfdom only.
+add_library(cellguard_control STATIC
+  danger_field.cpp
+  detection.cpp
+  gauss_legendre.cpp
+  kinematics.cpp
+  point_filters.cpp
+  robot_model.cpp
+  wire_model.cpp
+  "${CMAKE_BINARY_DIR}/generated/build_info.cpp"
+)
+target_include_directories(cellguard_control PUBLIC "${CMAKE_SOURCE_DIR}")
+target_link_libraries(cellguard_control PUBLIC Eigen3::Eigen PRIVATE cellguard_flags PkgConfig::URDFDOM)

@@ -1,0 +1,11 @@
+# The process layer. For now: the configuration (yaml-cpp, strict validation, qhull for known obstacles).
+# The real-time daemon cellguardd arrives with its issue.
+add_library(cellguard_config STATIC
+  config/cell_config.cpp
+  config/convex_hull.cpp
+  config/yaml_reader.cpp
+)
+target_include_directories(cellguard_config PUBLIC "${CMAKE_SOURCE_DIR}")
+target_link_libraries(cellguard_config PUBLIC cellguard_control yaml-cpp PRIVATE cellguard_flags PkgConfig::QHULL)
+target_compile_definitions(cellguard_config PRIVATE
+  CELLGUARD_DEFAULT_CONFIG="${CMAKE_SOURCE_DIR}/config/cellguard.yaml")

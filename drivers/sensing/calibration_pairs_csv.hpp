@@ -1,0 +1,28 @@
+#pragma once
+// Measured (distance, voltage) pairs for `cellguard calibrate`, as CSV.
+
+#include <istream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace cellguard::sensing {
+
+struct MeasuredPair {
+  double distance_m = 0.0;
+  double volts = 0.0;
+  int line = 0;  // line in the source file, for messages
+};
+
+// A refused pairs file. what() reads "<file>:<line>: <why>".
+class PairsFileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Reads "distance_m,volts" rows. Blank lines and lines starting with '#' are skipped; a first non-blank line
+// that is not numeric is taken as the header. Values must be finite, distance in (0, 3] m, volts in (0, 5.5]
+// V. Throws PairsFileError naming source_name and the line.
+std::vector<MeasuredPair> parse_pairs_csv(std::istream& in, const std::string& source_name);
+
+}  // namespace cellguard::sensing

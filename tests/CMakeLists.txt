@@ -1,0 +1,22 @@
+include(GoogleTest)
+
+# cellguard_add_test(<name> SOURCES <files...> LIBS <targets...>)
+# One GoogleTest binary, discovered by ctest. Tests find the repository through CELLGUARD_SOURCE_DIR.
+function(cellguard_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} cellguard_flags GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE CELLGUARD_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                                             CELLGUARD_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
+endfunction()
+
+foreach(part control config labcomm sensing daq simcell tools)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt")
+    add_subdirectory(${part})
+  endif()
+endforeach()
+
+if(CELLGUARD_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

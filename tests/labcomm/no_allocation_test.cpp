@@ -1,0 +1,176 @@
+// Proves that the hot path (encode and decode of a sample after set-up) never touches the heap: every
+// global operator new in this binary is replaced by one that counts.
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <cstdlib>
+#include <memory>
+#include <new>
+
+#include "drivers/labcomm/labcomm.hpp"
+#include "test_samples.hpp"
+
+namespace {
+
+std::atomic<std::size_t> g_allocations{0};
+
+void* counted_alloc(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+
+void* counted_aligned_alloc(std::size_t size, std::align_val_t align) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  const auto alignment = static_cast<std::size_t>(align);
+  const std::size_t rounded = (size + alignment - 1) / alignment * alignment;
+  if (void* p = std::aligned_alloc(alignment, rounded == 0 ? alignment : rounded)) return p;
+  throw std::bad_alloc();
+}
+
+}  // namespace
+
+void* operator new(std::size_t size) { return counted_alloc(size); }
+void* operator new[](std::size_t size) { return counted_alloc(size); }
+void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
+  try {
+    return counted_alloc(size);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
+  try {
+    return counted_alloc(size);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void* operator new(std::size_t size, std::align_val_t align) { return counted_aligned_alloc(size, align); }
+void* operator new[](std::size_t size, std::align_val_t align) { return counted_aligned_alloc(size, align); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+
+namespace cellguard::labcomm::test {
+namespace {
+
+class AllocationCounter {
+ public:
+  AllocationCounter() : start_(g_allocations.load()) {}
+  [[nodiscard]] std::size_t count() const { return g_allocations.load() - start_; }
+
+ private:
+  std::size_t start_;
+};
+
+// The counter must see allocations, or the zero below would prove nothing.
+TEST(LabcommNoAllocation, CounterSeesHeapAllocations) {
+  const AllocationCounter counter;
+  auto p = std::make_unique<std::array<double, 6>>();
+  auto v = std::make_unique<std::uint8_t[]>(100);
+  EXPECT_EQ(counter.count(), 2U);
+  p->fill(1.0);
+  v[0] = 1;
+}
+
+TEST(LabcommNoAllocation, EncodeAndDecodeOfFixedSizeSamplesAfterSetUp) {
+  // Set-up: allowed to allocate.
+  Encoder controller;
+  const auto tx_state = controller.add<RobotState>();
+  Encoder daemon;
+  const auto tx_command = daemon.add<JointCommand>();
+  Decoder daemon_rx;
+  const auto rx_state = daemon_rx.add<RobotState>();
+  Decoder controller_rx;
+  const auto rx_command = controller_rx.add<JointCommand>();
+  std::array<std::uint8_t, 512> buffer{};
+  Received rx;
+  for (Decoder* d : {&daemon_rx, &controller_rx}) {
+    ASSERT_EQ(d->read_datagram(std::span(buffer).first(controller.write_version(buffer).size), rx),
+              Error::ok);
+  }
+  ASSERT_EQ(daemon_rx.read_datagram(
+                std::span(buffer).first(controller.write_sample_def(tx_state, buffer).size), rx),
+            Error::ok);
+  ASSERT_EQ(controller_rx.read_datagram(
+                std::span(buffer).first(daemon.write_sample_def(tx_command, buffer).size), rx),
+            Error::ok);
+
+  RobotState state;
+  state.seq = 1;
+  state.q[5] = 1.25;
+  JointCommand command;
+  command.q_ref[0] = -0.5;
+  RobotState state_out;
+  JointCommand command_out;
+
+  const AllocationCounter counter;
+  for (int cycle = 0; cycle < 100; ++cycle) {
+    state.seq = cycle;
+    const EncodeResult s = controller.write(tx_state, state, buffer);
+    ASSERT_TRUE(s.ok());
+    ASSERT_EQ(daemon_rx.read_datagram(std::span(buffer).first(s.size), rx), Error::ok);
+    ASSERT_EQ(daemon_rx.decode(rx, rx_state, state_out), Error::ok);
+
+    command.echo_state_seq = state_out.seq;
+    const EncodeResult c = daemon.write(tx_command, command, buffer);
+    ASSERT_TRUE(c.ok());
+    ASSERT_EQ(controller_rx.read_datagram(std::span(buffer).first(c.size), rx), Error::ok);
+    ASSERT_EQ(controller_rx.decode(rx, rx_command, command_out), Error::ok);
+  }
+  // Periodic re-definitions and rejected datagrams take the same allocation-free path.
+  ASSERT_TRUE(controller.write_sample_def(tx_state, buffer).ok());
+  ASSERT_EQ(daemon_rx.read_datagram(
+                std::span(buffer).first(controller.write_sample_def(tx_state, buffer).size), rx),
+            Error::ok);
+  EXPECT_EQ(daemon_rx.read_datagram(std::span(buffer).first(3), rx), Error::truncated);
+  EXPECT_EQ(counter.count(), 0U);
+  EXPECT_EQ(state_out, state);
+  EXPECT_EQ(command_out, command);
+}
+
+TEST(LabcommNoAllocation, BoundedStringsAndVariableArraysToo) {
+  Encoder encoder;
+  const auto tx = encoder.add<Nested>();
+  const auto tx_session = encoder.add<Session>();
+  Decoder decoder;
+  const auto rx_nested = decoder.add<Nested>();
+  const auto rx_session = decoder.add<Session>();
+  std::array<std::uint8_t, max_packet_size<Nested>()> buffer{};
+  Received rx;
+  const auto feed = [&](const EncodeResult& r) {
+    return r.ok() ? decoder.read_datagram(std::span(buffer).first(r.size), rx) : r.error;
+  };
+  ASSERT_EQ(feed(encoder.write_version(buffer)), Error::ok);
+  ASSERT_EQ(feed(encoder.write_sample_def(tx, buffer)), Error::ok);
+  ASSERT_EQ(feed(encoder.write_sample_def(tx_session, buffer)), Error::ok);
+
+  Nested value;
+  ASSERT_TRUE(value.samples.resize({4, 3}));
+  ASSERT_TRUE(value.path.push_back(Point{1, 2}));
+  Session session;
+  ASSERT_TRUE(session.text.assign("a reason long enough not to fit any small-string buffer"));
+  Nested value_out;
+  Session session_out;
+
+  const AllocationCounter counter;
+  ASSERT_EQ(feed(encoder.write(tx, value, buffer)), Error::ok);
+  ASSERT_EQ(decoder.decode(rx, rx_nested, value_out), Error::ok);
+  ASSERT_EQ(feed(encoder.write(tx_session, session, buffer)), Error::ok);
+  ASSERT_EQ(decoder.decode(rx, rx_session, session_out), Error::ok);
+  EXPECT_EQ(counter.count(), 0U);
+  EXPECT_EQ(value_out, value);
+  EXPECT_EQ(session_out, session);
+}
+
+}  // namespace
+}  // namespace cellguard::labcomm::test

@@ -1,0 +1,13 @@
+# The `cellguard` command and its subcommands.
+include(cli/calibrate_command.cmake)
+
+add_library(cellguard_cli STATIC
+  cli/arguments.cpp
+  cli/model_commands.cpp
+)
+target_include_directories(cellguard_cli PUBLIC "${CMAKE_SOURCE_DIR}")
+target_link_libraries(cellguard_cli PUBLIC cellguard_config cellguard_control CLI11::CLI11 nlohmann_json::nlohmann_json
+                                    PRIVATE cellguard_flags)
+
+add_executable(cellguard cellguard.cpp)
+target_link_libraries(cellguard PRIVATE cellguard_cli cellguard_cli_calibrate cellguard_flags)

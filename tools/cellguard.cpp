@@ -1,0 +1,63 @@
+// The `cellguard` command: one executable, one subcommand per tool.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+
+#include "control/build_info.hpp"
+#include "control/robot_model.hpp"
+#include "daemon/config/yaml_reader.hpp"
+#include "tools/cli/arguments.hpp"
+#include "tools/cli/calibrate_command.hpp"
+#include "tools/cli/model_commands.hpp"
+
+namespace {
+
+constexpr int kExitUsage = 2;
+
+void print_version() {
+  const auto& b = cellguard::build_info();
+  std::printf("cellguard %s (commit %s)\n%s, %s\nflags: %s\n", b.version, b.git_commit, b.compiler,
+              b.build_type, b.cxx_flags);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"cellguard: safety control of a robot cell with a distributed distance sensor"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", [] {
+    print_version();
+    return std::string();
+  });
+  cellguard::tools::add_kinematics_command(app);
+  cellguard::tools::add_field_command(app);
+  cellguard::tools::add_calibrate_command(app);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion&) {
+    return 0;
+  } catch (const CLI::RuntimeError& e) {
+    return e.get_exit_code();  // the subcommand has printed its message
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "cellguard: " << e.what() << " (see --help)\n";
+    return kExitUsage;
+  } catch (const cellguard::tools::UsageError& e) {
+    std::cerr << "cellguard: " << e.what() << "\n";
+    return kExitUsage;
+  } catch (const cellguard::config::ConfigError& e) {
+    std::cerr << "cellguard: " << e.what() << "\n";
+    return kExitUsage;
+  } catch (const cellguard::control::ModelError& e) {
+    std::cerr << "cellguard: " << e.what() << "\n";
+    return kExitUsage;
+  } catch (const std::exception& e) {
+    std::cerr << "cellguard: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
