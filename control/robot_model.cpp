@@ -1,5 +1,6 @@
 #include "control/robot_model.hpp"
 
+#include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <fstream>
@@ -16,6 +17,25 @@ Transform to_transform(const urdf::Pose& pose) {
   t.translation() = Vector3(pose.position.x, pose.position.y, pose.position.z);
   return t;
 }
+
+// urdfdom reports why it refuses a document through console_bridge; keep the first error for our message
+// instead of letting it print to the console.
+class ParserMessages : public console_bridge::OutputHandler {
+ public:
+  ParserMessages() : previous_(console_bridge::getOutputHandler()) { console_bridge::useOutputHandler(this); }
+  ~ParserMessages() override { console_bridge::useOutputHandler(previous_); }
+  ParserMessages(const ParserMessages&) = delete;
+  ParserMessages& operator=(const ParserMessages&) = delete;
+
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR && first_error_.empty()) first_error_ = text;
+  }
+  const std::string& first_error() const { return first_error_; }
+
+ private:
+  console_bridge::OutputHandler* previous_;
+  std::string first_error_;
+};
 
 [[noreturn]] void refuse(const std::string& source, const std::string& what) {
   throw ModelError(source + ": " + what);
@@ -55,8 +75,17 @@ int RobotModel::frame_index(std::string_view frame_name) const {
 }
 
 RobotModel parse_urdf_model(const std::string& xml, const UrdfOptions& options, const std::string& source) {
-  const urdf::ModelInterfaceSharedPtr urdf_model = urdf::parseURDF(xml);
-  if (!urdf_model) refuse(source, "not a valid URDF document (see the parser message above)");
+  urdf::ModelInterfaceSharedPtr urdf_model;
+  std::string parser_error;
+  {
+    ParserMessages messages;
+    urdf_model = urdf::parseURDF(xml);
+    parser_error = messages.first_error();
+  }
+  if (!urdf_model) {
+    refuse(source,
+           "not a valid URDF document" + (parser_error.empty() ? std::string() : ": " + parser_error));
+  }
   const urdf::LinkConstSharedPtr root = urdf_model->getRoot();
   if (!root) refuse(source, "URDF has no root link");
 

@@ -11,8 +11,13 @@ function(cellguard_add_test name)
   gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
 endfunction()
 
+# Replaces the global allocation functions of the test binary that links it (see allocation_counter.hpp).
+add_library(cellguard_test_allocation_counter OBJECT support/allocation_counter.cpp)
+target_include_directories(cellguard_test_allocation_counter PUBLIC "${CMAKE_SOURCE_DIR}")
+target_link_libraries(cellguard_test_allocation_counter PRIVATE cellguard_flags)
+
 foreach(part control config labcomm sensing daq simcell tools)
-  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt")
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt" AND NOT part IN_LIST CELLGUARD_EXCLUDE_PARTS)
     add_subdirectory(${part})
   endif()
 endforeach()

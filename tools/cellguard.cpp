@@ -1,5 +1,6 @@
 // The `cellguard` command: one executable, one subcommand per tool.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 
@@ -33,6 +34,15 @@ int main(int argc, char** argv) {
   cellguard::tools::add_field_command(app);
   cellguard::tools::add_calibrate_command(app);
 
+  const auto commands = app.get_subcommands([](const CLI::App*) { return true; });
+  const bool known = argc > 1 && std::any_of(commands.begin(), commands.end(),
+                                             [&](const CLI::App* c) { return c->get_name() == argv[1]; });
+  if (argc > 1 && argv[1][0] != '-' && !known) {
+    std::string names;
+    for (const CLI::App* command : commands) names += (names.empty() ? "" : ", ") + command->get_name();
+    std::cerr << "cellguard: unknown command '" << argv[1] << "' (commands: " << names << ")\n";
+    return kExitUsage;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

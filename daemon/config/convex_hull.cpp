@@ -29,7 +29,7 @@ control::ConvexPolytope convex_hull(const std::string& name, const std::vector<c
   qhT qh_storage;
   qhT* qh = &qh_storage;
   qh_zero(qh, error_stream);
-  char flags[] = "qhull Qt";
+  char flags[] = "qhull";  // merged facets: one half-space per face
   const int exit_code = qh_new_qhull(qh, 3, static_cast<int>(vertices.size()), coordinates.data(), False,
                                      flags, nullptr, error_stream);
   control::ConvexPolytope polytope;

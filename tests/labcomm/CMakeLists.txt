@@ -3,10 +3,10 @@ cellguard_add_test(labcomm_test
   SOURCES wire_test.cpp value_codec_test.cpp stream_test.cpp
   LIBS cellguard_labcomm)
 
-# Separate binary: it replaces the global operator new to count heap allocations.
+# Separate binary: it replaces the global allocation functions to count heap allocations.
 cellguard_add_test(labcomm_no_allocation_test
   SOURCES no_allocation_test.cpp
-  LIBS cellguard_labcomm)
+  LIBS cellguard_labcomm cellguard_test_allocation_counter)
 
 if(CELLGUARD_BUILD_BENCHMARKS)
   add_executable(bench_labcomm bench_labcomm.cpp)

@@ -8,7 +8,7 @@ cellguard_add_test(sensing_test
     calibration_fit_test.cpp
     spot_processor_test.cpp
     no_allocation_test.cpp
-  LIBS cellguard_sensing)
+  LIBS cellguard_sensing cellguard_test_allocation_counter)
 
 if(CELLGUARD_BUILD_BENCHMARKS)
   add_executable(bench_sensing bench_sensing.cpp)

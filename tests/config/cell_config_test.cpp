@@ -1,0 +1,153 @@
+#include "daemon/config/cell_config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "daemon/config/yaml_reader.hpp"
+
+namespace cellguard::config {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kConfig = std::string(CELLGUARD_SOURCE_DIR) + "/config/cellguard.yaml";
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// Writes a variant of the default configuration into a temporary folder beside copies of the files it
+// names, and returns the error message of loading it ("" when it loads).
+class ConfigVariant : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("cellguard-config-test-" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    fs::copy(std::string(CELLGUARD_SOURCE_DIR) + "/config", dir_, fs::copy_options::recursive);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string load_variant(const std::string& from, const std::string& to,
+                           const std::string& file = "cellguard.yaml") {
+    const fs::path path = dir_ / file;
+    std::string text = read_file(path);
+    const auto at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << "test text not found: " << from;
+    if (at != std::string::npos) text.replace(at, from.size(), to);
+    std::ofstream(path) << text;
+    try {
+      load_cell_config((dir_ / "cellguard.yaml").string());
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    return "";
+  }
+
+  fs::path dir_;
+};
+
+TEST(CellConfig, LoadsTheDefaultConfiguration) {
+  const CellConfig config = load_cell_config(kConfig);
+  EXPECT_EQ(config.cell.robot.name, "abb_irb140");
+  EXPECT_EQ(config.cell.spots.spots.size(), 20u);
+  EXPECT_EQ(config.cell.wire.segments.size(), 6u);
+  EXPECT_EQ(config.cell.obstacles.size(), 3u);
+  EXPECT_DOUBLE_EQ(config.cell.detection.d_min, 0.20);
+  EXPECT_DOUBLE_EQ(config.cell.detection.gains.static_gain, 1.0);
+  EXPECT_TRUE(config.cell.robot.tool_to_tcp.translation().isApprox(control::Vector3(0, 0, 0.1)));
+  // Every spot looks outwards along its z axis and sits on a known link.
+  for (const control::Spot& s : config.cell.spots.spots) {
+    EXPECT_GE(s.frame, 1);
+    EXPECT_LE(s.frame, 6);
+    EXPECT_NEAR(s.frame_to_spot.linear().determinant(), 1.0, 1e-12);
+  }
+  EXPECT_FALSE(config.cell.spots.spots[6].calibration.empty());  // spot 7 has its own table
+  EXPECT_TRUE(config.cell.spots.spots[0].calibration.empty());
+}
+
+TEST(CellConfig, ConvexHullsContainTheirInsideOnly) {
+  const CellConfig config = load_cell_config(kConfig);
+  const control::ConvexPolytope& table = config.cell.obstacles[1];
+  EXPECT_EQ(table.name, "pick_table");
+  EXPECT_EQ(table.planes.size(), 6u);  // a box: qhull merges coplanar triangles into its six faces
+  EXPECT_TRUE(control::contains(table, {0.6, -0.4, 0.1}));
+  EXPECT_FALSE(control::contains(table, {0.6, -0.4, 0.3}));
+  EXPECT_FALSE(control::contains(table, {0.3, -0.4, 0.1}));
+  EXPECT_TRUE(control::contains(table, {0.6, -0.4, 0.255}, 0.01));
+}
+
+TEST_F(ConfigVariant, UnknownKeyNamesFileLineAndKey) {
+  const std::string message = load_variant("  static_gain: 1.0", "  static_gian: 1.0");
+  EXPECT_NE(message.find("cellguard.yaml:"), std::string::npos) << message;
+  EXPECT_NE(message.find("danger_field.static_gian: unknown key"), std::string::npos) << message;
+}
+
+TEST_F(ConfigVariant, OutOfRangeValueNamesTheKeyAndLine) {
+  const std::string text = read_file(kConfig);
+  const std::string needle = "  d_min: 0.20";
+  const auto line = 1 + std::count(text.begin(), text.begin() + text.find(needle), '\n');
+  const std::string message = load_variant(needle, "  d_min: -3");
+  EXPECT_NE(message.find("cellguard.yaml:" + std::to_string(line) + ": detection.d_min"), std::string::npos)
+      << message;
+  EXPECT_NE(message.find("out of range"), std::string::npos) << message;
+}
+
+TEST_F(ConfigVariant, WrongTypeIsRefused) {
+  const std::string message = load_variant("  kinetic_gain: 1.0", "  kinetic_gain: fast");
+  EXPECT_NE(message.find("danger_field.kinetic_gain: 'fast' is not a finite number"), std::string::npos)
+      << message;
+}
+
+TEST_F(ConfigVariant, MissingFilesAreNamed) {
+  const std::string message = load_variant("urdf: robots/irb140.urdf", "urdf: robots/irb4600.urdf");
+  EXPECT_NE(message.find("robot.urdf: file '"), std::string::npos) << message;
+  EXPECT_NE(message.find("irb4600.urdf' not found"), std::string::npos) << message;
+}
+
+TEST_F(ConfigVariant, UnknownFrameInTheWireModel) {
+  const std::string message = load_variant("link_5, link_6, tcp]", "link_5, link_7, tcp]");
+  EXPECT_NE(message.find("danger_field.wire_frames[6]: unknown frame 'link_7'"), std::string::npos)
+      << message;
+}
+
+TEST_F(ConfigVariant, SpotTableErrorsNameTheSpotFile) {
+  std::string message = load_variant("{id: 3, link: link_2", "{id: 2, link: link_2", "spots/irb140-20.yaml");
+  EXPECT_NE(message.find("irb140-20.yaml:"), std::string::npos) << message;
+  EXPECT_NE(message.find("spots[2].id: duplicate spot id 2"), std::string::npos) << message;
+}
+
+TEST_F(ConfigVariant, SpotDirectionMustNotBeZero) {
+  const std::string message =
+      load_variant("xyz: [0.02, 0.13, 0.12], direction: [0, 1, 0]",
+                   "xyz: [0.02, 0.13, 0.12], direction: [0, 0, 0]", "spots/irb140-20.yaml");
+  EXPECT_NE(message.find("spots[0].direction: must not be zero"), std::string::npos) << message;
+}
+
+TEST_F(ConfigVariant, FlatObstacleIsRefused) {
+  const std::string message =
+      load_variant("[0.30, 0.25, 0.30], [0.70, 0.25, 0.30], [0.70, 0.65, 0.30], [0.30, 0.65, 0.30]",
+                   "[0.30, 0.25, 0.0], [0.70, 0.25, 0.0], [0.70, 0.65, 0.0], [0.30, 0.65, 0.0]");
+  EXPECT_NE(message.find("obstacles[2]"), std::string::npos) << message;
+  EXPECT_NE(message.find("do not span a volume"), std::string::npos) << message;
+}
+
+TEST_F(ConfigVariant, InvalidYamlNamesTheLine) {
+  const std::string message = load_variant("detection:\n", "detection: [\n");
+  EXPECT_NE(message.find("not valid YAML"), std::string::npos) << message;
+}
+
+TEST(CellConfig, MissingMainFile) {
+  try {
+    load_cell_config("/nonexistent/cellguard.yaml");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "/nonexistent/cellguard.yaml: file not found");
+  }
+}
+
+}  // namespace
+}  // namespace cellguard::config

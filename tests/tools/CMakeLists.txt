@@ -1,0 +1,4 @@
+cellguard_add_test(cli_test
+  SOURCES cli_test.cpp
+  LIBS cellguard_config nlohmann_json::nlohmann_json)
+add_dependencies(cli_test cellguard)
