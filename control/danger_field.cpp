@@ -29,6 +29,7 @@ namespace cellguard::control {
 namespace {
 
 constexpr double kPointElementLength = 1e-9;  // shorter segments are evaluated as point elements
+constexpr int kQuadratureNodes = 8;           // Gauss-Legendre points per panel
 constexpr double kMaxPanelWidth = 1.5;        // in y; bounds the quadrature error (see above)
 constexpr int kMaxPanelsPerPiece = 12;
 // Grading around the minimum of |v|: breakpoints at x_k +- e * ratio^m. Below the floor (e relative to the
@@ -76,78 +77,116 @@ PieceIntegrals piece_integrals(double a, double b, double width, double h) {
   return out;
 }
 
-// The y coordinate of x on the piece starting at a (see the file comment).
-double y_of(double x, double a, double ra, double h) {
-  const double r = std::sqrt(x * x + h * h);
-  return std::log1p((x - a) * (1.0 + (x + a) / (r + ra)) / (a + ra));
-}
-
 struct SpeedIntegral {
   double value = 0;                    // int |v| / r^2 dx
   Vector3 gradient = Vector3::Zero();  // int -2 |v| p / r^4 dx
 };
 
-// Speed part over one piece. `sign` maps piece coordinates back to the signed x of the segment.
-void add_speed_integral(double a, double b, double h, double sign, double y_end, const Vector3& h_vec,
-                        const Vector3& s_hat, const Vector3& v_c, const Vector3& g, SpeedIntegral& acc) {
-  const double h2 = h * h;
-  const double ra = std::sqrt(a * a + h2);
-  const double c_start = a + ra;
+// The speed along the segment's line: |v(x)| = sqrt(|g|^2 (x - x_k)^2 + v_min^2), written around its minimum
+// so that it is accurate where v passes near zero.
+struct SpeedProfile {
+  double g2 = 0;      // |g|^2
+  double x_kink = 0;  // signed x of the minimum (meaningful when g2 > 0)
+  double v_min2 = 0;  // minimum speed squared
+  double e = 0;       // distance in x over which the minimum is rounded: v_min / |g|
+};
 
-  // Breakpoints in x: the ends, the point of minimum speed (a kink of |v| when v passes through zero) and,
-  // around it, a geometric grading on the scale of the minimum-speed distance e, which resolves the nearby
-  // branch points of |v| = |g| sqrt((x - x_k)^2 + e^2) at x_k +- i e.
+SpeedProfile speed_profile(const Vector3& v_c, const Vector3& g) {
+  SpeedProfile s;
+  s.g2 = g.squaredNorm();
+  if (s.g2 > 0.0) {
+    s.x_kink = -v_c.dot(g) / s.g2;
+    s.v_min2 = (v_c + s.x_kink * g).squaredNorm();
+    s.e = std::sqrt(s.v_min2 / s.g2);
+  } else {
+    s.v_min2 = v_c.squaredNorm();
+  }
+  return s;
+}
+
+// Integrates |v| / r over one y interval with panels of the N-point rule, all nodes of a panel at once
+// (fixed-size arrays vectorise). Adds to the value and to the two sums that make up the gradient,
+// -2 w |v| (h_vec - x s_hat) / r^3.
+template <int N>
+void integrate_interval(double y0, double y1, int panels, double c_start, double h2, double sign,
+                        const SpeedProfile& speed, double& value, double& sum_k, double& sum_kx) {
+  using Nodes = Eigen::Array<double, N, 1>;
+  const GaussLegendreRule<N>& rule = gauss_legendre_rule<N>();
+  const Nodes node = Eigen::Map<const Nodes>(rule.node.data());
+  const double panel_width = (y1 - y0) / panels;
+  const double half = 0.5 * panel_width;
+  const Nodes weight = half * Eigen::Map<const Nodes>(rule.weight.data());
+  for (int p = 0; p < panels; ++p) {
+    const Nodes c = c_start * (y0 + (p + 0.5) * panel_width + half * node).exp();
+    const Nodes hc = h2 * c.inverse();
+    const Nodes x = (0.5 * sign) * (c - hc);
+    const Nodes inv_r = 2.0 * (c + hc).inverse();
+    const Nodes v = (speed.g2 * (x - speed.x_kink).square() + speed.v_min2).sqrt();
+    const Nodes wv_r = weight * v * inv_r;
+    value += wv_r.sum();
+    const Nodes k2 = 2.0 * wv_r * inv_r.square();
+    sum_k += k2.sum();
+    sum_kx += (k2 * x).sum();
+  }
+}
+
+// The map from the quadrature variable y to the signed x along the line: x = sign (c - h^2/c) / 2 with
+// c = c_start e^y, so that dx / r = dy. A same-sign piece [a, b] starts at y = 0 with c_start = a + r_a
+// (exact for h = 0 too); a segment that straddles the foot (h > 0 there) is one interval with c_start = h,
+// where x = h sinh(y).
+struct QuadratureMap {
+  double c_start = 1.0;
+  double sign = 1.0;
+  double h = 0.0;
+  double a = 0.0;   // start of the same-sign piece (piece coordinates)
+  double ra = 0.0;  // sqrt(a^2 + h^2)
+  bool straddles_foot = false;
+
+  double y_of(double x_signed) const {
+    if (straddles_foot) return std::asinh(x_signed / h);
+    const double x = sign * x_signed;
+    const double r = std::sqrt(x * x + h * h);
+    return std::log1p((x - a) * (1.0 + (x + a) / (r + ra)) / (a + ra));
+  }
+};
+
+// Speed part over [y_lo, y_hi], which maps to the signed x range [x_lo, x_hi].
+void add_speed_integral(const QuadratureMap& map, double x_lo, double x_hi, double y_lo, double y_hi,
+                        const SpeedProfile& speed, SpeedIntegral& acc, double& sum_k, double& sum_kx) {
+  // Breakpoints in x: the point of minimum speed (a kink of |v| when v passes through zero) and, around it, a
+  // geometric grading on the scale e, which resolves the branch points of |v| at x_k +- i e.
   std::array<double, kMaxBreaks> x_breaks{};
   int n_breaks = 0;
-  x_breaks[n_breaks++] = a;
-  x_breaks[n_breaks++] = b;
-  const double g2 = g.squaredNorm();
-  if (g2 > 0.0) {
-    const double x_kink = sign * (-v_c.dot(g) / g2);  // in piece coordinates
-    const double e = (v_c + (sign * x_kink) * g).norm() / std::sqrt(g2);
+  if (speed.g2 > 0.0) {
     auto add = [&](double x) {
-      if (x > a && x < b && n_breaks < kMaxBreaks) x_breaks[n_breaks++] = x;
+      if (x > x_lo && x < x_hi && n_breaks < kMaxBreaks) x_breaks[n_breaks++] = x;
     };
-    add(x_kink);
-    const double width = b - a;
-    if (e > kKinkGradingFloor * width) {
-      double step = e;
+    add(speed.x_kink);
+    const double width = x_hi - x_lo;
+    if (speed.e > kKinkGradingFloor * width) {
+      double step = speed.e;
       for (int m = 0; m < kKinkGradingLevels && step < 2.0 * width; ++m, step *= kKinkGradingRatio) {
-        add(x_kink - step);
-        add(x_kink + step);
+        add(speed.x_kink - step);
+        add(speed.x_kink + step);
       }
     }
   }
-  std::sort(x_breaks.begin(), x_breaks.begin() + n_breaks);
-  std::array<double, kMaxBreaks> breaks{};
-  for (int k = 0; k < n_breaks; ++k) breaks[k] = y_of(x_breaks[k], a, ra, h);
-  breaks[0] = 0.0;
-  breaks[n_breaks - 1] = y_end;
+  // y increases with sign * x.
+  std::array<double, kMaxBreaks + 2> breaks{};
+  for (int k = 0; k < n_breaks; ++k) breaks[k + 1] = map.y_of(x_breaks[k]);
+  breaks[0] = y_lo;
+  breaks[n_breaks + 1] = y_hi;
+  std::sort(breaks.begin() + 1, breaks.begin() + n_breaks + 1);
 
-  const auto& rule = gauss_legendre_rule();
-  for (int k = 0; k + 1 < n_breaks; ++k) {
+  const double h2 = map.h * map.h;
+  for (int k = 0; k < n_breaks + 1; ++k) {
     const double y0 = breaks[k];
     const double y1 = breaks[k + 1];
     if (!(y1 > y0)) continue;
     const int panels =
         std::clamp(static_cast<int>(std::ceil((y1 - y0) / kMaxPanelWidth)), 1, kMaxPanelsPerPiece);
-    const double panel_width = (y1 - y0) / panels;
-    for (int p = 0; p < panels; ++p) {
-      const double half = 0.5 * panel_width;
-      const double mid = y0 + (p + 0.5) * panel_width;
-      for (int i = 0; i < GaussLegendreRule::kNodes; ++i) {
-        const double y = mid + half * rule.node[i];
-        const double c = c_start * std::exp(y);
-        const double hc = h2 / c;
-        const double x = sign * 0.5 * (c - hc);
-        const double r = 0.5 * (c + hc);
-        const double speed = (v_c + x * g).norm();
-        const double w = rule.weight[i] * half;
-        acc.value += w * speed / r;
-        const Vector3 p_vec = h_vec - x * s_hat;
-        acc.gradient -= (w * 2.0 * speed / (r * r * r)) * p_vec;
-      }
-    }
+    integrate_interval<kQuadratureNodes>(y0, y1, panels, map.c_start, h2, map.sign, speed, acc.value, sum_k,
+                                         sum_kx);
   }
 }
 
@@ -229,9 +268,14 @@ SegmentField segment_field(const FieldSegment& segment, const Vector3& point_in)
 
   PieceIntegrals total;
   SpeedIntegral speed;
+  const SpeedProfile profile = speed_profile(v_c, g);
+  double sum_k = 0.0;
+  double sum_kx = 0.0;
+  double s0_by_piece[2] = {0.0, 0.0};
   for (int k = 0; k < n_pieces; ++k) {
     const Piece& pc = pieces[k];
     const PieceIntegrals pi = piece_integrals(pc.a, pc.b, pc.width, h);
+    s0_by_piece[k] = pi.s0;
     // Odd powers of x change sign under the mirror.
     total.s0 += pi.s0;
     total.i0 += pi.i0;
@@ -241,8 +285,21 @@ SegmentField segment_field(const FieldSegment& segment, const Vector3& point_in)
     total.j1 += pc.sign * pi.j1;
     total.j2 += pi.j2;
     total.j3 += pc.sign * pi.j3;
-    add_speed_integral(pc.a, pc.b, h, pc.sign, pi.s0, h_vec, s_hat, v_c, g, speed);
   }
+  QuadratureMap map;
+  map.h = h;
+  if (n_pieces == 2) {
+    map.straddles_foot = true;
+    map.c_start = h;
+    add_speed_integral(map, x0, x1, -s0_by_piece[0], s0_by_piece[1], profile, speed, sum_k, sum_kx);
+  } else {
+    map.sign = pieces[0].sign;
+    map.a = pieces[0].a;
+    map.ra = std::sqrt(map.a * map.a + h * h);
+    map.c_start = map.a + map.ra;
+    add_speed_integral(map, x0, x1, 0.0, s0_by_piece[0], profile, speed, sum_k, sum_kx);
+  }
+  speed.gradient = -(h_vec * sum_k - s_hat * sum_kx);
 
   // v(x).p(x) = c0 + c1 x + c2 x^2
   const double c0 = v_c.dot(h_vec);

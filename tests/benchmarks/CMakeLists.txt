@@ -1,1 +1,4 @@
-# Benchmarks: see bench_*.cpp
+# Benchmarks print figures and ratios against baselines run in the same process.
+add_executable(bench_field bench_field.cpp)
+target_link_libraries(bench_field PRIVATE cellguard_config cellguard_flags benchmark::benchmark orocos-kdl)
+target_compile_definitions(bench_field PRIVATE CELLGUARD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -1,0 +1,46 @@
+# Paper, Sec. VI-B: the robot picks screws from a support on one table and drops them into a box on the
+# other. A first worker comes to the box table to take a screw from the box while the robot is on its way
+# there; later a second worker comes from the other side to put new screws into the support.
+# Format: docs/simcell.md. Units: m, s, rad. The robot's base is at the origin, x forward, z up; the tables
+# themselves are the known obstacles of config/cellguard.yaml (box_table on the left, pick_table on the
+# right); the objects below stand on them.
+format: cellguard-scenario/1
+name: pick-and-place
+description: two workers reaching into the workspace from different sides during a pick-and-place cycle
+duration: 60.0
+
+people:
+  - name: worker-box                 # takes a screw from the box (Fig. 14 c-e)
+    height: 1.70
+    start: 6.0
+    speed: 1.1
+    path:
+      - {xy: [0.45, 2.60]}
+      - {xy: [0.45, 0.82], pause: 7.0}   # at the box table's far edge
+      - {xy: [0.45, 2.60]}
+    facing: robot
+    reach:
+      - {arm: right, start: 9.0, end: 12.5, target: [0.50, 0.45, 0.40]}   # into the box
+
+  - name: worker-support             # puts screws into the support (Fig. 14 f-h)
+    height: 1.85
+    start: 24.0
+    speed: 1.0
+    path:
+      - {xy: [2.20, -2.20]}
+      - {xy: [0.62, -0.86], pause: 8.0}  # at the pick table's front edge
+      - {xy: [2.20, -2.20]}
+    facing: robot
+    reach:
+      - {arm: left, start: 27.0, end: 29.0, target: [0.60, -0.40, 0.35]}  # into the support
+      - {arm: left, start: 30.0, end: 32.0, target: [0.64, -0.40, 0.35]}
+
+objects:
+  - name: screw_box                  # on box_table (top at 0.30 m)
+    box: {centre: [0.50, 0.45, 0.35], size: [0.20, 0.15, 0.10]}
+  - name: screw_support              # on pick_table (top at 0.25 m)
+    box: {centre: [0.60, -0.40, 0.30], size: [0.12, 0.08, 0.10]}
+
+faults: []                           # none: the experiment ran with healthy sensors
+
+# task: added by the robot task's issue (the pick-and-place cycle)

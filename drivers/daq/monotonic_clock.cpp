@@ -1,0 +1,32 @@
+#include "drivers/daq/monotonic_clock.hpp"
+
+#include <cerrno>
+#include <ctime>
+
+namespace cellguard::daq {
+
+namespace {
+constexpr std::int64_t kNsPerSecond = 1'000'000'000;
+}
+
+std::int64_t SystemMonotonicClock::now_ns() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * kNsPerSecond + ts.tv_nsec;
+}
+
+void SystemMonotonicClock::sleep_until_ns(std::int64_t deadline_ns) noexcept {
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(deadline_ns / kNsPerSecond);
+  ts.tv_nsec = static_cast<long>(deadline_ns % kNsPerSecond);
+  // A signal interrupts the sleep; the deadline is absolute, so sleeping again loses nothing.
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
+}
+
+MonotonicClock& system_monotonic_clock() noexcept {
+  static SystemMonotonicClock clock;
+  return clock;
+}
+
+}  // namespace cellguard::daq

@@ -1,0 +1,184 @@
+#include "drivers/simcell/simulated_cell.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+#include "control/point_filters.hpp"
+#include "drivers/simcell/distance.hpp"
+#include "drivers/simcell/random.hpp"
+#include "drivers/simcell/sharp_curve.hpp"
+
+namespace cellguard::simcell {
+namespace {
+
+// True when the ray passes within the sphere closer than max_t (a cheap cull before the exact tests).
+bool may_hit(const Ray& ray, const Vector3& centre, double radius, double max_t) noexcept {
+  const double t = ray_sphere(ray, centre, radius);
+  return t < max_t;
+}
+
+}  // namespace
+
+SimulatedCell::SimulatedCell(const Scenario& scenario, const control::SpotTable& spots,
+                             const control::RobotModel& robot, std::uint64_t seed, const SensorParams& sensor)
+    : spots_(spots.spots) {
+  if (spots_.size() > control::kMaxSpots) {
+    throw std::invalid_argument("more than " + std::to_string(control::kMaxSpots) + " spots");
+  }
+  if (robot.capsules.size() > kMaxRobotCapsules) {
+    throw std::invalid_argument("robot model has more than " + std::to_string(kMaxRobotCapsules) +
+                                " capsules");
+  }
+  if (scenario.people.size() > kMaxPeople || scenario.objects.size() > kMaxObjects) {
+    throw std::invalid_argument("scenario has more people or objects than the simulator holds");
+  }
+  robot_count_ = robot.capsules.size();
+  std::copy(robot.capsules.begin(), robot.capsules.end(), robot_local_.begin());
+
+  sensors_.reserve(spots_.size());
+  for (std::size_t i = 0; i < spots_.size(); ++i) {
+    const control::Spot& spot = spots_[i];
+    if (spot.frame < 0 || spot.frame >= control::kNumFrames) {
+      throw std::invalid_argument("spot " + std::to_string(spot.id) + ": frame index out of range");
+    }
+    // Each spot draws from its own stream, keyed by its position in the table.
+    sensors_.emplace_back(sensor, derive_seed(seed, i));
+    const Vector3 origin = spot.frame_to_spot.translation();
+    for (std::size_t c = 0; c < robot_count_; ++c) {
+      const control::Capsule& capsule = robot_local_[c];
+      if (capsule.frame == spot.frame && control::distance_to_segment(origin, capsule.a, capsule.b) <=
+                                             capsule.radius + kHostCapsuleTolerance) {
+        host_mask_[i] |= 1u << c;
+      }
+    }
+  }
+  for (const FaultSpec& fault : scenario.faults) {
+    const auto it = std::find_if(spots_.begin(), spots_.end(),
+                                 [&](const control::Spot& s) { return s.id == fault.spot_id; });
+    if (it == spots_.end()) {
+      throw std::invalid_argument(fault.where + ": spot: " + std::to_string(fault.spot_id) +
+                                  " is not in the spot table");
+    }
+    try {
+      sensors_[static_cast<std::size_t>(it - spots_.begin())].add_fault(fault.window);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(fault.where + ": spot: " + e.what());
+    }
+  }
+  tracks_.reserve(scenario.people.size());
+  for (const PersonSpec& person : scenario.people) {
+    tracks_.emplace_back(person);
+  }
+  objects_.reserve(scenario.objects.size());
+  for (const ObjectSpec& object : scenario.objects) {
+    objects_.push_back(object.hull);
+  }
+  sample_.count = spots_.size();
+  sample_.true_distance_m.fill(kNoHit);
+}
+
+RayHit SimulatedCell::cast(const Ray& ray, std::uint32_t ignored_robot_capsules,
+                           double max_distance_m) const noexcept {
+  RayHit best;
+  best.distance_m = max_distance_m;  // nearer hits only: lets the bounds cull whole people
+  const auto consider = [&](double t, HitKind kind, std::size_t index) {
+    if (t < best.distance_m) {
+      best = {t, kind, index};
+    }
+  };
+  for (std::size_t p = 0; p < tracks_.size(); ++p) {
+    if (!may_hit(ray, person_bounds_[p].centre, person_bounds_[p].radius, best.distance_m)) {
+      continue;
+    }
+    for (const CapsuleShape& capsule : person_capsules_[p]) {
+      consider(ray_capsule(ray, capsule), HitKind::kPerson, p);
+    }
+    if (has_board_[p]) {
+      consider(ray_box(ray, boards_[p]), HitKind::kBoard, p);
+    }
+  }
+  for (std::size_t c = 0; c < robot_count_; ++c) {
+    if ((ignored_robot_capsules & (1u << c)) == 0) {
+      // The link capsules are a conservative envelope: a spot near a joint can lie inside a neighbouring
+      // link's capsule without touching the link itself, so a ray starting inside one does not see it.
+      const double t = ray_capsule(ray, robot_capsules_[c]);
+      if (t > 0.0) {
+        consider(t, HitKind::kRobot, c);
+      }
+    }
+  }
+  for (std::size_t o = 0; o < objects_.size(); ++o) {
+    consider(ray_hull(ray, objects_[o]), HitKind::kObject, o);
+  }
+  if (best.kind == HitKind::kNone) {
+    best.distance_m = kNoHit;
+  }
+  return best;
+}
+
+const CellSample& SimulatedCell::step(double t, const control::KinematicsData& kinematics) noexcept {
+  for (std::size_t p = 0; p < tracks_.size(); ++p) {
+    const PersonPose pose = tracks_[p].pose(t);
+    tracks_[p].capsules(pose, person_capsules_[p]);
+    has_board_[p] = tracks_[p].has_board();
+    if (has_board_[p]) {
+      boards_[p] = tracks_[p].board(pose);
+    }
+    // Bounding sphere around the body's mid-height: covers head, feet, reaching arms and a held board.
+    const PersonDimensions& dims = tracks_[p].dimensions();
+    Bound& bound = person_bounds_[p];
+    bound.centre = Vector3(pose.position.x(), pose.position.y(), 0.5 * dims.stature_m);
+    double radius = 0.0;
+    for (const CapsuleShape& capsule : person_capsules_[p]) {
+      radius = std::max({radius, (capsule.a - bound.centre).norm() + capsule.radius,
+                         (capsule.b - bound.centre).norm() + capsule.radius});
+    }
+    if (has_board_[p]) {
+      radius = std::max(
+          radius, (boards_[p].pose.translation() - bound.centre).norm() + boards_[p].half_extents.norm());
+    }
+    bound.radius = radius;
+  }
+  for (std::size_t c = 0; c < robot_count_; ++c) {
+    const control::Capsule& local = robot_local_[c];
+    const control::Transform& frame = kinematics.frame[static_cast<std::size_t>(local.frame)];
+    robot_capsules_[c] = {frame * local.a, frame * local.b, local.radius};
+  }
+
+  sample_.time_s = t;
+  for (std::size_t i = 0; i < spots_.size(); ++i) {
+    Ray ray;
+    ray.origin = control::spot_origin(kinematics, spots_[i]);
+    ray.direction = control::spot_direction(kinematics, spots_[i]);
+    const RayHit hit = cast(ray, host_mask_[i], kSharpMaxRange);
+    sample_.true_distance_m[i] = hit.distance_m;
+    sample_.hit[i] = hit.kind;
+    sample_.counts[i] = sensors_[i].sample(t, hit.distance_m);
+  }
+  return sample_;
+}
+
+double SimulatedCell::person_separation(std::size_t p) const noexcept {
+  double best = kNoHit;
+  for (std::size_t c = 0; c < robot_count_; ++c) {
+    const CapsuleShape& link = robot_capsules_[c];
+    for (const CapsuleShape& body : person_capsules_[p]) {
+      best = std::min(best, capsule_capsule_distance(body, link));
+    }
+    if (has_board_[p]) {
+      best = std::min(best, capsule_box_distance(link, boards_[p]));
+    }
+  }
+  return best;
+}
+
+double SimulatedCell::true_min_separation() const noexcept {
+  double best = kNoHit;
+  for (std::size_t p = 0; p < tracks_.size(); ++p) {
+    best = std::min(best, person_separation(p));
+  }
+  return best;
+}
+
+}  // namespace cellguard::simcell

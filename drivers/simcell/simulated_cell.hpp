@@ -1,0 +1,106 @@
+#pragma once
+// The simulated cell: people walking through a scenario, fixed objects, the robot's own links, and the 20
+// spots casting their rays into that scene and turning the true distance into the DAQ counts a real board
+// would deliver. step() is allocation-free: everything is sized at construction.
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "control/kinematics.hpp"
+#include "control/robot_model.hpp"
+#include "control/spot_geometry.hpp"
+#include "drivers/simcell/person_track.hpp"
+#include "drivers/simcell/ray_cast.hpp"
+#include "drivers/simcell/scenario.hpp"
+#include "drivers/simcell/spot_sensor.hpp"
+
+namespace cellguard::simcell {
+
+inline constexpr std::size_t kMaxRobotCapsules = 32;
+
+// A spot sitting on (or within this of) a capsule of its own link does not see that capsule: its ray starts
+// on the surface and leaves it, and a convex solid cannot be hit again from there.
+inline constexpr double kHostCapsuleTolerance = 0.02;
+
+enum class HitKind : std::uint8_t { kNone, kPerson, kBoard, kObject, kRobot };
+
+struct RayHit {
+  double distance_m = kNoHit;
+  HitKind kind = HitKind::kNone;
+  std::size_t index = 0;  // person, object or robot capsule index
+};
+
+// One step's output, in the order of the spot table.
+struct CellSample {
+  double time_s = 0.0;
+  std::size_t count = 0;
+  std::array<std::uint16_t, control::kMaxSpots> counts{};    // raw 12-bit codes
+  std::array<double, control::kMaxSpots> true_distance_m{};  // +inf: nothing within the sensor's range
+  std::array<HitKind, control::kMaxSpots> hit{};
+};
+
+class SimulatedCell {
+ public:
+  // Throws std::invalid_argument when the spot table, the robot's capsules or the scenario do not fit the
+  // fixed capacities, or a fault names a spot id that is not in the table.
+  SimulatedCell(const Scenario& scenario, const control::SpotTable& spots, const control::RobotModel& robot,
+                std::uint64_t seed, const SensorParams& sensor = {});
+
+  // Moves the scene to time t (non-decreasing between calls) with the robot at `kinematics` (from
+  // update_kinematics), casts every spot's ray and samples every sensor.
+  const CellSample& step(double t, const control::KinematicsData& kinematics) noexcept;
+  const CellSample& last() const noexcept { return sample_; }
+
+  // Smallest surface distance between any person (body capsules and carried board) and any robot capsule
+  // at the last step; 0 when they touch, +inf without people.
+  double true_min_separation() const noexcept;
+  // The same for one person.
+  double person_separation(std::size_t person) const noexcept;
+
+  // First hit of a ray in the scene of the last step. Robot capsules whose bit is set in
+  // ignored_robot_capsules are left out, and so are robot capsules that contain the ray's origin (their
+  // envelope is conservative; see cast()). Hits beyond max_distance_m are not reported.
+  RayHit cast(const Ray& ray, std::uint32_t ignored_robot_capsules = 0,
+              double max_distance_m = kNoHit) const noexcept;
+
+  std::size_t spot_count() const noexcept { return spots_.size(); }
+  std::size_t person_count() const noexcept { return tracks_.size(); }
+  const PersonCapsules& person_capsules(std::size_t person) const noexcept {
+    return person_capsules_[person];
+  }
+  const BoxShape& board(std::size_t person) const noexcept { return boards_[person]; }
+  std::span<const CapsuleShape> robot_capsules() const noexcept {
+    return {robot_capsules_.data(), robot_count_};
+  }
+  const SpotSensor& sensor(std::size_t spot_index) const noexcept { return sensors_[spot_index]; }
+  std::uint32_t host_capsules(std::size_t spot_index) const noexcept { return host_mask_[spot_index]; }
+
+ private:
+  struct Bound {
+    Vector3 centre = Vector3::Zero();
+    double radius = 0.0;
+  };
+
+  std::vector<control::Spot> spots_;
+  std::vector<SpotSensor> sensors_;
+  std::array<std::uint32_t, control::kMaxSpots> host_mask_{};
+
+  std::vector<PersonTrack> tracks_;
+  std::array<PersonCapsules, kMaxPeople> person_capsules_{};
+  std::array<Bound, kMaxPeople> person_bounds_{};
+  std::array<BoxShape, kMaxPeople> boards_{};
+  std::array<bool, kMaxPeople> has_board_{};
+
+  std::vector<HullShape> objects_;
+
+  std::array<control::Capsule, kMaxRobotCapsules> robot_local_{};
+  std::array<CapsuleShape, kMaxRobotCapsules> robot_capsules_{};
+  std::size_t robot_count_ = 0;
+
+  CellSample sample_;
+};
+
+}  // namespace cellguard::simcell

@@ -1,0 +1,142 @@
+// Proves that read_scan never touches the heap after start(), also through partial reads and overrun
+// recoveries: every global operator new in this binary is replaced by one that counts.
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <atomic>
+#include <cerrno>
+#include <cstdlib>
+#include <memory>
+#include <new>
+
+#include "drivers/daq/replay_scan_source.hpp"
+#include "source_fixture.hpp"
+
+namespace {
+
+std::atomic<std::size_t> g_allocations{0};
+
+void* counted_alloc(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+
+void* counted_aligned_alloc(std::size_t size, std::align_val_t align) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  const auto alignment = static_cast<std::size_t>(align);
+  const std::size_t rounded = (size + alignment - 1) / alignment * alignment;
+  if (void* p = std::aligned_alloc(alignment, rounded == 0 ? alignment : rounded)) return p;
+  throw std::bad_alloc();
+}
+
+}  // namespace
+
+void* operator new(std::size_t size) { return counted_alloc(size); }
+void* operator new[](std::size_t size) { return counted_alloc(size); }
+void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
+  try {
+    return counted_alloc(size);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
+  try {
+    return counted_alloc(size);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void* operator new(std::size_t size, std::align_val_t align) { return counted_aligned_alloc(size, align); }
+void* operator new[](std::size_t size, std::align_val_t align) { return counted_aligned_alloc(size, align); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+
+namespace cellguard::daq::test {
+namespace {
+
+class AllocationCounter {
+ public:
+  AllocationCounter() : start_(g_allocations.load()) {}
+  [[nodiscard]] std::size_t count() const { return g_allocations.load() - start_; }
+
+ private:
+  std::size_t start_;
+};
+
+// The counter must see allocations, or the zero below would prove nothing.
+TEST(DaqNoAllocation, CounterSeesHeapAllocations) {
+  const AllocationCounter counter;
+  auto p = std::make_unique<std::array<double, 6>>();
+  auto v = std::make_unique<std::uint8_t[]>(100);
+  EXPECT_EQ(counter.count(), 2U);
+  p->fill(1.0);
+  v[0] = 1;
+}
+
+// 20 000 scans in 37-byte reads (a read ends inside a scan, and inside a sample, most of the time), with an
+// EPIPE overrun and re-arm every 500 reads.
+TEST(DaqNoAllocation, ComediReadScanAfterStart) {
+  SourceFixture f;
+  f.fake->stream = true;
+  f.fake->stream_chunk_bytes = 37;
+  f.fake->stream_overrun_every = 500;
+  ASSERT_EQ(f.source->start(), DaqError::ok) << f.source->error_message();
+  Scan scan;
+  std::size_t valid = 0;
+  std::size_t invalid = 0;
+  const AllocationCounter counter;
+  for (int i = 0; i < 20'000; ++i) {
+    const DaqError e = f.source->read_scan(scan);
+    if (e != DaqError::ok) {
+      ADD_FAILURE() << message(e);
+      break;
+    }
+    (scan.valid ? valid : invalid) += 1;
+  }
+  EXPECT_EQ(counter.count(), 0U);
+  EXPECT_GT(f.source->counters().overruns, 10U);
+  EXPECT_EQ(invalid, f.source->counters().overruns);
+  EXPECT_GT(f.source->counters().partial_reads, 1000U);
+  EXPECT_EQ(valid + invalid, 20'000U);
+}
+
+// The generated data arrives intact through the partial reads: sample k of a command is (7k + 3) % 4096.
+TEST(DaqNoAllocation, StreamedDataIsReassembledExactly) {
+  DaqConfig config;
+  config.settle_scans_after_rearm = 0;
+  SourceFixture f(config);
+  f.fake->stream = true;
+  f.fake->stream_chunk_bytes = 37;
+  ASSERT_EQ(f.source->start(), DaqError::ok);
+  Scan scan;
+  for (std::uint64_t n = 0; n < 1000; ++n) {
+    ASSERT_EQ(f.source->read_scan(scan), DaqError::ok);
+    ASSERT_EQ(scan.scan_number, n);
+    for (std::size_t c = 0; c < 20; ++c) {
+      ASSERT_EQ(scan.counts[c], FakeComedi::stream_sample(n * 20 + c)) << n << "/" << c;
+    }
+  }
+}
+
+TEST(DaqNoAllocation, ReplayReadScan) {
+  ReplayScanSource replay(std::vector<Scan>(5000), SourceInfo{});
+  ASSERT_EQ(replay.start(), DaqError::ok);
+  Scan scan;
+  const AllocationCounter counter;
+  while (replay.read_scan(scan) == DaqError::ok) {
+  }
+  EXPECT_EQ(counter.count(), 0U);
+  EXPECT_EQ(replay.counters().scans_delivered, 5000U);
+}
+
+}  // namespace
+}  // namespace cellguard::daq::test
