@@ -18,7 +18,7 @@ cellguard_add_test(daq_test
 # Separate binary: it replaces the global operator new to count heap allocations.
 cellguard_add_test(daq_no_allocation_test
   SOURCES no_allocation_test.cpp
-  LIBS cellguard_daq cellguard_daq_fake)
+  LIBS cellguard_daq cellguard_daq_fake cellguard_test_allocation_counter)
 
 if(CELLGUARD_BUILD_BENCHMARKS)
   add_executable(bench_daq bench_daq.cpp)

@@ -1,5 +1,5 @@
 // Proves that read_scan never touches the heap after start(), also through partial reads and overrun
-// recoveries: every global operator new in this binary is replaced by one that counts.
+// recoveries: every heap allocation is counted (tests/support/allocation_counter).
 
 #include <gtest/gtest.h>
 
@@ -12,72 +12,19 @@
 
 #include "drivers/daq/replay_scan_source.hpp"
 #include "source_fixture.hpp"
-
-namespace {
-
-std::atomic<std::size_t> g_allocations{0};
-
-void* counted_alloc(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-
-void* counted_aligned_alloc(std::size_t size, std::align_val_t align) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  const auto alignment = static_cast<std::size_t>(align);
-  const std::size_t rounded = (size + alignment - 1) / alignment * alignment;
-  if (void* p = std::aligned_alloc(alignment, rounded == 0 ? alignment : rounded)) return p;
-  throw std::bad_alloc();
-}
-
-}  // namespace
-
-void* operator new(std::size_t size) { return counted_alloc(size); }
-void* operator new[](std::size_t size) { return counted_alloc(size); }
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  try {
-    return counted_alloc(size);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
-  try {
-    return counted_alloc(size);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void* operator new(std::size_t size, std::align_val_t align) { return counted_aligned_alloc(size, align); }
-void* operator new[](std::size_t size, std::align_val_t align) { return counted_aligned_alloc(size, align); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+#include "tests/support/allocation_counter.hpp"
 
 namespace cellguard::daq::test {
 namespace {
 
-class AllocationCounter {
- public:
-  AllocationCounter() : start_(g_allocations.load()) {}
-  [[nodiscard]] std::size_t count() const { return g_allocations.load() - start_; }
-
- private:
-  std::size_t start_;
-};
+using cellguard::testing::AllocationCounter;
 
 // The counter must see allocations, or the zero below would prove nothing.
 TEST(DaqNoAllocation, CounterSeesHeapAllocations) {
   const AllocationCounter counter;
   auto p = std::make_unique<std::array<double, 6>>();
   auto v = std::make_unique<std::uint8_t[]>(100);
-  EXPECT_EQ(counter.count(), 2U);
+  EXPECT_EQ(counter.count(), 2);
   p->fill(1.0);
   v[0] = 1;
 }
@@ -102,7 +49,7 @@ TEST(DaqNoAllocation, ComediReadScanAfterStart) {
     }
     (scan.valid ? valid : invalid) += 1;
   }
-  EXPECT_EQ(counter.count(), 0U);
+  EXPECT_EQ(counter.count(), 0);
   EXPECT_GT(f.source->counters().overruns, 10U);
   EXPECT_EQ(invalid, f.source->counters().overruns);
   EXPECT_GT(f.source->counters().partial_reads, 1000U);
@@ -134,7 +81,7 @@ TEST(DaqNoAllocation, ReplayReadScan) {
   const AllocationCounter counter;
   while (replay.read_scan(scan) == DaqError::ok) {
   }
-  EXPECT_EQ(counter.count(), 0U);
+  EXPECT_EQ(counter.count(), 0);
   EXPECT_EQ(replay.counters().scans_delivered, 5000U);
 }
 
