@@ -1,0 +1,31 @@
+#include "drivers/orca/speed_limit.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+
+namespace cellguard::orca {
+
+bool limit_step(const JointVector& from, const JointVector& target, const JointVector& max_speed,
+                double period_s, JointVector& out) noexcept {
+  double scale = 1.0;
+  for (std::size_t i = 0; i < kJoints; ++i) {
+    const double step = std::abs(target[i] - from[i]);
+    const double max_step = max_speed[i] * period_s;
+    if (step > max_step) scale = std::min(scale, max_step / step);
+  }
+  for (std::size_t i = 0; i < kJoints; ++i) {
+    const double max_step = max_speed[i] * period_s;
+    // The clamp guards against rounding in the scaled step.
+    const double step = std::clamp((target[i] - from[i]) * scale, -max_step, max_step);
+    out[i] = scale < 1.0 ? from[i] + step : target[i];
+  }
+  return scale < 1.0;
+}
+
+void clamp_velocity(const JointVector& max_speed, JointVector& velocity) noexcept {
+  for (std::size_t i = 0; i < kJoints; ++i)
+    velocity[i] = std::clamp(velocity[i], -max_speed[i], max_speed[i]);
+}
+
+}  // namespace cellguard::orca

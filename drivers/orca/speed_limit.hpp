@@ -1,0 +1,21 @@
+#pragma once
+
+// Keeps a joint reference within the robot's speed limits: from one command to the next, joint i may move
+// at most max_speed[i] * period. A step that is too long is shortened, not dropped: the whole step is
+// scaled by one factor so the reference keeps its direction in joint space (the path the task planned),
+// and replacing it by hold would stop a moving robot within one period, which is itself a step beyond the
+// robot's acceleration.
+
+#include "drivers/orca/samples.hpp"
+
+namespace cellguard::orca {
+
+// Writes the reference to command after `from` towards `target` into `out`. Returns true if the step had
+// to be shortened. Inputs must be finite.
+bool limit_step(const JointVector& from, const JointVector& target, const JointVector& max_speed,
+                double period_s, JointVector& out) noexcept;
+
+// Clamps each velocity to +-max_speed.
+void clamp_velocity(const JointVector& max_speed, JointVector& velocity) noexcept;
+
+}  // namespace cellguard::orca
