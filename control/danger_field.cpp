@@ -30,7 +30,9 @@ namespace {
 
 constexpr double kPointElementLength = 1e-9;  // shorter segments are evaluated as point elements
 constexpr int kQuadratureNodes = 8;           // Gauss-Legendre points per panel
-constexpr double kMaxPanelWidth = 1.5;        // in y; bounds the quadrature error (see above)
+constexpr double kMaxPanelWidth = 1.5;
+constexpr double kSmoothKink = 0.5;  // e relative to the x range; see add_speed_integral        // in y;
+                                     // bounds the quadrature error (see above)
 constexpr int kMaxPanelsPerPiece = 12;
 // Grading around the minimum of |v|: breakpoints at x_k +- e * ratio^m. Below the floor (e relative to the
 // piece's width) the kink is sharp enough that a breakpoint at x_k alone is exact to rounding.
@@ -157,7 +159,8 @@ void add_speed_integral(const QuadratureMap& map, double x_lo, double x_hi, doub
   // geometric grading on the scale e, which resolves the branch points of |v| at x_k +- i e.
   std::array<double, kMaxBreaks> x_breaks{};
   int n_breaks = 0;
-  if (speed.g2 > 0.0) {
+  // Where |v| is rounded over more than kSmoothKink of the range, it is smooth enough without breakpoints.
+  if (speed.g2 > 0.0 && speed.e < kSmoothKink * (x_hi - x_lo)) {
     auto add = [&](double x) {
       if (x > x_lo && x < x_hi && n_breaks < kMaxBreaks) x_breaks[n_breaks++] = x;
     };

@@ -250,8 +250,9 @@ int main(int argc, char** argv) {
   if (ours_field > 0 && sampled64 > 0) {
     std::printf("ratio sampled(64) / cellguard field: %.2f, sampled(1024) / cellguard: %.2f\n",
                 sampled64 / ours_field, sampled1024 / ours_field);
-    std::printf("field for 20 points: %.1f us median (target <= 20 us)\n", ours_field / 1000.0);
   }
+  if (ours_field > 0)
+    std::printf("field for 20 points: %.1f us median (target <= 20 us)\n", ours_field / 1000.0);
   benchmark::Shutdown();
   return 0;
 }
