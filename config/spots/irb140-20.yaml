@@ -15,10 +15,10 @@ spots:
   - {id: 9, link: link_2, xyz: [0, 0.08, 0.26], direction: [0, 1, 0], channel: 8, calibration: nominal}
   - {id: 10, link: link_2, xyz: [0, -0.08, 0.26], direction: [0, -1, 0], channel: 9, calibration: nominal}
   - {id: 11, link: link_3, xyz: [0.06, 0, 0.085], direction: [0, 0, 1], channel: 10, calibration: nominal}
-  - {id: 12, link: link_3, xyz: [0.06, 0, -0.085], direction: [0, 0, -1], channel: 11, calibration: nominal}
+  - {id: 12, link: link_3, xyz: [0.16, 0, -0.085], direction: [0, 0, -1], channel: 11, calibration: nominal}
   - {id: 13, link: link_3, xyz: [0.06, 0.085, 0], direction: [0, 1, 0], channel: 12, calibration: nominal}
   - {id: 14, link: link_3, xyz: [0.06, -0.085, 0], direction: [0, -1, 0], channel: 13, calibration: nominal}
-  - {id: 15, link: link_3, xyz: [-0.105, 0, 0], direction: [-1, 0, 0], channel: 14, calibration: nominal}
+  - {id: 15, link: link_3, xyz: [-0.185, 0, 0], direction: [-1, 0, 0], channel: 14, calibration: nominal}
   - {id: 16, link: link_3, xyz: [-0.04, 0, 0.085], direction: [0, 0, 1], channel: 15, calibration: nominal}
   - {id: 17, link: link_4, xyz: [-0.12, 0, 0.06], direction: [0, 0, 1], channel: 16, calibration: nominal}
   - {id: 18, link: link_4, xyz: [-0.12, 0, -0.06], direction: [0, 0, -1], channel: 17, calibration: nominal}

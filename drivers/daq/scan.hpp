@@ -23,8 +23,9 @@ struct Scan {
   std::int64_t read_time_ns = 0;
 
   std::uint8_t channel_count = 0;
-  // The data is real and trustworthy. False for the placeholder that marks an overrun: counts are then 0 and
-  // volts NaN, and the consumer must treat every channel as faulty (never as "nothing detected").
+  // The data is real and trustworthy. False for a placeholder (an overrun; the simulated source without a
+  // joint state): counts are then 0 and volts NaN, and the consumer must treat every channel as faulty
+  // (never as "nothing detected").
   bool valid = false;
   // One or more scans before this one were lost (overrun, discarded settling scans).
   bool lost_before = false;

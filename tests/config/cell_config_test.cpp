@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "control/kinematics.hpp"
 #include "daemon/config/yaml_reader.hpp"
 
 namespace cellguard::config {
@@ -67,6 +68,33 @@ TEST(CellConfig, LoadsTheDefaultConfiguration) {
   }
   EXPECT_FALSE(config.cell.spots.spots[6].calibration.empty());  // spot 7 has its own table
   EXPECT_TRUE(config.cell.spots.spots[0].calibration.empty());
+}
+
+TEST(CellConfig, ExampleSpotsSitOnTheSurfaceAndLookOutwards) {
+  // A spot buried in a capsule would read the robot itself below d_min, which always counts: a spurious stop.
+  const CellConfig config = load_cell_config(kConfig);
+  const control::CellModel& cell = config.cell;
+  control::KinematicsData data;
+  for (const double q2 : {0.0, 0.5}) {
+    control::JointVector q = control::JointVector::Zero();
+    q[1] = q2;
+    control::update_kinematics(cell.robot, q, control::JointVector::Zero(), data);
+    for (const control::Spot& spot : cell.spots.spots) {
+      const control::Vector3 origin = control::spot_origin(data, spot);
+      const control::Vector3 direction = control::spot_direction(data, spot);
+      for (const control::Capsule& c : cell.robot.capsules) {
+        const control::Transform& frame = data.frame[c.frame];
+        const double d = control::distance_to_segment(origin, frame * c.a, frame * c.b);
+        EXPECT_GT(d, c.radius - 2e-3)
+            << "spot " << spot.id << " is inside the capsule of " << cell.robot.frame_names[c.frame];
+        // Looking outwards: a step along the axis leaves the capsule the spot sits on.
+        if (d < c.radius + 0.01) {
+          EXPECT_GT(control::distance_to_segment(origin + 0.02 * direction, frame * c.a, frame * c.b), d)
+              << "spot " << spot.id << " looks into " << cell.robot.frame_names[c.frame];
+        }
+      }
+    }
+  }
 }
 
 TEST(CellConfig, ConvexHullsContainTheirInsideOnly) {
