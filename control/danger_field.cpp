@@ -20,20 +20,22 @@
 // equal numbers, so it stays accurate for points on or near the line, beyond the segment's ends, and for
 // very short segments.
 //
-// For the speed part the substitution y = asinh(x/h) - asinh(a/h) (dy = dx / r) removes the 1/r peak:
-// int |v| / r^2 dx = int |v(x(y))| / r(y) dy, whose integrand is smooth except where |v| has its minimum
-// (a kink when v passes through zero). x(y) is evaluated as (c - h^2/c)/2 with c = (a + r_a) e^y, which is
-// exact for h = 0 as well. The y range is split at the kink and into panels of bounded width, each
-// integrated with a fixed Gauss-Legendre rule.
+// For the speed part the substitution y = asinh(x/h) + const (dy = dx / r) removes the 1/r peak:
+// int |v| / r^2 dx = int |v(x(y))| / r(y) dy, whose integrand is smooth except near the minimum of |v| (a
+// kink when v passes through zero). x(y) is evaluated as (c - h^2/c)/2 with c = c_start e^y, which is exact
+// for h = 0 as well (see QuadratureMap); a segment that straddles the foot is one interval. The y range is
+// split at the kink, graded around it, and cut into panels of bounded width, each integrated with a fixed
+// Gauss-Legendre rule. Against adaptive quadrature the relative error stays near 1e-8 (the tests demand
+// 1e-6 on the CDF and 1e-5 on the gradient).
 namespace cellguard::control {
 namespace {
 
 constexpr double kPointElementLength = 1e-9;  // shorter segments are evaluated as point elements
 constexpr int kQuadratureNodes = 8;           // Gauss-Legendre points per panel
-constexpr double kMaxPanelWidth = 1.5;
-constexpr double kSmoothKink = 0.5;  // e relative to the x range; see add_speed_integral        // in y;
-                                     // bounds the quadrature error (see above)
+constexpr double kMaxPanelWidth = 1.5;        // in y; bounds the quadrature error (see above)
 constexpr int kMaxPanelsPerPiece = 12;
+// |v| rounded over more than this fraction of the x range (e = v_min / |g|) is smooth: no breakpoints.
+constexpr double kSmoothKink = 0.5;
 // Grading around the minimum of |v|: breakpoints at x_k +- e * ratio^m. Below the floor (e relative to the
 // piece's width) the kink is sharp enough that a breakpoint at x_k alone is exact to rounding.
 constexpr double kKinkGradingRatio = 4.0;
@@ -291,11 +293,13 @@ SegmentField segment_field(const FieldSegment& segment, const Vector3& point_in)
   }
   QuadratureMap map;
   map.h = h;
-  if (n_pieces == 2) {
+  // A segment at rest (the base) has no speed part.
+  const bool at_rest = profile.g2 == 0.0 && profile.v_min2 == 0.0;
+  if (!at_rest && n_pieces == 2) {
     map.straddles_foot = true;
     map.c_start = h;
     add_speed_integral(map, x0, x1, -s0_by_piece[0], s0_by_piece[1], profile, speed, sum_k, sum_kx);
-  } else {
+  } else if (!at_rest) {
     map.sign = pieces[0].sign;
     map.a = pieces[0].a;
     map.ra = std::sqrt(map.a * map.a + h * h);
