@@ -36,9 +36,9 @@ constexpr double kMaxPanelWidth = 1.5;        // in y; bounds the quadrature err
 constexpr int kMaxPanelsPerPiece = 12;
 // |v| rounded over more than this fraction of the x range (e = v_min / |g|) is smooth: no breakpoints.
 constexpr double kSmoothKink = 0.5;
-// Grading around the minimum of |v|: breakpoints at x_k +- e * ratio^m. Below the floor (e relative to the
+// Grading around the minimum of |v|: breakpoints at x_k +- 2 e ratio^m. Below the floor (e relative to the
 // piece's width) the kink is sharp enough that a breakpoint at x_k alone is exact to rounding.
-constexpr double kKinkGradingRatio = 4.0;
+constexpr double kKinkGradingRatio = 6.0;
 constexpr int kKinkGradingLevels = 10;
 constexpr double kKinkGradingFloor = 1e-7;
 constexpr int kMaxBreaks = 3 + 2 * kKinkGradingLevels;
@@ -169,7 +169,7 @@ void add_speed_integral(const QuadratureMap& map, double x_lo, double x_hi, doub
     add(speed.x_kink);
     const double width = x_hi - x_lo;
     if (speed.e > kKinkGradingFloor * width) {
-      double step = speed.e;
+      double step = 2.0 * speed.e;
       for (int m = 0; m < kKinkGradingLevels && step < 2.0 * width; ++m, step *= kKinkGradingRatio) {
         add(speed.x_kink - step);
         add(speed.x_kink + step);

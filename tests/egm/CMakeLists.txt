@@ -1,0 +1,5 @@
+# ABB EGM link: schema on the wire, codec, session state machine, no allocation.
+# The tests build EgmRobot datagrams with the generated code, so they link the schema library too.
+cellguard_add_test(egm_test
+  SOURCES schema_test.cpp codec_test.cpp session_test.cpp no_allocation_test.cpp
+  LIBS cellguard_egm cellguard_egm_proto cellguard_test_allocation_counter)
