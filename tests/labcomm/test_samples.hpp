@@ -1,6 +1,6 @@
 #pragma once
 
-// Sample types shared by the LabComm tests: the ORCA-style link samples of issue 5 and types that exercise
+// Sample types shared by the LabComm tests: the ORCA-style link samples and types that exercise
 // every corner of the mapping.
 
 #include <algorithm>
@@ -10,91 +10,16 @@
 #include <string_view>
 
 #include "drivers/labcomm/types.hpp"
+#include "drivers/orca/samples.hpp"
 
 namespace cellguard::labcomm::test {
 
-struct RobotState {
-  static constexpr std::string_view labcomm_name = "robot_state";
-  std::int32_t session_id = 0;
-  std::int32_t seq = 0;
-  std::int64_t t_ctrl_us = 0;
-  std::int32_t ack_cmd_seq = 0;
-  std::int32_t status = 0;
-  std::int32_t late_count = 0;
-  std::int32_t miss_count = 0;
-  std::array<double, 6> q{};
-  std::array<double, 6> qd{};
-  std::array<double, 6> tau{};
-  std::array<double, 6> q_ref_ctrl{};
+// The samples of the ORCA-style interface (drivers/orca) are the codec's main users and its realistic test
+// cases.
+using orca::JointCommand;
+using orca::RobotState;
+using orca::Session;
 
-  template <class Visitor, class Self>
-  static constexpr void labcomm_fields(Visitor& visit, Self& self) {
-    visit("session_id", self.session_id);
-    visit("seq", self.seq);
-    visit("t_ctrl_us", self.t_ctrl_us);
-    visit("ack_cmd_seq", self.ack_cmd_seq);
-    visit("status", self.status);
-    visit("late_count", self.late_count);
-    visit("miss_count", self.miss_count);
-    visit("q", self.q);
-    visit("qd", self.qd);
-    visit("tau", self.tau);
-    visit("q_ref_ctrl", self.q_ref_ctrl);
-  }
-  friend bool operator==(const RobotState&, const RobotState&) = default;
-};
-
-struct JointCommand {
-  static constexpr std::string_view labcomm_name = "joint_command";
-  std::int32_t session_id = 0;
-  std::int32_t seq = 0;
-  std::int32_t echo_state_seq = 0;
-  std::int64_t t_pc_us = 0;
-  std::int32_t mode = 0;
-  std::array<double, 6> q_ref{};
-  std::array<double, 6> qd_ref{};
-  std::array<double, 6> tau_ff{};
-  double speed_scale = 0.0;
-  std::int32_t flags = 0;
-
-  template <class Visitor, class Self>
-  static constexpr void labcomm_fields(Visitor& visit, Self& self) {
-    visit("session_id", self.session_id);
-    visit("seq", self.seq);
-    visit("echo_state_seq", self.echo_state_seq);
-    visit("t_pc_us", self.t_pc_us);
-    visit("mode", self.mode);
-    visit("q_ref", self.q_ref);
-    visit("qd_ref", self.qd_ref);
-    visit("tau_ff", self.tau_ff);
-    visit("speed_scale", self.speed_scale);
-    visit("flags", self.flags);
-  }
-  friend bool operator==(const JointCommand&, const JointCommand&) = default;
-};
-
-struct Session {
-  static constexpr std::string_view labcomm_name = "session";
-  std::int32_t kind = 0;
-  std::int32_t session_id = 0;
-  std::int32_t protocol_version = 0;
-  std::int32_t period_us = 0;
-  std::int32_t n_joints = 0;
-  BoundedString<200> text;
-
-  template <class Visitor, class Self>
-  static constexpr void labcomm_fields(Visitor& visit, Self& self) {
-    visit("kind", self.kind);
-    visit("session_id", self.session_id);
-    visit("protocol_version", self.protocol_version);
-    visit("period_us", self.period_us);
-    visit("n_joints", self.n_joints);
-    visit("text", self.text);
-  }
-  friend bool operator==(const Session&, const Session&) = default;
-};
-
-// Every primitive type once.
 struct AllPrimitives {
   bool flag = false;
   std::uint8_t octet = 0;
