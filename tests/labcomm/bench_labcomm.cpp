@@ -1,4 +1,4 @@
-// Encode + decode of the ORCA-style link samples (issue 5 target: well under 2 us each).
+// Encode + decode of the ORCA-style link samples (target: well under 2 us each).
 
 #include <benchmark/benchmark.h>
 
