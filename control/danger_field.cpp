@@ -232,24 +232,27 @@ SegmentField segment_field(const FieldSegment& segment, const Vector3& point_in)
   }
   const Vector3 s_hat = s / length;
 
-  // Clamp points inside the segment's capsule onto its surface.
-  Vector3 point = point_in;
+  Vector3 w = point_in - segment.p0;
+  double t0 = w.dot(s_hat);
+  Vector3 h_vec = w - t0 * s_hat;
+  double h = h_vec.norm();
   {
-    const Vector3 w = point - segment.p0;
-    const double t = std::clamp(w.dot(s_hat), 0.0, length);
-    const Vector3 nearest = segment.p0 + t * s_hat;
-    const Vector3 off = point - nearest;
-    const double dist = off.norm();
-    if (dist < segment.radius) {
+    // Clamp points inside the segment's capsule onto its surface (the distance to the segment is h beside
+    // it, the distance to the nearer end beyond it).
+    const double t = std::clamp(t0, 0.0, length);
+    const double along = t0 - t;
+    const double dist2 = along * along + h * h;
+    if (dist2 < segment.radius * segment.radius) {
+      const Vector3 nearest = segment.p0 + t * s_hat;
+      const Vector3 off = point_in - nearest;
+      const double dist = std::sqrt(dist2);
       const Vector3 dir = dist > 0.0 ? Vector3(off / dist) : any_perpendicular(s_hat);
-      point = nearest + segment.radius * dir;
+      w = nearest + segment.radius * dir - segment.p0;
+      t0 = w.dot(s_hat);
+      h_vec = w - t0 * s_hat;
+      h = h_vec.norm();
     }
   }
-
-  const Vector3 w = point - segment.p0;
-  const double t0 = w.dot(s_hat);
-  const Vector3 h_vec = w - t0 * s_hat;
-  const double h = h_vec.norm();
   const double x0 = -t0;
   const double x1 = length - t0;
 
