@@ -1,5 +1,6 @@
 # The `cellguard` command and its subcommands.
 include(cli/calibrate_command.cmake)
+include(cli/sim_controller_command.cmake)
 
 add_library(cellguard_cli STATIC
   cli/arguments.cpp
@@ -10,4 +11,4 @@ target_link_libraries(cellguard_cli PUBLIC cellguard_config cellguard_control CL
                                     PRIVATE cellguard_flags)
 
 add_executable(cellguard cellguard.cpp)
-target_link_libraries(cellguard PRIVATE cellguard_cli cellguard_cli_calibrate cellguard_flags)
+target_link_libraries(cellguard PRIVATE cellguard_cli cellguard_cli_calibrate cellguard_cli_sim_controller cellguard_flags)

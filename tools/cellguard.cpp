@@ -10,6 +10,7 @@
 #include "tools/cli/arguments.hpp"
 #include "tools/cli/calibrate_command.hpp"
 #include "tools/cli/model_commands.hpp"
+#include "tools/cli/sim_controller_command.hpp"
 
 namespace {
 
@@ -33,6 +34,7 @@ int main(int argc, char** argv) {
   cellguard::tools::add_kinematics_command(app);
   cellguard::tools::add_field_command(app);
   cellguard::tools::add_calibrate_command(app);
+  cellguard::tools::add_sim_controller_command(app);
 
   const auto commands = app.get_subcommands([](const CLI::App*) { return true; });
   const bool known = argc > 1 && std::any_of(commands.begin(), commands.end(),

@@ -1,0 +1,102 @@
+#pragma once
+
+// A bound IPv4 UDP socket for the controller links. Only calls that Xenomai's POSIX skin wraps are used
+// on the hot path (recvfrom, sendto); no epoll or event loop. Opening and configuring throw UdpError and
+// may allocate; receive() and send_to() never allocate or throw: they fill caller buffers and report
+// the outcome in their result.
+
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+namespace cellguard::udp {
+
+// IPv4 address and port, both in host byte order (the same layout as orca::Endpoint).
+struct Address {
+  std::uint32_t ip = 0;
+  std::uint16_t port = 0;
+  friend constexpr bool operator==(const Address&, const Address&) = default;
+};
+
+inline constexpr std::uint32_t kLoopback = 0x7F000001;  // 127.0.0.1
+
+// "a.b.c.d" (dotted quad, or "localhost"), port from 0 to 65535. Throws UdpError naming the text.
+[[nodiscard]] Address parse_address(std::string_view host, std::string_view port);
+// "HOST:PORT".
+[[nodiscard]] Address parse_host_port(std::string_view text);
+// "a.b.c.d:port".
+[[nodiscard]] std::string to_string(Address address);
+
+// Set-up failures: the message names the operation, the address and the errno text.
+class UdpError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class RecvStatus : std::uint8_t {
+  datagram,   // `size` bytes in the buffer, from `from`
+  truncated,  // the datagram was longer than the buffer: `size` is its full length, the bytes are cut
+  no_data,    // nothing arrived (non-blocking, or the receive timeout expired)
+  error,      // `error` holds errno
+};
+
+struct RecvResult {
+  RecvStatus status = RecvStatus::no_data;
+  std::size_t size = 0;
+  Address from;
+  int error = 0;
+};
+
+enum class SendStatus : std::uint8_t {
+  sent,
+  would_block,  // the socket buffer is full: the datagram was not sent
+  error,        // `error` holds errno (e.g. ECONNREFUSED after an ICMP port unreachable)
+};
+
+struct SendResult {
+  SendStatus status = SendStatus::sent;
+  int error = 0;
+};
+
+class UdpSocket {
+ public:
+  // Binds a UDP socket to `local` (port 0: the kernel picks one, see local_address()). Throws UdpError,
+  // e.g. "cannot bind UDP 127.0.0.1:6510: Address already in use".
+  explicit UdpSocket(Address local);
+  UdpSocket(UdpSocket&& other) noexcept;
+  UdpSocket& operator=(UdpSocket&& other) noexcept;
+  UdpSocket(const UdpSocket&) = delete;
+  UdpSocket& operator=(const UdpSocket&) = delete;
+  ~UdpSocket();
+
+  // The bound address, with the port the kernel picked.
+  [[nodiscard]] Address local_address() const noexcept { return local_; }
+  [[nodiscard]] int native_handle() const noexcept { return fd_; }
+
+  // How long receive() waits (SO_RCVTIMEO); zero waits forever. Set-up only (a system call). Linux
+  // rounds the timeout up to whole jiffies (4 ms at HZ=250), so it is a bound against hanging, not a
+  // cycle deadline: loops with sub-period deadlines use try_receive() and clock_nanosleep instead.
+  void set_receive_timeout(std::chrono::microseconds timeout);
+  // Kernel receive buffer size (SO_RCVBUF); a small buffer bounds the backlog a stalled reader finds.
+  void set_receive_buffer(int bytes);
+
+  // Waits for one datagram up to the receive timeout.
+  RecvResult receive(std::span<std::uint8_t> buffer) noexcept;
+  // Returns at once (MSG_DONTWAIT): no_data if nothing is queued.
+  RecvResult try_receive(std::span<std::uint8_t> buffer) noexcept;
+  // Sends one datagram without blocking (MSG_DONTWAIT).
+  SendResult send_to(std::span<const std::uint8_t> datagram, Address to) noexcept;
+
+ private:
+  RecvResult receive_with(std::span<std::uint8_t> buffer, int flags) noexcept;
+  void close() noexcept;
+
+  int fd_ = -1;
+  Address local_;
+};
+
+}  // namespace cellguard::udp
