@@ -146,7 +146,6 @@ void add_kinematics_command(CLI::App& app) {
       "kinematics", "Frames, wire-model segments and Jacobians of the robot at the given joint state");
   add_model_options(*command, *options);
   command->callback([options] {
-    for (const std::string& arg : {options->q}) parse_numbers(arg, control::kNumJoints, "--q");
     print_kinematics(*evaluate(*options), options->json);
   });
 }
@@ -159,6 +158,7 @@ void add_field_command(CLI::App& app) {
   add_model_options(*command, *options);
   command->add_option("--point", *points, "point x,y,z in the base frame (m); repeatable")->required();
   command->callback([options, points] {
+    // Check the points before loading the configuration, so that a typo is reported first.
     for (const std::string& p : *points) parse_numbers(p, 3, "--point");
     print_field(*evaluate(*options), *points, options->json);
   });
