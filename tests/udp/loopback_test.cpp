@@ -315,7 +315,7 @@ TEST(OrcaLoopback, DelayAndJitterShowInTheRoundTrip) {
   EXPECT_LE(s.missed, allowed_misses(run, s.cycles));
 }
 
-TEST(SimControllerCommand, RefusesEgmAndBadOptions) {
+TEST(SimControllerCommand, RefusesBadOptions) {
   auto parse = [](std::vector<std::string> args) {
     CLI::App app;
     tools::add_sim_controller_command(app);
@@ -323,7 +323,6 @@ TEST(SimControllerCommand, RefusesEgmAndBadOptions) {
     std::reverse(args.begin(), args.end());
     app.parse(args);
   };
-  EXPECT_THROW(parse({"--protocol", "egm"}), tools::UsageError);
   EXPECT_THROW(parse({"--protocol", "rsi"}), tools::UsageError);
   EXPECT_THROW(parse({"--daemon", "127.0.0.1"}), tools::UsageError);
   EXPECT_THROW(parse({"--loss", "1.5", "--duration", "0.1"}), tools::UsageError);

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "tools/cli/arguments.hpp"
+#include "tools/sim_controller/egm_controller.hpp"
 #include "tools/sim_controller/simulated_controller.hpp"
 
 namespace cellguard::tools {
@@ -18,7 +19,7 @@ namespace {
 struct SimControllerOptions {
   std::string protocol = "orca";
   int port = 0;
-  std::string daemon = "127.0.0.1:" + std::to_string(sim::kDefaultDaemonPort);
+  std::string daemon;  // empty: 127.0.0.1 on the protocol's default port
   std::string bind = "127.0.0.1";
   double duration_s = 10.0;
   std::uint64_t seed = 1;
@@ -47,14 +48,38 @@ std::pair<double, double> parse_pair(const std::string& text, const std::string&
   return {parse_number(text.substr(0, colon), what), parse_number(text.substr(colon + 1), what)};
 }
 
-void run(const SimControllerOptions& o) {
-  if (o.protocol == "egm") {
-    throw UsageError("sim-controller: --protocol egm is not available yet (only orca)");
+void run_egm(const sim::ControllerConfig& c) {
+  std::unique_ptr<sim::EgmController> controller;
+  try {
+    controller = std::make_unique<sim::EgmController>(c);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("sim-controller: ") + e.what());
   }
-  if (o.protocol != "orca") throw UsageError("sim-controller: unknown --protocol '" + o.protocol + "'");
+  std::cout << "sim-controller: egm on " << udp::to_string(controller->local_address()) << " -> daemon "
+            << udp::to_string(c.daemon) << ", " << c.duration_s << " s, seed " << c.seed << std::endl;
+  const sim::EgmControllerStats s = controller->run();
+  const auto n = [](std::uint64_t v) { return static_cast<unsigned long long>(v); };
+  std::printf(
+      "total: %llu cycles, %llu sessions, %llu EgmRobot sent, %llu lost, %llu replies (%llu on time, "
+      "%llu late, %llu missed, %llu stale), rtt min/mean/max %.2f/%.2f/%.2f ms, %llu speed violations, "
+      "%llu wrong source, %llu malformed, %llu send errors, %llu overruns\n",
+      n(s.cycles), n(s.sessions), n(s.robots_sent), n(s.robots_lost), n(s.replies), n(s.replies_on_time),
+      n(s.late), n(s.missed), n(s.stale), static_cast<double>(s.rtt_min_us) * 1e-3, s.rtt_mean_us * 1e-3,
+      static_cast<double>(s.rtt_max_us) * 1e-3, n(s.speed_violations), n(s.wrong_source), n(s.malformed),
+      n(s.send_errors), n(s.overruns));
+}
+
+void run(const SimControllerOptions& o) {
+  const bool egm = o.protocol == "egm";
+  if (!egm && o.protocol != "orca") {
+    throw UsageError("sim-controller: unknown --protocol '" + o.protocol + "' (orca or egm)");
+  }
   sim::ControllerConfig c;
   try {
-    c.daemon = udp::parse_host_port(o.daemon);
+    c.daemon = udp::parse_host_port(
+        !o.daemon.empty()
+            ? o.daemon
+            : "127.0.0.1:" + std::to_string(egm ? sim::kDefaultEgmDaemonPort : sim::kDefaultDaemonPort));
     c.local = udp::parse_address(o.bind, std::to_string(o.port));
   } catch (const udp::UdpError& e) {
     throw UsageError(std::string("sim-controller: ") + e.what());
@@ -75,6 +100,10 @@ void run(const SimControllerOptions& o) {
     c.faults.silence_s = duration;
   }
   c.report = o.quiet ? nullptr : &std::cout;
+  if (egm) {
+    run_egm(c);
+    return;
+  }
 
   std::unique_ptr<sim::SimulatedController> controller;
   try {
@@ -102,22 +131,25 @@ void add_sim_controller_command(CLI::App& app) {
   auto options = std::make_shared<SimControllerOptions>();
   CLI::App* cmd = app.add_subcommand(
       "sim-controller",
-      "Play the IRC5 for the daemon: 250 Hz robot_state, servo model, seeded fault injection (loopback)");
+      "Play the IRC5 for the daemon: 250 Hz robot_state (orca) or EgmRobot (egm), servo model, seeded fault "
+      "injection (loopback)");
   SimControllerOptions& o = *options;
-  cmd->add_option("--protocol", o.protocol, "orca (egm is not available yet)")->capture_default_str();
+  cmd->add_option("--protocol", o.protocol, "orca or egm")->capture_default_str();
   cmd->add_option("--port", o.port, "local UDP port (0: any)")
       ->capture_default_str()
       ->check(CLI::Range(0, 65535));
   cmd->add_option("--bind", o.bind, "local IPv4 address")->capture_default_str();
-  cmd->add_option("--daemon", o.daemon, "the daemon's HOST:PORT")->capture_default_str();
+  cmd->add_option("--daemon", o.daemon,
+                  "the daemon's HOST:PORT (default 127.0.0.1:6510, egm: 127.0.0.1:6511)");
   cmd->add_option("--duration", o.duration_s, "run time, s")->capture_default_str();
   cmd->add_option("--seed", o.seed, "seed of the fault injection")->capture_default_str();
   cmd->add_option("--loss", o.faults.loss, "probability that a state is lost");
   cmd->add_option("--burst", o.burst, "AT:N  lose N consecutive states from AT s");
-  cmd->add_option("--delay-ms", o.faults.delay_ms, "delay of every datagram, ms");
-  cmd->add_option("--jitter-ms", o.faults.jitter_ms, "extra uniform 0..J ms delay per datagram");
+  cmd->add_option("--delay-ms", o.faults.delay_ms, "delay of every datagram, ms (orca only)");
+  cmd->add_option("--jitter-ms", o.faults.jitter_ms, "extra uniform 0..J ms delay per datagram (orca only)");
   cmd->add_option("--duplicate", o.faults.duplicate, "probability that a state is sent twice");
-  cmd->add_option("--reorder", o.faults.reorder, "probability that a state goes out after the next one");
+  cmd->add_option("--reorder", o.faults.reorder,
+                  "probability that a state goes out after the next one (orca only)");
   cmd->add_option("--corrupt", o.faults.corrupt, "probability that a byte of a state is flipped");
   cmd->add_option("--truncate", o.faults.truncate, "probability that a state is cut short");
   cmd->add_option("--silence", o.silence, "AT:S  send nothing for S seconds from AT s");
