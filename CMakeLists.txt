@@ -10,6 +10,7 @@ option(CELLGUARD_WERROR "Treat warnings as errors" ON)
 option(CELLGUARD_BUILD_TESTS "Build the unit and integration tests" ON)
 option(CELLGUARD_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
 set(CELLGUARD_EXCLUDE_PARTS "" CACHE STRING "Driver parts (e.g. daq;simcell) to leave out of the build")
+option(CELLGUARD_FUZZ "Build the libFuzzer targets (clang only)" OFF)
 option(CELLGUARD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
