@@ -63,8 +63,12 @@ void EgmLoopbackDaemon::run(const egm::EgmConfig& config, double duration_s, con
     own_deadline = fresh_state ? now + period + kDeadlineMarginUs : own_deadline + period;
   };
 
-  while (!stop_.load(std::memory_order_relaxed)) {
+  for (;;) {
+    // After stop(), what already arrived is still taken: the controller's last EgmRobot is not lost to
+    // the race between its send and the stop.
+    const bool stopping = stop_.load(std::memory_order_relaxed);
     const udp::RecvResult r = socket_.try_receive(rx);
+    if (stopping && r.status != udp::RecvStatus::datagram && r.status != udp::RecvStatus::truncated) break;
     const std::int64_t now = monotonic_us();
     if (now >= end) break;
     record_.max_loop_gap_us = std::max(record_.max_loop_gap_us, now - previous_pass);

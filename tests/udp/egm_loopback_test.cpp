@@ -304,6 +304,68 @@ TEST(EgmLoopback, DatagramsFromAnotherSourceAreIgnored) {
   EXPECT_LE(run.controller.missed, allowed_misses(run, run.controller.cycles));
 }
 
+// 1 ms delay plus up to 0.5 ms jitter: less than a period, so the EgmRobot keep their order, each is
+// accepted and answered before the next tick, and the delay shows in the round trip.
+TEST(EgmLoopback, DelayAndJitterAreAnsweredAndShowInTheRoundTrip) {
+  EgmLoopbackDaemon daemon;
+  sim::ControllerConfig cc = controller_config(daemon, 1.2);
+  cc.faults.delay_ms = 1.0;
+  cc.faults.jitter_ms = 0.5;
+  sim::EgmController controller(cc);
+  const EgmPairRun run = run_pair(daemon, controller, loopback_egm_config(), 1.2);
+  SKIP_IF_HOST_STALLED(run);
+  const sim::EgmControllerStats& s = run.controller;
+  const egm::EgmCounters& c = daemon.counters();
+
+  EXPECT_EQ(s.delayed, s.robots_sent);
+  EXPECT_EQ(s.robots_lost, 0u);
+  // The last one or two may still be in the delay line or on the way when the run ends.
+  EXPECT_LE(c.accepted, s.robots_sent);
+  EXPECT_GE(c.accepted + 2, s.robots_sent);
+  EXPECT_EQ(c.replies, c.accepted);
+  EXPECT_GE(s.replies + 2, s.robots_sent);
+  EXPECT_EQ(c.stale, 0u);
+  EXPECT_EQ(c.timeouts, 0u);
+  EXPECT_EQ(c.sessions, 1u);
+  // The controller takes the first reply after an EgmRobot as its answer: after a stall that may be the
+  // late reply to the one before, so the minimum is checked on a steady host only.
+  if (host_was_steady(run)) {
+    EXPECT_GE(s.rtt_min_us, 1000);
+  }
+  EXPECT_GE(s.rtt_mean_us, 1000.0);
+  EXPECT_LE(s.missed, allowed_misses(run, s.cycles));
+  EXPECT_FALSE(reached(daemon.record(), LinkState::fault));
+  EXPECT_EQ(s.speed_violations, 0u);
+}
+
+// A reordered EgmRobot goes out after the next one: the session has seen a newer seqno, so it drops the
+// late one as stale (no reply) and the controller counts that period as missed.
+TEST(EgmLoopback, ReorderedRobotsAreDroppedAsStaleAndCounted) {
+  EgmLoopbackDaemon daemon;
+  sim::ControllerConfig cc = controller_config(daemon, 1.5);
+  cc.faults.reorder = 0.05;
+  sim::EgmController controller(cc);
+  const EgmPairRun run = run_pair(daemon, controller, loopback_egm_config(), 1.5);
+  SKIP_IF_HOST_STALLED(run);
+  const sim::EgmControllerStats& s = run.controller;
+  const egm::EgmCounters& c = daemon.counters();
+
+  EXPECT_GT(s.reordered, 5u);
+  EXPECT_EQ(s.delayed, s.reordered);
+  // Two reordered in a row: the first still arrives before any newer one, so it is not stale. A held-back
+  // EgmRobot leaves 1.25 periods late: a tick more than 1 ms late lets it out before the next one.
+  EXPECT_LE(c.stale, s.reordered);
+  EXPECT_GE(c.stale + 3 + allowed_misses(run, s.cycles), s.reordered);
+  EXPECT_LE(c.accepted + c.stale, s.robots_sent);
+  EXPECT_GE(c.accepted + c.stale + 2, s.robots_sent);
+  EXPECT_GE(s.missed + 3, c.stale);
+  EXPECT_EQ(c.timeouts, 0u);
+  EXPECT_EQ(c.sessions, 1u);
+  EXPECT_EQ(c.bad_faults, 0u);
+  EXPECT_FALSE(reached(daemon.record(), LinkState::fault));
+  EXPECT_EQ(s.speed_violations, 0u);
+}
+
 // The controller and the daemon side exchange EgmRobot and EgmSensor without touching the heap: the
 // controller's messages are built once, the daemon's live in the codec's arena.
 TEST(EgmLoopback, NeitherSideAllocatesPerCycle) {
@@ -323,7 +385,7 @@ TEST(EgmLoopback, NeitherSideAllocatesPerCycle) {
   EXPECT_EQ(during_run, 0);
 }
 
-TEST(SimControllerCommand, EgmRunsForTheGivenDurationAndRefusesDelay) {
+TEST(SimControllerCommand, EgmRunsForTheGivenDurationAndRefusesBadDelays) {
   auto parse = [](std::vector<std::string> args) {
     CLI::App app;
     tools::add_sim_controller_command(app);
@@ -331,8 +393,9 @@ TEST(SimControllerCommand, EgmRunsForTheGivenDurationAndRefusesDelay) {
     std::reverse(args.begin(), args.end());
     app.parse(args);
   };
-  EXPECT_THROW(parse({"--protocol", "egm", "--delay-ms", "1", "--duration", "0.1"}), tools::UsageError);
-  EXPECT_THROW(parse({"--protocol", "egm", "--reorder", "0.1", "--duration", "0.1"}), tools::UsageError);
+  EXPECT_THROW(parse({"--protocol", "egm", "--delay-ms", "-1", "--duration", "0.1"}), tools::UsageError);
+  EXPECT_THROW(parse({"--protocol", "egm", "--jitter-ms", "2000", "--duration", "0.1"}), tools::UsageError);
+  EXPECT_THROW(parse({"--protocol", "egm", "--reorder", "1.5", "--duration", "0.1"}), tools::UsageError);
 
   EgmLoopbackDaemon daemon;  // only for a free port: nobody answers
   const std::int64_t t0 = monotonic_us();

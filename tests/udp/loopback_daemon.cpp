@@ -63,6 +63,7 @@ void LoopbackDaemon::run(const orca::LinkConfig& config, double duration_s, cons
   orca::LinkState last_state = link.state();
   orca::Session reply;
   orca::JointCommand command;
+  std::int64_t previous_pass = start;
 
   auto send = [&](labcomm::EncodeResult r) {
     if (!r.ok() || socket_.send_to(std::span(tx).first(r.size), address_of(link.reply_to())).status !=
@@ -95,6 +96,8 @@ void LoopbackDaemon::run(const orca::LinkConfig& config, double duration_s, cons
     const udp::RecvResult r = socket_.try_receive(rx);
     const std::int64_t now = monotonic_us();
     if (now >= end) break;
+    record_.max_loop_gap_us = std::max(record_.max_loop_gap_us, now - previous_pass);
+    previous_pass = now;
     if (r.status == udp::RecvStatus::datagram || r.status == udp::RecvStatus::truncated) {
       const std::size_t size = r.status == udp::RecvStatus::datagram ? r.size : 0;  // cut: malformed
       const orca::RxVerdict v = codec.receive(std::span(rx).first(size), endpoint(r.from), now, link, reply);

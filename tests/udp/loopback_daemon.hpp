@@ -44,6 +44,7 @@ struct DaemonRecord {
   std::uint64_t hold_ticks = 0;
   std::uint64_t stop_ticks = 0;
   std::uint64_t sends_failed = 0;
+  std::int64_t max_loop_gap_us = 0;  // the longest between two passes of the loop (it sleeps <= 0.2 ms)
 };
 
 // The target of the control step: time since the daemon started, the latest state -> joint target.

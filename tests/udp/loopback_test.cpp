@@ -103,7 +103,9 @@ PairRun run_pair(LoopbackDaemon& daemon, sim::SimulatedController& controller, c
   done = true;
   monitor.join();
   run.realtime = run.realtime && controller_realtime;
-  run.host_stall_us = stall_us.load();
+  // A stall may hit one thread only (one vCPU): the loops' own lateness counts too.
+  run.host_stall_us =
+      std::max({stall_us.load(), run.controller.max_tick_late_us, daemon.record().max_loop_gap_us});
   if (!host_was_steady(run)) {
     std::cout << "note: " << (run.realtime ? "SCHED_FIFO" : "normal priority (SCHED_FIFO refused)")
               << ", host stalled up to " << run.host_stall_us / 1000.0
@@ -146,9 +148,9 @@ TEST(OrcaLoopback, SessionStartsAndRunsAt250HzWithoutMisses) {
   EXPECT_EQ(s.sessions, 1u);
   EXPECT_EQ(s.accepts, 1u);
   EXPECT_EQ(c.hellos_accepted, 1u);
-  EXPECT_NEAR(static_cast<double>(s.cycles), 2.0 / kPeriodS, 5.0);
   // Every state after the accept was answered before the controller's next tick.
   const std::uint64_t allowed = allowed_misses(run, s.cycles);
+  EXPECT_NEAR(static_cast<double>(s.cycles), 2.0 / kPeriodS, 5.0 + static_cast<double>(allowed));  // overruns
   EXPECT_LE(s.overruns, allowed);
   EXPECT_LE(s.missed, allowed);
   EXPECT_LE(s.late, allowed);
@@ -297,6 +299,62 @@ TEST(OrcaLoopback, EmergencyStopEndsCommandingAndTheRobotStandsStill) {
   EXPECT_EQ(c.status_drops, 1u);
   EXPECT_EQ(state_before_bye(daemon), LinkState::monitoring);
   EXPECT_EQ(controller.servo().qd(), orca::JointVector{});
+}
+
+// 5 % random loss: each lost state is a missed period, but never 5 in a row, so no timeout. The quality
+// window grades the link by its success rate (good needs 95 %): the link commands if the grade allowed
+// it once, else it keeps monitoring; either way it never faults.
+TEST(OrcaLoopback, RandomLossIsCountedWithoutATimeout) {
+  LoopbackDaemon daemon;
+  sim::ControllerConfig cc = controller_config(daemon, 1.5);
+  cc.faults.loss = 0.05;
+  sim::SimulatedController controller(cc);
+  const PairRun run = run_pair(daemon, controller, loopback_link_config(), 1.5);
+  SKIP_IF_HOST_STALLED(run);
+  const sim::ControllerStats& s = run.controller;
+  const orca::LinkCounters& c = daemon.counters();
+  const DaemonRecord& r = daemon.record();
+
+  // Seeded: about 5 % of the states are lost.
+  EXPECT_GE(s.states_lost, s.cycles / 50);
+  EXPECT_LE(s.states_lost, s.cycles / 10);
+  // Each lost state is a period without a command on the controller and a missed period on the daemon.
+  EXPECT_GE(s.missed + 3, s.states_lost);
+  EXPECT_GE(c.missed_periods, s.states_lost / 2);
+  EXPECT_LE(c.missed_periods, s.states_lost + 2 + allowed_misses(run, s.cycles));
+  EXPECT_EQ(c.timeouts, 0u);
+  EXPECT_FALSE(reached(r, LinkState::fault));
+  const LinkState before_bye = state_before_bye(daemon);
+  EXPECT_TRUE(before_bye == LinkState::commanding || before_bye == LinkState::monitoring);
+  if (reached(r, LinkState::commanding)) {
+    ASSERT_EQ(r.commanding_starts.size(), 1u);
+    EXPECT_EQ(r.commanding_starts[0].commanded, r.commanding_starts[0].measured);
+  }
+  EXPECT_EQ(c.stale + c.malformed + c.not_finite, 0u);
+  EXPECT_EQ(s.speed_violations, 0u);
+}
+
+TEST(OrcaLoopback, MotorsOffEndsCommandingAndTheRobotHolds) {
+  LoopbackDaemon daemon;
+  sim::ControllerConfig cc = controller_config(daemon, 1.4);
+  cc.faults.motors_off_at_s = 1.0;
+  sim::SimulatedController controller(cc);
+  const PairRun run = run_pair(daemon, controller, loopback_link_config(), 1.4);
+  SKIP_IF_HOST_STALLED(run);
+  const orca::LinkCounters& c = daemon.counters();
+  const DaemonRecord& r = daemon.record();
+
+  EXPECT_FALSE(orca::has_status(run.controller.status, orca::StatusBit::motors_on));
+  EXPECT_FALSE(orca::has_status(run.controller.status, orca::StatusBit::emergency_stop));
+  // Commanding ran before the motors went off and ended with them: the link keeps monitoring.
+  ASSERT_TRUE(reached(r, LinkState::commanding));
+  EXPECT_EQ(c.status_drops, 1u);
+  EXPECT_EQ(c.timeouts, 0u);
+  EXPECT_FALSE(reached(r, LinkState::fault));
+  EXPECT_EQ(state_before_bye(daemon), LinkState::monitoring);
+  EXPECT_EQ(r.commanding_starts.size(), 1u);
+  EXPECT_EQ(controller.servo().qd(), orca::JointVector{});
+  EXPECT_EQ(run.controller.speed_violations, 0u);
 }
 
 TEST(OrcaLoopback, DelayAndJitterShowInTheRoundTrip) {

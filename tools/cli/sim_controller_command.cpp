@@ -145,11 +145,10 @@ void add_sim_controller_command(CLI::App& app) {
   cmd->add_option("--seed", o.seed, "seed of the fault injection")->capture_default_str();
   cmd->add_option("--loss", o.faults.loss, "probability that a state is lost");
   cmd->add_option("--burst", o.burst, "AT:N  lose N consecutive states from AT s");
-  cmd->add_option("--delay-ms", o.faults.delay_ms, "delay of every datagram, ms (orca only)");
-  cmd->add_option("--jitter-ms", o.faults.jitter_ms, "extra uniform 0..J ms delay per datagram (orca only)");
+  cmd->add_option("--delay-ms", o.faults.delay_ms, "delay of every datagram, ms");
+  cmd->add_option("--jitter-ms", o.faults.jitter_ms, "extra uniform 0..J ms delay per datagram");
   cmd->add_option("--duplicate", o.faults.duplicate, "probability that a state is sent twice");
-  cmd->add_option("--reorder", o.faults.reorder,
-                  "probability that a state goes out after the next one (orca only)");
+  cmd->add_option("--reorder", o.faults.reorder, "probability that a state goes out after the next one");
   cmd->add_option("--corrupt", o.faults.corrupt, "probability that a byte of a state is flipped");
   cmd->add_option("--truncate", o.faults.truncate, "probability that a state is cut short");
   cmd->add_option("--silence", o.silence, "AT:S  send nothing for S seconds from AT s");

@@ -54,13 +54,14 @@ const ControllerConfig& validated(const ControllerConfig& c) {
   const FaultPlan& f = c.faults;
   check_probability(f.loss, "loss");
   check_probability(f.duplicate, "duplicate");
+  check_probability(f.reorder, "reorder");
   check_probability(f.corrupt, "corrupt");
   check_probability(f.truncate, "truncate");
   if (f.burst_length < 0) throw std::invalid_argument("burst length must be >= 0");
-  if (!(f.silence_s >= 0.0)) throw std::invalid_argument("silence duration must be >= 0");
-  if (f.delay_ms != 0.0 || f.jitter_ms != 0.0 || f.reorder != 0.0) {
-    throw std::invalid_argument("delay, jitter and reordering are not supported with egm");
+  if (!(f.delay_ms >= 0.0 && f.delay_ms <= 1000.0) || !(f.jitter_ms >= 0.0 && f.jitter_ms <= 1000.0)) {
+    throw std::invalid_argument("delay and jitter must be in 0..1000 ms");
   }
+  if (!(f.silence_s >= 0.0)) throw std::invalid_argument("silence duration must be >= 0");
   return c;
 }
 
@@ -130,6 +131,7 @@ EgmControllerStats EgmController::run() {
     std::int64_t now = monotonic_us();
     if (now >= end) break;
     drain(now);
+    release_due(now);
     if (now >= next_tick) {
       stats_.max_tick_late_us = std::max(stats_.max_tick_late_us, now - next_tick);
       if (now - next_tick >= period) {
@@ -145,7 +147,7 @@ EgmControllerStats EgmController::run() {
       }
     }
     now = monotonic_us();
-    sleep_until_us(std::min({next_tick, now + kPollUs, end}));
+    sleep_until_us(std::min({next_tick, pending_.next_release_us(), now + kPollUs, end}));
   }
   stats_.rtt_mean_us = rtt_count_ > 0 ? rtt_sum_us_ / static_cast<double>(rtt_count_) : 0.0;
   return stats_;
@@ -235,18 +237,42 @@ void EgmController::send_robot(std::int64_t now_us, double t_s) {
     size = std::uniform_int_distribution<std::size_t>(1, size - 1)(faults_rng_);
     ++stats_.truncated;
   }
+  std::int64_t extra_us = 0;
+  if (chance(f.reorder)) {
+    extra_us = config_.period_us + config_.period_us / 4;  // goes out after the next EgmRobot
+    ++stats_.reordered;
+  }
   const int copies = chance(f.duplicate) ? 2 : 1;
   if (copies == 2) ++stats_.duplicated;
-  for (int i = 0; i < copies; ++i) {
-    if (socket_.send_to(std::span(tx_buffer_).first(size), config_.daemon).status != udp::SendStatus::sent) {
-      ++stats_.send_errors;
-    }
-  }
+  for (int i = 0; i < copies; ++i) transmit(std::span(tx_buffer_).first(size), now_us, extra_us);
   ++stats_.robots_sent;
   awaiting_ = true;
   answered_ = false;
   sent_us_ = now_us;
   sent_q_ = servo_.q();
+}
+
+void EgmController::transmit(std::span<const std::uint8_t> bytes, std::int64_t now_us,
+                             std::int64_t extra_delay_us) {
+  const FaultPlan& f = config_.faults;
+  double delay_us = f.delay_ms * 1000.0 + static_cast<double>(extra_delay_us);
+  if (f.jitter_ms > 0)
+    delay_us += std::uniform_real_distribution<double>(0.0, f.jitter_ms * 1000.0)(faults_rng_);
+  if (delay_us >= 1.0) {
+    if (pending_.push(bytes, now_us + static_cast<std::int64_t>(delay_us))) {
+      ++stats_.delayed;
+    } else {
+      ++stats_.robots_lost;  // the delay line is full: like a router dropping from a full queue
+    }
+    return;
+  }
+  if (socket_.send_to(bytes, config_.daemon).status != udp::SendStatus::sent) ++stats_.send_errors;
+}
+
+void EgmController::release_due(std::int64_t now_us) {
+  pending_.release_due(now_us, [this](std::span<const std::uint8_t> bytes) {
+    if (socket_.send_to(bytes, config_.daemon).status != udp::SendStatus::sent) ++stats_.send_errors;
+  });
 }
 
 void EgmController::drain(std::int64_t now_us) {
@@ -334,16 +360,17 @@ void EgmController::print_second(double t_s) {
     const double rtt_mean = rtt_n > 0 ? (rtt_sum_us_ - second_rtt_sum_us_) / static_cast<double>(rtt_n) : 0.0;
     const auto n = [](std::uint64_t v) { return static_cast<unsigned long long>(v); };
     char line[400];
-    std::snprintf(line, sizeof line,
-                  "t=%6.1f s  egm seqno %10u motors %-3s  robots %3llu lost %llu dup %llu corrupt %llu "
-                  "trunc %llu  replies %3llu on time %3llu late %llu missed %llu stale %llu  "
-                  "rtt mean/max %.2f/%.2f ms  overruns %llu\n",
-                  t_s, static_cast<unsigned>(seqno_), braked_ ? "off" : "on",
-                  n(b.robots_sent - a.robots_sent), n(b.robots_lost - a.robots_lost),
-                  n(b.duplicated - a.duplicated), n(b.corrupted - a.corrupted), n(b.truncated - a.truncated),
-                  n(b.replies - a.replies), n(b.replies_on_time - a.replies_on_time), n(b.late - a.late),
-                  n(b.missed - a.missed), n(b.stale - a.stale), rtt_mean * 1e-3,
-                  static_cast<double>(second_rtt_max_us_) * 1e-3, n(b.overruns - a.overruns));
+    std::snprintf(
+        line, sizeof line,
+        "t=%6.1f s  egm seqno %10u motors %-3s  robots %3llu lost %llu dup %llu reord %llu corrupt %llu "
+        "trunc %llu  replies %3llu on time %3llu late %llu missed %llu stale %llu  "
+        "rtt mean/max %.2f/%.2f ms  overruns %llu\n",
+        t_s, static_cast<unsigned>(seqno_), braked_ ? "off" : "on", n(b.robots_sent - a.robots_sent),
+        n(b.robots_lost - a.robots_lost), n(b.duplicated - a.duplicated), n(b.reordered - a.reordered),
+        n(b.corrupted - a.corrupted), n(b.truncated - a.truncated), n(b.replies - a.replies),
+        n(b.replies_on_time - a.replies_on_time), n(b.late - a.late), n(b.missed - a.missed),
+        n(b.stale - a.stale), rtt_mean * 1e-3, static_cast<double>(second_rtt_max_us_) * 1e-3,
+        n(b.overruns - a.overruns));
     *config_.report << line << std::flush;
   }
   second_start_ = stats_;

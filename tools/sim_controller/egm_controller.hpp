@@ -6,9 +6,10 @@
 // degrees, motors ON, MCI RUNNING, RAPID RUNNING), applies the planned joints of each EgmSensor to the
 // servo model and reports link statistics once per second. It reuses ControllerConfig; of its FaultPlan
 // it applies loss, loss bursts, duplicates, corruption, truncation, silence, restart (seqno back to 0,
-// the robot standing where it is), emergency stop and motors off (both: motors OFF, brakes). Delay,
-// jitter and reordering are refused by the constructor. The protobuf messages are built once, so a cycle
-// does not allocate. One thread: run() returns after the configured duration or after stop().
+// the robot standing where it is), emergency stop and motors off (both: motors OFF, brakes), and delay,
+// jitter and reordering of the EgmRobot datagrams through the same delay line as the ORCA mode. The
+// protobuf messages are built once, so a cycle does not allocate. One thread: run() returns after the
+// configured duration or after stop().
 
 #include <array>
 #include <atomic>
@@ -19,6 +20,7 @@
 
 #include "drivers/orca/samples.hpp"
 #include "drivers/udp/udp_socket.hpp"
+#include "tools/sim_controller/delay_line.hpp"
 #include "tools/sim_controller/servo_model.hpp"
 #include "tools/sim_controller/simulated_controller.hpp"
 
@@ -35,6 +37,8 @@ struct EgmControllerStats {
   std::uint64_t robots_sent = 0;      // EgmRobot handed to the network (duplicates count once)
   std::uint64_t robots_lost = 0;      // dropped by loss, bursts or silence
   std::uint64_t duplicated = 0;
+  std::uint64_t reordered = 0;
+  std::uint64_t delayed = 0;  // datagrams that went through the delay line
   std::uint64_t corrupted = 0;
   std::uint64_t truncated = 0;
   std::uint64_t replies = 0;          // valid EgmSensor with 6 finite planned joints
@@ -85,6 +89,9 @@ class EgmController {
   void send_robot(std::int64_t now_us, double t_s);
   void drain(std::int64_t now_us);
   void handle_sensor(std::span<const std::uint8_t> bytes, std::int64_t now_us);
+  // Sends now or queues for later (delay, jitter, reordering).
+  void transmit(std::span<const std::uint8_t> bytes, std::int64_t now_us, std::int64_t extra_delay_us);
+  void release_due(std::int64_t now_us);
   void print_second(double t_s);
   bool chance(double p);
 
@@ -111,7 +118,10 @@ class EgmController {
   std::int64_t sent_us_ = 0;
   orca::JointVector sent_q_{};
 
-  std::array<std::uint8_t, 1024> tx_buffer_{};
+  static constexpr std::size_t kTxBytes = 1024;
+  static constexpr std::size_t kPendingSlots = 64;
+  DelayLine<kPendingSlots, kTxBytes> pending_;
+  std::array<std::uint8_t, kTxBytes> tx_buffer_{};
   std::array<std::uint8_t, 2048> rx_buffer_{};
 
   EgmControllerStats stats_;

@@ -6,7 +6,6 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <limits>
 #include <ostream>
 #include <stdexcept>
 
@@ -111,6 +110,7 @@ ControllerStats SimulatedController::run() {
     drain(now);
     release_due(now);
     if (now >= next_tick) {
+      stats_.max_tick_late_us = std::max(stats_.max_tick_late_us, now - next_tick);
       if (now - next_tick >= period) {
         // Woke a whole period late: count it and keep the phase rather than sending a burst of states.
         ++stats_.overruns;
@@ -312,42 +312,24 @@ void SimulatedController::transmit(std::span<const std::uint8_t> bytes, std::int
   if (f.jitter_ms > 0)
     delay_us += std::uniform_real_distribution<double>(0.0, f.jitter_ms * 1000.0)(faults_rng_);
   if (delay_us >= 1.0) {
-    for (Pending& p : pending_) {
-      if (p.used) continue;
-      p.used = true;
-      p.release_us = now_us + static_cast<std::int64_t>(delay_us);
-      p.size = std::min(bytes.size(), p.bytes.size());
-      std::copy_n(bytes.begin(), p.size, p.bytes.begin());
+    if (pending_.push(bytes, now_us + static_cast<std::int64_t>(delay_us))) {
       ++stats_.delayed;
-      return;
+    } else {
+      ++stats_.states_lost;  // the delay line is full: like a router dropping from a full queue
     }
-    ++stats_.states_lost;  // the delay line is full: like a router dropping from a full queue
     return;
   }
   const udp::SendResult r = socket_.send_to(bytes, config_.daemon);
   if (r.status != udp::SendStatus::sent) ++stats_.send_errors;
 }
 
-std::int64_t SimulatedController::next_release_us() const noexcept {
-  std::int64_t next = std::numeric_limits<std::int64_t>::max();
-  for (const Pending& p : pending_) {
-    if (p.used) next = std::min(next, p.release_us);
-  }
-  return next;
-}
+std::int64_t SimulatedController::next_release_us() const noexcept { return pending_.next_release_us(); }
 
 void SimulatedController::release_due(std::int64_t now_us) {
-  // Oldest first, so equal delays keep their order.
-  for (;;) {
-    Pending* due = nullptr;
-    for (Pending& p : pending_) {
-      if (p.used && p.release_us <= now_us && (due == nullptr || p.release_us < due->release_us)) due = &p;
-    }
-    if (due == nullptr) return;
-    const udp::SendResult r = socket_.send_to(std::span(due->bytes).first(due->size), config_.daemon);
+  pending_.release_due(now_us, [this](std::span<const std::uint8_t> bytes) {
+    const udp::SendResult r = socket_.send_to(bytes, config_.daemon);
     if (r.status != udp::SendStatus::sent) ++stats_.send_errors;
-    due->used = false;
-  }
+  });
 }
 
 void SimulatedController::drain(std::int64_t now_us) {

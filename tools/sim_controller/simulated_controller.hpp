@@ -16,6 +16,7 @@
 #include "drivers/labcomm/labcomm.hpp"
 #include "drivers/orca/samples.hpp"
 #include "drivers/udp/udp_socket.hpp"
+#include "tools/sim_controller/delay_line.hpp"
 #include "tools/sim_controller/servo_model.hpp"
 
 namespace cellguard::sim {
@@ -56,7 +57,8 @@ struct ControllerConfig {
 // Controller-side totals over the whole run.
 struct ControllerStats {
   std::uint64_t cycles = 0;
-  std::uint64_t overruns = 0;  // ticks that woke more than one period late (host overload)
+  std::uint64_t overruns = 0;         // ticks that woke more than one period late (host overload)
+  std::int64_t max_tick_late_us = 0;  // the latest a tick ran after its deadline
   std::uint64_t sessions = 0;
   std::uint64_t hellos_sent = 0;
   std::uint64_t accepts = 0;
@@ -102,12 +104,6 @@ class SimulatedController {
   [[nodiscard]] const ServoModel& servo() const noexcept { return servo_; }
 
  private:
-  struct Pending {
-    std::int64_t release_us = 0;
-    std::size_t size = 0;
-    bool used = false;
-    std::array<std::uint8_t, 512> bytes{};
-  };
   static constexpr std::size_t kPendingSlots = 64;
   static constexpr std::size_t kSentRing = 64;
 
@@ -172,7 +168,7 @@ class SimulatedController {
   bool burst_done_ = false;
   bool restart_done_ = false;
 
-  std::array<Pending, kPendingSlots> pending_{};
+  DelayLine<kPendingSlots, 512> pending_;
   std::array<std::uint8_t, 512> scratch_{};
   std::array<std::uint8_t, 2048> rx_buffer_{};
 
