@@ -145,9 +145,7 @@ void add_kinematics_command(CLI::App& app) {
   CLI::App* command = app.add_subcommand(
       "kinematics", "Frames, wire-model segments and Jacobians of the robot at the given joint state");
   add_model_options(*command, *options);
-  command->callback([options] {
-    print_kinematics(*evaluate(*options), options->json);
-  });
+  command->callback([options] { print_kinematics(*evaluate(*options), options->json); });
 }
 
 void add_field_command(CLI::App& app) {
