@@ -20,6 +20,7 @@
 #include "egm.pb.h"
 #include "tests/support/allocation_counter.hpp"
 #include "tests/udp/egm_loopback_daemon.hpp"
+#include "tests/udp/host_timing.hpp"
 #include "tools/cli/arguments.hpp"
 #include "tools/cli/sim_controller_command.hpp"
 #include "tools/sim_controller/egm_controller.hpp"
@@ -32,14 +33,6 @@ using orca::LinkState;
 
 constexpr double kPeriodS = 0.004;
 
-orca::JointTarget sinusoid(double t_s, const orca::RobotState&) {
-  orca::JointTarget target;
-  target.q = sim::ControllerConfig{}.q0;
-  target.q[0] += 0.05 * std::sin(2 * M_PI * 0.2 * t_s);
-  target.qd[0] = 0.05 * 2 * M_PI * 0.2 * std::cos(2 * M_PI * 0.2 * t_s);
-  return target;
-}
-
 struct EgmPairRun {
   sim::EgmControllerStats controller;
   orca::JointVector final_q{};
@@ -47,47 +40,13 @@ struct EgmPairRun {
   std::int64_t host_stall_us = 0;
 };
 
-bool try_realtime() noexcept {
-  sched_param p{};
-  p.sched_priority = 10;
-  return pthread_setschedparam(pthread_self(), SCHED_FIFO, &p) == 0;
-}
-
-constexpr std::int64_t kStallToleranceUs = 1500;
-constexpr std::int64_t kInconclusiveStallUs = 12'000;
-
-bool host_was_steady(const EgmPairRun& run) { return run.realtime && run.host_stall_us < kStallToleranceUs; }
-
-std::uint64_t allowed_misses(const EgmPairRun& run, std::uint64_t cycles) {
-  if (host_was_steady(run)) return 0;
-  return cycles / 50 + static_cast<std::uint64_t>(run.host_stall_us / 4000) + 2;
-}
-
-#define SKIP_IF_HOST_STALLED(run)                                                                   \
-  if ((run).host_stall_us >= kInconclusiveStallUs) {                                                \
-    GTEST_SKIP() << "the host stalled " << (run).host_stall_us / 1000.0 << " ms: run inconclusive"; \
-  }
-
 // The daemon is given a little longer than the controller, so every EgmRobot finds it listening, and stops
 // when the controller is done.
 EgmPairRun run_pair(EgmLoopbackDaemon& daemon, sim::EgmController& controller, const egm::EgmConfig& config,
                     double duration_s) {
   EgmPairRun run;
   std::atomic<bool> controller_realtime{false};
-  std::atomic<bool> done{false};
-  std::atomic<std::int64_t> stall_us{0};
-  std::thread monitor([&] {
-    try_realtime();
-    std::int64_t next = monotonic_us();
-    while (!done.load()) {
-      next += 1000;
-      timespec ts{static_cast<time_t>(next / 1'000'000), static_cast<long>(next % 1'000'000) * 1000};
-      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
-      const std::int64_t late = monotonic_us() - next;
-      if (late > stall_us.load()) stall_us.store(late);
-      if (late > 1000) next = monotonic_us();
-    }
-  });
+  StallMonitor monitor;
   std::thread daemon_thread([&] {
     run.realtime = try_realtime();
     daemon.run(config, duration_s + 0.1, sinusoid);
@@ -100,17 +59,11 @@ EgmPairRun run_pair(EgmLoopbackDaemon& daemon, sim::EgmController& controller, c
   });
   controller_thread.join();
   daemon_thread.join();
-  done = true;
-  monitor.join();
+  const std::int64_t stall_us = monitor.stop();
   run.realtime = run.realtime && controller_realtime;
   // A stall may hit one thread only (one vCPU): the loops' own lateness counts too.
-  run.host_stall_us =
-      std::max({stall_us.load(), run.controller.max_tick_late_us, daemon.record().max_loop_gap_us});
-  if (!host_was_steady(run)) {
-    std::cout << "note: " << (run.realtime ? "SCHED_FIFO" : "normal priority (SCHED_FIFO refused)")
-              << ", host stalled up to " << run.host_stall_us / 1000.0
-              << " ms: timing checks allow the misses that explains\n";
-  }
+  run.host_stall_us = std::max({stall_us, run.controller.max_tick_late_us, daemon.record().max_loop_gap_us});
+  report_unsteady_host(run);
   run.final_q = controller.servo().q();
   return run;
 }

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "drivers/labcomm/labcomm.hpp"
+#include "tests/udp/host_timing.hpp"
 #include "tests/udp/loopback_daemon.hpp"
 #include "tools/cli/arguments.hpp"
 #include "tools/cli/sim_controller_command.hpp"
@@ -28,15 +29,6 @@ using orca::LinkState;
 
 constexpr double kPeriodS = 0.004;
 
-// Holds the start position plus a slow sinusoid on joint 1: the robot moves, well within its limits.
-orca::JointTarget sinusoid(double t_s, const orca::RobotState&) {
-  orca::JointTarget target;
-  target.q = sim::ControllerConfig{}.q0;
-  target.q[0] += 0.05 * std::sin(2 * M_PI * 0.2 * t_s);
-  target.qd[0] = 0.05 * 2 * M_PI * 0.2 * std::cos(2 * M_PI * 0.2 * t_s);
-  return target;
-}
-
 struct PairRun {
   sim::ControllerStats controller;
   orca::JointVector final_q{};
@@ -44,52 +36,12 @@ struct PairRun {
   std::int64_t host_stall_us = 0;  // the longest a 1 ms sleeper woke late during the run
 };
 
-// A normal-priority thread on a busy host can be descheduled for several milliseconds, which is a miss
-// at 250 Hz. The loops ask for SCHED_FIFO (low priority; they sleep between datagrams) as the daemon does.
-bool try_realtime() noexcept {
-  sched_param p{};
-  p.sched_priority = 10;
-  return pthread_setschedparam(pthread_self(), SCHED_FIFO, &p) == 0;
-}
-
-// Even SCHED_FIFO threads stop when the host (a shared VM) stops. A third thread sleeps in 1 ms steps and
-// records how late it woke: the timing assertions are strict only when the host did not stall.
-constexpr std::int64_t kStallToleranceUs = 1500;
-
-bool host_was_steady(const PairRun& run) { return run.realtime && run.host_stall_us < kStallToleranceUs; }
-
-// Misses allowed in `cycles` cycles: none on a steady host; else those a stall of that length explains.
-std::uint64_t allowed_misses(const PairRun& run, std::uint64_t cycles) {
-  if (host_was_steady(run)) return 0;
-  return cycles / 50 + static_cast<std::uint64_t>(run.host_stall_us / 4000) + 2;
-}
-
-// A stall this long times the link out by itself: such a run says nothing about the link.
-constexpr std::int64_t kInconclusiveStallUs = 12'000;
-#define SKIP_IF_HOST_STALLED(run)                                                                   \
-  if ((run).host_stall_us >= kInconclusiveStallUs) {                                                \
-    GTEST_SKIP() << "the host stalled " << (run).host_stall_us / 1000.0 << " ms: run inconclusive"; \
-  }
-
 // Runs the controller for `duration_s` in its own thread against `daemon`, which runs a little longer.
 PairRun run_pair(LoopbackDaemon& daemon, sim::SimulatedController& controller, const orca::LinkConfig& link,
                  double duration_s) {
   PairRun run;
   std::atomic<bool> controller_realtime{false};
-  std::atomic<bool> done{false};
-  std::atomic<std::int64_t> stall_us{0};
-  std::thread monitor([&] {
-    try_realtime();
-    std::int64_t next = monotonic_us();
-    while (!done.load()) {
-      next += 1000;
-      timespec ts{static_cast<time_t>(next / 1'000'000), static_cast<long>(next % 1'000'000) * 1000};
-      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
-      const std::int64_t late = monotonic_us() - next;
-      if (late > stall_us.load()) stall_us.store(late);
-      if (late > 1000) next = monotonic_us();
-    }
-  });
+  StallMonitor monitor;
   std::thread controller_thread([&] {
     controller_realtime = try_realtime();
     run.controller = controller.run();
@@ -100,17 +52,11 @@ PairRun run_pair(LoopbackDaemon& daemon, sim::SimulatedController& controller, c
   });
   daemon_thread.join();
   controller_thread.join();
-  done = true;
-  monitor.join();
+  const std::int64_t stall_us = monitor.stop();
   run.realtime = run.realtime && controller_realtime;
   // A stall may hit one thread only (one vCPU): the loops' own lateness counts too.
-  run.host_stall_us =
-      std::max({stall_us.load(), run.controller.max_tick_late_us, daemon.record().max_loop_gap_us});
-  if (!host_was_steady(run)) {
-    std::cout << "note: " << (run.realtime ? "SCHED_FIFO" : "normal priority (SCHED_FIFO refused)")
-              << ", host stalled up to " << run.host_stall_us / 1000.0
-              << " ms: timing checks allow the misses that explains\n";
-  }
+  run.host_stall_us = std::max({stall_us, run.controller.max_tick_late_us, daemon.record().max_loop_gap_us});
+  report_unsteady_host(run);
   run.final_q = controller.servo().q();
   return run;
 }
