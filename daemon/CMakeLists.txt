@@ -1,5 +1,5 @@
-# The process layer. For now: the configuration (yaml-cpp, strict validation, qhull for known obstacles).
-# The real-time daemon cellguardd arrives with its issue.
+# The process layer: configuration (yaml-cpp, strict validation, qhull for known obstacles), real-time
+# set-up and hand-offs, supervisor, recorder and the cellguardd executable.
 add_library(cellguard_config STATIC
   config/cell_config.cpp
   config/convex_hull.cpp
@@ -9,3 +9,9 @@ target_include_directories(cellguard_config PUBLIC "${CMAKE_SOURCE_DIR}")
 target_link_libraries(cellguard_config PUBLIC cellguard_control yaml-cpp PRIVATE cellguard_flags PkgConfig::QHULL)
 target_compile_definitions(cellguard_config PRIVATE
   CELLGUARD_DEFAULT_CONFIG="${CMAKE_SOURCE_DIR}/config/cellguard.yaml")
+
+foreach(part handoff rt supervisor recorder runtime)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt" AND NOT part IN_LIST CELLGUARD_EXCLUDE_PARTS)
+    add_subdirectory(${part})
+  endif()
+endforeach()

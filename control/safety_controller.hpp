@@ -1,0 +1,100 @@
+#pragma once
+
+#include <array>
+
+#include "control/cell_model.hpp"
+#include "control/cycle.hpp"
+#include "control/detection.hpp"
+#include "control/kinematics.hpp"
+#include "control/task_trajectory.hpp"
+#include "control/wire_model.hpp"
+
+// The safety controller of the paper's Sec. IV (DESIGN.md section 4): evasion by virtual impedance, task
+// release, prioritised CLIK, recovery, reference limiting and the safety overrides, one cycle at a time.
+namespace cellguard::control {
+
+// Which rows of the TCP Jacobian (vx vy vz wx wy wz) form a task.
+using TaskRows = std::array<bool, 6>;
+
+struct ControllerParams {
+  double period_s = 0.004;  // control period (250 Hz)
+
+  // Evasion (14)-(16): diagonal virtual mass and damping per joint.
+  JointVector mass = JointVector::Constant(0.05);
+  JointVector damping = JointVector::Constant(1.0);
+
+  // Task release (19)(21), thresholds on CDF_n with the paper's unit constants.
+  double delta_th = 11.5;
+  double epsilon = 0.15;
+  double delta_th_f = 7.5;
+  double epsilon_f = 0.25;
+
+  // Prioritised CLIK (20)(22).
+  TaskRows high_rows{true, true, true, false, false, false};  // tool position
+  TaskRows low_rows{false, false, false, true, true, true};   // tool orientation
+  double k_high = 1.0;                 // 1/s
+  double k_low = 10.0;                 // 1/s
+  double damping_lambda = 0.05;        // damped least squares, largest damping near singularities
+  double singular_threshold = 0.05;    // smallest singular value below which damping is applied
+
+  // Recovery phase and the approach from the start-up pose.
+  MotionLimits recovery;
+
+  // Reference limiting: the URDF's position and velocity limits, and these accelerations (rad/s^2).
+  JointVector max_acceleration = JointVector::Constant(10.0);
+  double velocity_scale = 1.0;        // fraction of the URDF velocity limits the reference may use
+  double position_margin = 0.01;      // rad kept from the URDF position limits
+
+  // Safety overrides.
+  double sensor_stale_s = 0.008;      // 2 sensor periods
+  double robot_stale_s = 0.008;       // hold the reference when the robot state is older
+  int max_consecutive_overruns = 3;
+  double stop_clear_s = 1.0;          // a cleared cause must stay clear this long before resuming
+};
+
+// An immutable configuration snapshot: swapped as a whole at a cycle boundary.
+struct ControllerConfig {
+  CellModel cell;
+  ControllerParams params;
+  TaskTrajectory task;
+};
+
+// Everything the controller carries from one cycle to the next. A value type: copying it (or logging
+// it) captures the controller completely.
+struct ControllerState {
+  bool initialised = false;
+  JointVector q_ref = JointVector::Zero();
+  JointVector qd_ref = JointVector::Zero();
+  JointVector qd_evasion = JointVector::Zero();  // admittance filter state (16)
+  TaskPhase phase = TaskPhase::kApproach;
+  double task_time_s = 0.0;
+  TaskPose suspended_at;  // x_d,s
+  PoseMove recovery_move;
+  double recovery_time_s = 0.0;
+  OverrideReason stop_reason = OverrideReason::kNone;
+  int stop_spot = -1;
+  double stop_clear_since_s = -1.0;  // time the stop's causes were last seen clear, -1: not clear
+};
+
+// The work buffers of the model/data split: sized once, overwritten every cycle, no meaning across
+// cycles. step() is a pure function of (config, input, state): the same arguments give bit-identical
+// results.
+class SafetyController {
+ public:
+  SafetyController() = default;
+
+  // Starts bumpless at the measured pose: q_ref = q, at rest, phase kApproach.
+  static void reset(ControllerState& state, const JointVector& q_measured) noexcept;
+
+  // One control cycle. Does not allocate, throw or touch anything outside its arguments and buffers.
+  void step(const ControllerConfig& config, const CycleInput& input, ControllerState& state,
+            CycleOutput& output) noexcept;
+
+ private:
+  KinematicsData measured_;   // at the measured q, qd: danger field and evasion Jacobians
+  KinematicsData commanded_;  // at q_ref: the CLIK loop
+  WireSegments segments_;
+  DetectionResult detection_;
+};
+
+}  // namespace cellguard::control
