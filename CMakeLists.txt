@@ -24,6 +24,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/lib")
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/lib")
 
+include(GNUInstallDirs)
 include(cmake/CompilerFlags.cmake)
 include(cmake/Dependencies.cmake)
 include(cmake/BuildInfo.cmake)
@@ -32,6 +33,10 @@ add_subdirectory(control)
 add_subdirectory(drivers)
 add_subdirectory(daemon)
 add_subdirectory(tools)
+
+# Installation and the Debian package; after the targets so that the rules see which executables exist.
+include(cmake/Install.cmake)
+include(cmake/Packaging.cmake)
 
 if(CELLGUARD_BUILD_TESTS)
   enable_testing()

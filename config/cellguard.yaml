@@ -34,3 +34,71 @@ obstacles:
   - name: box_table
     vertices: [[0.30, 0.25, 0.0], [0.70, 0.25, 0.0], [0.70, 0.65, 0.0], [0.30, 0.65, 0.0],
                [0.30, 0.25, 0.30], [0.70, 0.25, 0.30], [0.70, 0.65, 0.30], [0.30, 0.65, 0.30]]
+
+# The daemon (cellguardd). Every key is optional; the values below are the defaults for the simulated cell
+# (but for the scenario: without one the cell has no people). config/cell-pc.yaml shows the real cell PC.
+daemon:
+  threads:                     # SCHED_FIFO priority 1-99, cpu -1 = any, stack_size in bytes (or KiB, MiB)
+    link:     {priority: 80, cpu: -1, stack_size: 256KiB}   # decodes state k first ...
+    control:  {priority: 75, cpu: -1, stack_size: 256KiB}   # ... then the cycle answers it
+    sensor:   {priority: 70, cpu: -1, stack_size: 256KiB}
+    recorder: {cpu: -1}        # an ordinary thread: no priority
+  allow_degraded: true         # without real-time privileges, run with ordinary scheduling (default:
+                               # true for the simulated and replay sources, false for comedi)
+  lock_memory: true            # mlockall before the real-time threads start
+  link:
+    protocol: orca             # orca (LabComm over UDP) or egm (ABB EGM; default bind_port 6511)
+    bind_address: 127.0.0.1    # cellguard sim-controller plays the IRC5 on loopback
+    bind_port: 6510
+    peer_address: 127.0.0.1    # datagrams from other addresses are dropped
+    peer_port: 0               # 0: any source port
+    period: 0.004              # s, the controller's clock (250 Hz)
+    comm_timeout: 0.020        # s without a state: controlled stop, fault "comm timeout"
+    hold_periods: 2            # missing states for which the last reference is held
+    max_bad_in_a_row: 3        # malformed / wrong-session / non-finite datagrams in a row: fault
+  daq:
+    source: simulated          # comedi, simulated or replay
+    channels: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19]
+    sample_period: 0.004       # s (250 Hz)
+    scenario: scenarios/pick-and-place.yaml   # people and objects of the simulated cell
+  control_socket:
+    path: /run/cellguard/cellguard.sock
+    mode: "0660"               # owner and group cellguard
+  recorder:
+    # folder: logs            # default: $LOGS_DIRECTORY (systemd), else ./cellguard-logs
+    max_file_size: 64MiB       # then the next file starts
+    files_kept: 20             # older files are deleted
+    ring_capacity: 8192        # records buffered between the control and the recorder thread (2^n)
+  watchdog:
+    enabled: true              # systemd's watchdog (WatchdogSec=), when the unit sets one
+
+# Safety controller (paper Sec. IV; values of Sec. VI). Optional: a key left out keeps its built-in default.
+controller:
+  period: 0.004                # s, control period (250 Hz, the EGM rate)
+  # Evasion (14)-(16): diagonal virtual mass and damping, one number for all joints or a list of six.
+  mass: 0.05
+  damping: 1.0
+  # Task release on CDF_n (19)(21): the orientation is released between delta_th_f (1 -/+ epsilon_f), the
+  # position between delta_th (1 -/+ epsilon); delta_th_f (1 + epsilon_f) must not exceed delta_th (1 - epsilon).
+  delta_th: 11.5
+  epsilon: 0.15
+  delta_th_f: 7.5
+  epsilon_f: 0.25
+  # Prioritised CLIK (20)(22): rows of the tool Jacobian by name (x y z rx ry rz) and their gains (1/s).
+  high_rows: [x, y, z]         # tool position
+  low_rows: [rx, ry, rz]       # tool orientation
+  k_high: 1.0
+  k_low: 10.0
+  damping_lambda: 0.05         # damped least squares near singularities
+  singular_threshold: 0.05     # smallest singular value below which damping is applied
+  # Return to the suspended reference after an evasion, and the approach from the start-up pose.
+  recovery: {linear_speed: 0.25, linear_accel: 0.5, angular_speed: 0.5, angular_accel: 1.0}
+  # Reference limiting: the URDF's position and velocity limits plus these.
+  max_acceleration: 10.0       # rad/s^2, per joint or a list of six
+  velocity_scale: 1.0          # fraction of the URDF velocity limits
+  position_margin: 0.01        # rad kept from the URDF position limits
+  # Safety overrides.
+  sensor_stale: 0.008          # s, 2 sensor periods
+  robot_stale: 0.008           # s, hold the reference when the robot state is older
+  max_consecutive_overruns: 3
+  stop_clear: 1.0              # s a cleared cause must stay clear before the robot resumes

@@ -1,11 +1,19 @@
 # The math layer: pure, deterministic, allocation-free after set-up. Depends on Eigen and urdfdom only.
 add_library(cellguard_control STATIC
+  cycle.cpp
+  damped_pseudoinverse.cpp
   danger_field.cpp
   detection.cpp
+  evasion.cpp
   gauss_legendre.cpp
   kinematics.cpp
   point_filters.cpp
+  prioritized_clik.cpp
+  reference_limiter.cpp
   robot_model.cpp
+  safety_controller.cpp
+  task_release.cpp
+  task_trajectory.cpp
   wire_model.cpp
   "${CMAKE_BINARY_DIR}/generated/build_info.cpp"
 )

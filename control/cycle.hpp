@@ -21,12 +21,12 @@ enum class DangerLevel : std::uint8_t {
 // Why a protective stop (or a hold) is active. kNone: the controller runs normally.
 enum class OverrideReason : std::uint8_t {
   kNone,
-  kSpotFault,      // a spot reports a fault (override_spot names it)
-  kSensorStale,    // the sensor frame is older than the configured limit (2 sensor periods)
-  kMinimumRange,   // a reading inside the minimum range / fold-back zone (override_spot names it)
-  kRobotStale,     // no fresh robot state: the last reference is held
+  kSpotFault,        // a spot reports a fault (override_spot names it)
+  kSensorStale,      // the sensor frame is older than the configured limit (2 sensor periods)
+  kMinimumRange,     // a reading inside the minimum range / fold-back zone (override_spot names it)
+  kRobotStale,       // no fresh robot state: the last reference is held
   kDeadlineOverrun,  // too many control deadline overruns in a row
-  kInvalidInput,   // non-finite joint values, or a spot count that does not match the configuration
+  kInvalidInput,     // non-finite joint values, or a spot count that does not match the configuration
 };
 
 // Where the task's reference generator is (paper Sec. IV-C).
@@ -77,16 +77,16 @@ struct CycleOutput {
   std::array<PointFate, kMaxSpots> fate{};
 
   // Evasion.
-  JointVector sigma = JointVector::Zero();        // eq. (15), virtual joint torques
-  JointVector qd_evasion = JointVector::Zero();   // eq. (16), admittance filter output
+  JointVector sigma = JointVector::Zero();       // eq. (15), virtual joint torques
+  JointVector qd_evasion = JointVector::Zero();  // eq. (16), admittance filter output
 
   // Task.
   TaskPhase phase = TaskPhase::kApproach;
-  double task_time_s = 0.0;                   // the task trajectory's own clock (frozen while suspended)
-  Vector3 e_pos = Vector3::Zero();            // x_d,H - x_H (m), commanded pose, base frame
-  Vector3 e_ori = Vector3::Zero();            // orientation error as a rotation vector (rad), base frame
-  Vector3 x_pos = Vector3::Zero();            // commanded tool position
-  Vector3 x_pos_desired = Vector3::Zero();    // the reference fed to the CLIK (after recovery)
+  double task_time_s = 0.0;                 // the task trajectory's own clock (frozen while suspended)
+  Vector3 e_pos = Vector3::Zero();          // x_d,H - x_H (m), commanded pose, base frame
+  Vector3 e_ori = Vector3::Zero();          // orientation error as a rotation vector (rad), base frame
+  Vector3 x_pos = Vector3::Zero();          // commanded tool position
+  Vector3 x_pos_desired = Vector3::Zero();  // the reference fed to the CLIK (after recovery)
 
   // Safety override.
   OverrideReason override_reason = OverrideReason::kNone;

@@ -6,6 +6,7 @@
 #include "control/cycle.hpp"
 #include "control/detection.hpp"
 #include "control/kinematics.hpp"
+#include "control/prioritized_clik.hpp"
 #include "control/task_trajectory.hpp"
 #include "control/wire_model.hpp"
 
@@ -32,24 +33,24 @@ struct ControllerParams {
   // Prioritised CLIK (20)(22).
   TaskRows high_rows{true, true, true, false, false, false};  // tool position
   TaskRows low_rows{false, false, false, true, true, true};   // tool orientation
-  double k_high = 1.0;                 // 1/s
-  double k_low = 10.0;                 // 1/s
-  double damping_lambda = 0.05;        // damped least squares, largest damping near singularities
-  double singular_threshold = 0.05;    // smallest singular value below which damping is applied
+  double k_high = 1.0;                                        // 1/s
+  double k_low = 10.0;                                        // 1/s
+  double damping_lambda = 0.05;      // damped least squares, largest damping near singularities
+  double singular_threshold = 0.05;  // smallest singular value below which damping is applied
 
   // Recovery phase and the approach from the start-up pose.
   MotionLimits recovery;
 
   // Reference limiting: the URDF's position and velocity limits, and these accelerations (rad/s^2).
   JointVector max_acceleration = JointVector::Constant(10.0);
-  double velocity_scale = 1.0;        // fraction of the URDF velocity limits the reference may use
-  double position_margin = 0.01;      // rad kept from the URDF position limits
+  double velocity_scale = 1.0;    // fraction of the URDF velocity limits the reference may use
+  double position_margin = 0.01;  // rad kept from the URDF position limits
 
   // Safety overrides.
-  double sensor_stale_s = 0.008;      // 2 sensor periods
-  double robot_stale_s = 0.008;       // hold the reference when the robot state is older
+  double sensor_stale_s = 0.008;  // 2 sensor periods
+  double robot_stale_s = 0.008;   // hold the reference when the robot state is older
   int max_consecutive_overruns = 3;
-  double stop_clear_s = 1.0;          // a cleared cause must stay clear this long before resuming
+  double stop_clear_s = 1.0;  // a cleared cause must stay clear this long before resuming
 };
 
 // An immutable configuration snapshot: swapped as a whole at a cycle boundary.
@@ -68,9 +69,11 @@ struct ControllerState {
   JointVector qd_evasion = JointVector::Zero();  // admittance filter state (16)
   TaskPhase phase = TaskPhase::kApproach;
   double task_time_s = 0.0;
-  TaskPose suspended_at;  // x_d,s
+  TaskPose suspended_at;    // x_d,s
+  TaskPose held_reference;  // the reference held while suspended (x_d,s when suspended while running)
   PoseMove recovery_move;
   double recovery_time_s = 0.0;
+  bool recovery_planned = false;  // recovery_move leads from the current x_d,r to x_d,s
   OverrideReason stop_reason = OverrideReason::kNone;
   int stop_spot = -1;
   double stop_clear_since_s = -1.0;  // time the stop's causes were last seen clear, -1: not clear
@@ -95,6 +98,7 @@ class SafetyController {
   KinematicsData commanded_;  // at q_ref: the CLIK loop
   WireSegments segments_;
   DetectionResult detection_;
+  PrioritizedClik clik_;
 };
 
 }  // namespace cellguard::control

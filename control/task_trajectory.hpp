@@ -57,7 +57,10 @@ struct TaskSpec {
 Vector3 orientation_error(const Quaternion& desired, const Quaternion& actual) noexcept;
 
 // One straight move from a pose to another, at rest at both ends, position and orientation synchronised
-// (both finish together) and each within its speed and acceleration limits.
+// (both finish together) and each within its speed and acceleration limits. Both follow one normalised
+// profile: raised-cosine acceleration ramps (continuous acceleration), a cruise when the speed bound is
+// reached, and the shortest duration that keeps all four bounds. The orientation turns about one fixed
+// axis, the short way round; the velocities are the exact derivatives of the sampled pose.
 class PoseMove {
  public:
   PoseMove() = default;
@@ -69,6 +72,7 @@ class PoseMove {
 
  private:
   TaskPose from_;
+  TaskPose to_;                          // returned exactly at and after the end
   Vector3 direction_ = Vector3::Zero();  // unit, or zero for no translation
   double distance_ = 0.0;
   Vector3 axis_ = Vector3::UnitZ();  // rotation axis in the base frame
@@ -80,8 +84,9 @@ class PoseMove {
 class TaskTrajectory {
  public:
   TaskTrajectory() = default;
-  // Throws std::invalid_argument for count out of [1, kMaxWaypoints], non-unit orientations, non-finite
-  // values or limits that are not > 0.
+  // Throws std::invalid_argument for count out of [1, kMaxWaypoints] (a fixed pose has exactly 1, a linear
+  // path exactly 2), orientations not unit to 1e-6 (they are normalised), non-finite values, negative
+  // dwells or limits that are not > 0.
   explicit TaskTrajectory(const TaskSpec& spec);
 
   const TaskSpec& spec() const noexcept { return spec_; }
@@ -92,8 +97,8 @@ class TaskTrajectory {
 
  private:
   TaskSpec spec_;
-  std::array<PoseMove, kMaxWaypoints> moves_{};    // move i leaves waypoint i (after its dwell)
-  std::array<double, kMaxWaypoints> start_s_{};    // when waypoint i's dwell begins
+  std::array<PoseMove, kMaxWaypoints> moves_{};  // move i leaves waypoint i (after its dwell)
+  std::array<double, kMaxWaypoints> start_s_{};  // when waypoint i's dwell begins
   double cycle_duration_ = 0.0;
 };
 

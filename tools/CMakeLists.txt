@@ -1,6 +1,11 @@
 # The `cellguard` command and its subcommands.
 include(cli/calibrate_command.cmake)
 include(cli/sim_controller_command.cmake)
+include(cli/status_command.cmake)
+include(cli/reload_command.cmake)
+include(cli/simulate_command.cmake)
+include(cli/export_command.cmake)
+include(cli/plot_command.cmake)
 
 add_library(cellguard_cli STATIC
   cli/arguments.cpp
@@ -11,4 +16,6 @@ target_link_libraries(cellguard_cli PUBLIC cellguard_config cellguard_control CL
                                     PRIVATE cellguard_flags)
 
 add_executable(cellguard cellguard.cpp)
-target_link_libraries(cellguard PRIVATE cellguard_cli cellguard_cli_calibrate cellguard_cli_sim_controller cellguard_flags)
+target_link_libraries(cellguard PRIVATE cellguard_cli cellguard_cli_calibrate cellguard_cli_sim_controller
+                                cellguard_cli_simulate cellguard_cli_status cellguard_cli_reload
+                                cellguard_cli_export cellguard_cli_plot cellguard_flags)

@@ -9,8 +9,13 @@
 #include "daemon/config/yaml_reader.hpp"
 #include "tools/cli/arguments.hpp"
 #include "tools/cli/calibrate_command.hpp"
+#include "tools/cli/export_command.hpp"
 #include "tools/cli/model_commands.hpp"
+#include "tools/cli/plot_command.hpp"
+#include "tools/cli/reload_command.hpp"
 #include "tools/cli/sim_controller_command.hpp"
+#include "tools/cli/simulate_command.hpp"
+#include "tools/cli/status_command.hpp"
 
 namespace {
 
@@ -35,6 +40,11 @@ int main(int argc, char** argv) {
   cellguard::tools::add_field_command(app);
   cellguard::tools::add_calibrate_command(app);
   cellguard::tools::add_sim_controller_command(app);
+  cellguard::tools::add_status_command(app);
+  cellguard::tools::add_reload_command(app);
+  cellguard::tools::add_simulate_command(app);
+  cellguard::tools::add_export_command(app);
+  cellguard::tools::add_plot_command(app);
 
   const auto commands = app.get_subcommands([](const CLI::App*) { return true; });
   const bool known = argc > 1 && std::any_of(commands.begin(), commands.end(),

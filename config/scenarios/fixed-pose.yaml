@@ -25,4 +25,9 @@ people:
       - {xy: [2.60, 0.40]}                         # leave
       - {xy: [2.60, 2.60]}
 
-# task: added by the robot task's issue (a fixed tool pose)
+# The tool held in front of the robot, tilted 0.4 rad forward from pointing straight down (q5 about 1.3 rad,
+# well away from the wrist singularity q5 = 0), where the board comes close both from the left and the front.
+task:
+  kind: fixed-pose
+  waypoints:
+    - {position: [0.55, 0.0, 0.60], rpy: [0.0, 2.7416, 0.0]}

@@ -27,4 +27,13 @@ people:
       - {xy: [-0.15, -0.82], speed: 0.3, pause: 3.0} # about 0.3 m
       - {xy: [-1.80, -1.80]}                        # leave behind the robot
 
-# task: added by the robot task's issue (a linear Cartesian path of the tool)
+# The tool goes back and forth along a line across the front of the robot, 0.25-0.30 m above the tables, from
+# above the pick table (right) to above the box table (left). It points down, tilted 0.4 rad outwards, so
+# the orientation turns with the path (yaw -0.66 to 0.66 rad).
+task:
+  kind: linear-path
+  cyclic: true                     # back to the first end and again
+  limits: {linear_speed: 0.25, linear_accel: 0.5, angular_speed: 0.5, angular_accel: 1.0}
+  waypoints:
+    - {position: [0.45, -0.35, 0.55], rpy: [0.0, 2.7416, -0.661], dwell: 1.0}
+    - {position: [0.45, 0.35, 0.55], rpy: [0.0, 2.7416, 0.661], dwell: 1.0}

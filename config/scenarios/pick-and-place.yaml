@@ -43,4 +43,25 @@ objects:
 
 faults: []                           # none: the experiment ran with healthy sensors
 
-# task: added by the robot task's issue (the pick-and-place cycle)
+# The cycle takes two screws in turn (x 0.57 and 0.63 of the support) and drops each into the box: down onto
+# the support from 0.15 m above it, up, across the front of the robot to 0.10 m above the box, down, up. The
+# tool points down, tilted 0.4 rad outwards (yaw towards the table) to keep the wrist well inside the reach
+# over the far pick table. One cycle is about 31 s: the robot is on its way to the box while worker-box
+# reaches in (9-12.5 s) and back at the support while worker-support does (27-32 s).
+task:
+  kind: waypoints
+  cyclic: true
+  limits: {linear_speed: 0.25, linear_accel: 0.5, angular_speed: 0.5, angular_accel: 1.0}
+  waypoints:
+    - {position: [0.57, -0.40, 0.55], rpy: [0.0, 2.7416, -0.59]}              # above the first screw
+    - {position: [0.57, -0.40, 0.40], rpy: [0.0, 2.7416, -0.59], dwell: 0.5}  # take it
+    - {position: [0.57, -0.40, 0.55], rpy: [0.0, 2.7416, -0.59]}
+    - {position: [0.50, 0.45, 0.60], rpy: [0.0, 2.7416, 0.73]}                # above the box
+    - {position: [0.50, 0.45, 0.50], rpy: [0.0, 2.7416, 0.73], dwell: 0.3}    # drop it
+    - {position: [0.50, 0.45, 0.60], rpy: [0.0, 2.7416, 0.73]}
+    - {position: [0.63, -0.40, 0.55], rpy: [0.0, 2.7416, -0.59]}              # above the second screw
+    - {position: [0.63, -0.40, 0.40], rpy: [0.0, 2.7416, -0.59], dwell: 0.5}
+    - {position: [0.63, -0.40, 0.55], rpy: [0.0, 2.7416, -0.59]}
+    - {position: [0.50, 0.45, 0.60], rpy: [0.0, 2.7416, 0.73]}
+    - {position: [0.50, 0.45, 0.50], rpy: [0.0, 2.7416, 0.73], dwell: 0.3}
+    - {position: [0.50, 0.45, 0.60], rpy: [0.0, 2.7416, 0.73]}

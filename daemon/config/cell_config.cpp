@@ -117,7 +117,8 @@ CellConfig load_cell_config(const std::string& path) {
   config.path = path;
   const YamlNode root = YamlNode::load_file(path);
   if (!root.is_map()) root.fail("the configuration must be a map");
-  root.expect_keys({"robot", "danger_field", "detection", "spots", "obstacles"});
+  // controller: read by controller_config.cpp; daemon: by daemon_config.cpp.
+  root.expect_keys({"robot", "danger_field", "detection", "spots", "obstacles", "controller", "daemon"});
 
   // Robot model.
   const YamlNode robot = root["robot"];
@@ -186,6 +187,14 @@ CellConfig load_cell_config(const std::string& path) {
 
 std::string default_config_path() {
   if (const char* env = std::getenv("CELLGUARD_CONFIG"); env && *env) return env;
+#ifdef CELLGUARD_INSTALLED_CONFIG
+  // An installed executable reads the installed configuration; one in the build tree the source tree's.
+  std::error_code error;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", error);
+  if (!error && fs::equivalent(exe.parent_path(), CELLGUARD_INSTALLED_BINDIR, error)) {
+    return CELLGUARD_INSTALLED_CONFIG;
+  }
+#endif
   return CELLGUARD_DEFAULT_CONFIG;
 }
 

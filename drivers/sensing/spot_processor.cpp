@@ -166,8 +166,11 @@ SpotReading SpotProcessor::process_spot(std::size_t spot, double raw_v, double t
   const bool fold_back = v >= cal.fold_back_v;
   const double distance = fold_back ? config_.min_range_m : cal.table.distance_at(v);
   if (fresh) {
-    // Only a step away from a detection matters; farther background changes beyond max range do not.
-    if (s.has_reference && s.reference_distance_m <= config_.max_range_m &&
+    // Only a step away from a detection that could have reached the fold-back zone since (at the same
+    // speed bound) matters: from farther away a body cannot get closer than min_range_m within one update,
+    // so a detection there that disappears (a person stepping out of the beam, a ray sliding off an edge
+    // as the robot moves) is what it looks like.
+    if (s.has_reference && s.reference_distance_m <= config_.min_range_m + max_step_m_ &&
         distance - s.reference_distance_m > max_step_m_) {
       s.jump_latched = true;
       s.jump_latched_until_s = time_s + config_.jump_latch_s;

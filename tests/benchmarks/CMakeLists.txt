@@ -2,3 +2,7 @@
 add_executable(bench_field bench_field.cpp)
 target_link_libraries(bench_field PRIVATE cellguard_config cellguard_flags benchmark::benchmark orocos-kdl)
 target_compile_definitions(bench_field PRIVATE CELLGUARD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+add_executable(bench_controller bench_controller.cpp)
+target_link_libraries(bench_controller PRIVATE cellguard_config cellguard_flags benchmark::benchmark)
+target_compile_definitions(bench_controller PRIVATE CELLGUARD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

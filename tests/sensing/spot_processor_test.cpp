@@ -260,10 +260,20 @@ TEST(SensingSpotProcessor, FarToNearIsNotAJump) {
   expect_status(r, SpotStatus::kValid, SpotReason::kNone);
 }
 
-TEST(SensingSpotProcessor, JumpFromADetectionToNothingIsAJump) {
+TEST(SensingSpotProcessor, JumpFromANearDetectionToNothingIsAJump) {
+  OneSpot spot;
+  spot.hold(volts_at(0.30), 10);
+  expect_status(spot.hold(0.30, 2), SpotStatus::kMinRange, SpotReason::kImplausibleJump);
+}
+
+TEST(SensingSpotProcessor, FarDetectionThatDisappearsIsNotAJump) {
+  // From 0.50 m nothing reaches the fold-back zone (< 0.20 m) within one sensor update at 2 m/s.
   OneSpot spot;
   spot.hold(volts_at(0.50), 10);
-  expect_status(spot.hold(0.30, 2), SpotStatus::kMinRange, SpotReason::kImplausibleJump);
+  expect_status(spot.hold(0.30, 2), SpotStatus::kNothingInRange, SpotReason::kBeyondMaxRange);
+  OneSpot near_bound;  // just within reach: 0.20 + 0.146 m
+  near_bound.hold(volts_at(0.34), 10);
+  expect_status(near_bound.hold(0.30, 2), SpotStatus::kMinRange, SpotReason::kImplausibleJump);
 }
 
 TEST(SensingSpotProcessor, ChangesBeyondMaxRangeAreNotJumps) {

@@ -2,3 +2,8 @@ cellguard_add_test(cli_test
   SOURCES cli_test.cpp
   LIBS cellguard_config nlohmann_json::nlohmann_json)
 add_dependencies(cli_test cellguard)
+
+cellguard_add_test(log_commands_test
+  SOURCES log_commands_test.cpp
+  LIBS cellguard_cyclelog)
+add_dependencies(log_commands_test cellguard)

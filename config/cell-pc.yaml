@@ -1,0 +1,79 @@
+# cellguard configuration of the real cell PC: the ABB IRB 140 with its IRC5 controller and the 20 Sharp
+# spots on an NI PCI-6071E (Comedi, /dev/comedi0). The robot, spot and calibration files are the same as
+# for the simulated cell (relative paths: installed, this file lives in /etc/cellguard next to them).
+# Use it as the service's configuration: cp /etc/cellguard/cell-pc.yaml /etc/cellguard/cellguard.yaml
+# Units are SI (m, s, rad).
+
+robot:
+  urdf: robots/irb140.urdf
+  tool_frame: tool0
+  tcp:
+    xyz: [0.0, 0.0, 0.10]
+    rpy: [0.0, 0.0, 0.0]
+
+danger_field:
+  wire_frames: [base_link, link_1, link_2, link_3, link_4, link_5, link_6, tcp]
+  skip_coincident: true
+  default_radius: 0.05
+  static_gain: 1.0
+  kinetic_gain: 1.0
+
+detection:
+  d_min: 0.20
+  self_margin: 0.03
+  obstacle_tolerance: 0.01
+
+spots: spots/irb140-20.yaml
+
+# Known obstacles of the cell (measure them in the robot's base frame).
+obstacles:
+  - name: floor
+    vertices: [[-3, -3, -0.5], [3, -3, -0.5], [3, 3, -0.5], [-3, 3, -0.5],
+               [-3, -3, 0.0], [3, -3, 0.0], [3, 3, 0.0], [-3, 3, 0.0]]
+  - name: pick_table
+    vertices: [[0.40, -0.60, 0.0], [0.80, -0.60, 0.0], [0.80, -0.20, 0.0], [0.40, -0.20, 0.0],
+               [0.40, -0.60, 0.25], [0.80, -0.60, 0.25], [0.80, -0.20, 0.25], [0.40, -0.20, 0.25]]
+  - name: box_table
+    vertices: [[0.30, 0.25, 0.0], [0.70, 0.25, 0.0], [0.70, 0.65, 0.0], [0.30, 0.65, 0.0],
+               [0.30, 0.25, 0.30], [0.70, 0.25, 0.30], [0.70, 0.65, 0.30], [0.30, 0.65, 0.30]]
+
+daemon:
+  # The real-time threads share CPU 1, which the kernel keeps free of other work (boot with isolcpus=1
+  # nohz_full=1, and move IRQs off it); the recorder and the supervisor stay on CPU 0.
+  threads:
+    link:     {priority: 80, cpu: 1, stack_size: 256KiB}
+    control:  {priority: 75, cpu: 1, stack_size: 256KiB}
+    sensor:   {priority: 70, cpu: 1, stack_size: 256KiB}
+    recorder: {cpu: 0}
+  allow_degraded: false        # without SCHED_FIFO and mlockall the daemon refuses to start
+  lock_memory: true
+  link:
+    protocol: orca
+    # The IRC5 answers on its service port at 192.168.125.1 and hands the PC an address of that network by
+    # DHCP: listen on every address and read datagrams only from the controller.
+    bind_address: 0.0.0.0
+    bind_port: 6510
+    peer_address: 192.168.125.1
+    peer_port: 0               # the controller may send from an ephemeral port
+    period: 0.004
+    comm_timeout: 0.020        # 5 periods
+    hold_periods: 2
+    max_bad_in_a_row: 3
+  daq:
+    source: comedi
+    device: /dev/comedi0
+    subdevice: 0               # analog input of the PCI-6071E
+    channels: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19]
+    aref: ground               # the Sharp outputs are referenced to ground (RSE)
+    range: [0.0, 3.0]          # volts to cover: picks the board's 0..5 V range
+    sample_period: 0.004       # hardware-timed scans, 250 Hz
+  control_socket:
+    path: /run/cellguard/cellguard.sock
+    mode: "0660"
+  recorder:
+    folder: /var/log/cellguard # the unit's LogsDirectory=
+    max_file_size: 256MiB
+    files_kept: 40
+    ring_capacity: 16384
+  watchdog:
+    enabled: true

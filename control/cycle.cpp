@@ -1,0 +1,55 @@
+#include "control/cycle.hpp"
+
+namespace cellguard::control {
+
+const char* to_string(DangerLevel level) noexcept {
+  switch (level) {
+    case DangerLevel::kLow:
+      return "low";
+    case DangerLevel::kMedium:
+      return "medium";
+    case DangerLevel::kHigh:
+      return "high";
+    case DangerLevel::kStop:
+      return "stop";
+  }
+  return "unknown";
+}
+
+const char* to_string(OverrideReason reason) noexcept {
+  switch (reason) {
+    case OverrideReason::kNone:
+      return "none";
+    case OverrideReason::kSpotFault:
+      return "spot_fault";
+    case OverrideReason::kSensorStale:
+      return "sensor_stale";
+    case OverrideReason::kMinimumRange:
+      return "minimum_range";
+    case OverrideReason::kRobotStale:
+      return "robot_stale";
+    case OverrideReason::kDeadlineOverrun:
+      return "deadline_overrun";
+    case OverrideReason::kInvalidInput:
+      return "invalid_input";
+  }
+  return "unknown";
+}
+
+const char* to_string(TaskPhase phase) noexcept {
+  switch (phase) {
+    case TaskPhase::kApproach:
+      return "approach";
+    case TaskPhase::kRunning:
+      return "running";
+    case TaskPhase::kSuspended:
+      return "suspended";
+    case TaskPhase::kRecovering:
+      return "recovering";
+    case TaskPhase::kStopped:
+      return "stopped";
+  }
+  return "unknown";
+}
+
+}  // namespace cellguard::control

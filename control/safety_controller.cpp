@@ -1,0 +1,299 @@
+#include "control/safety_controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <span>
+
+#include "control/evasion.hpp"
+#include "control/reference_limiter.hpp"
+#include "control/task_release.hpp"
+
+namespace cellguard::control {
+namespace {
+
+struct OverrideCause {
+  OverrideReason reason = OverrideReason::kNone;
+  int spot = -1;
+};
+
+bool reading_is_fault(const SpotDistance& reading) noexcept {
+  switch (reading.kind) {
+    case ReadingKind::kValid:
+      return !(std::isfinite(reading.distance) && reading.distance >= 0.0);
+    case ReadingKind::kNothingInRange:
+    case ReadingKind::kMinimumRange:
+      return false;
+    case ReadingKind::kFault:
+      return true;
+  }
+  return true;  // an unknown kind is never "no obstacle"
+}
+
+// The causes of a protective stop, most fundamental first. Called every cycle.
+OverrideCause find_override(const ControllerConfig& config, const CycleInput& input,
+                            bool joints_finite) noexcept {
+  const ControllerParams& params = config.params;
+  const int configured = static_cast<int>(config.cell.spots.spots.size());
+  if (!joints_finite || !std::isfinite(input.time_s) || input.spot_count != configured ||
+      configured > kMaxSpots) {
+    return {OverrideReason::kInvalidInput, -1};
+  }
+  if (!(input.sensor_age_s <= params.sensor_stale_s)) return {OverrideReason::kSensorStale, -1};
+  for (int i = 0; i < configured; ++i) {
+    if (reading_is_fault(input.spots[i])) return {OverrideReason::kSpotFault, i};
+  }
+  for (int i = 0; i < configured; ++i) {
+    if (input.spots[i].kind == ReadingKind::kMinimumRange) return {OverrideReason::kMinimumRange, i};
+  }
+  if (input.consecutive_overruns >= std::max(1, params.max_consecutive_overruns)) {
+    return {OverrideReason::kDeadlineOverrun, -1};
+  }
+  return {};
+}
+
+void clear_detection(int spots, DetectionResult& detection) noexcept {
+  detection.count = 0;
+  detection.cdf_n = 0.0;
+  detection.cdf_n_spot = -1;
+  detection.faults = spots;
+  for (Vector3& v : detection.link_vector) v.setZero();
+  detection.fate.fill(PointFate::kFault);
+}
+
+TaskPose tcp_pose(const KinematicsData& data) noexcept {
+  TaskPose pose;
+  pose.position = data.frame[kTcpFrame].translation();
+  pose.orientation = Quaternion(data.frame[kTcpFrame].linear());
+  pose.orientation.normalize();
+  return pose;
+}
+
+// The reference the controller was following, held when the task is suspended.
+TaskPose current_reference(const ControllerState& state, const TaskTrajectory& task,
+                           const TaskPose& commanded) noexcept {
+  switch (state.phase) {
+    case TaskPhase::kRunning:
+      return task.sample(state.task_time_s).pose;
+    case TaskPhase::kApproach:
+    case TaskPhase::kRecovering:
+      if (state.recovery_planned) return state.recovery_move.sample(state.recovery_time_s).pose;
+      return commanded;
+    case TaskPhase::kSuspended:
+      return state.held_reference;
+    case TaskPhase::kStopped:
+      return commanded;
+  }
+  return commanded;
+}
+
+ClikParams clik_params(const ControllerParams& params) noexcept {
+  ClikParams clik;
+  clik.high_rows = params.high_rows;
+  clik.low_rows = params.low_rows;
+  clik.k_high = params.k_high;
+  clik.k_low = params.k_low;
+  clik.damping.lambda_max = params.damping_lambda;
+  clik.damping.threshold = params.singular_threshold;
+  // The feedback of each task returns at most at the recovery speeds (see ClikParams).
+  clik.max_linear_correction = params.recovery.linear_speed;
+  clik.max_angular_correction = params.recovery.angular_speed;
+  return clik;
+}
+
+}  // namespace
+
+void SafetyController::reset(ControllerState& state, const JointVector& q_measured) noexcept {
+  state = ControllerState{};
+  state.initialised = true;
+  state.q_ref = q_measured;
+  state.phase = TaskPhase::kApproach;
+}
+
+void SafetyController::step(const ControllerConfig& config, const CycleInput& input, ControllerState& state,
+                            CycleOutput& output) noexcept {
+  const ControllerParams& params = config.params;
+  const CellModel& cell = config.cell;
+  const double period = params.period_s;
+  output = CycleOutput{};
+
+  const bool joints_finite = input.q.allFinite() && input.qd.allFinite();
+  if (!state.initialised) {
+    if (!input.q.allFinite()) {
+      // No pose to start bumpless from: nothing may be commanded.
+      output.hold = true;
+      output.override_reason = OverrideReason::kInvalidInput;
+      output.level = DangerLevel::kStop;
+      output.phase = TaskPhase::kStopped;
+      return;
+    }
+    reset(state, input.q);
+  }
+
+  // 1. Kinematics at the measured state: frames, wire-model segments (the Jacobians of (14) follow in 4).
+  const int configured = static_cast<int>(cell.spots.spots.size());
+  const bool readings_usable = joints_finite && input.spot_count == configured && configured <= kMaxSpots;
+  if (joints_finite) {
+    update_kinematics(cell.robot, input.q, input.qd, measured_);
+    update_wire_segments(cell.wire, measured_, segments_);
+  }
+
+  // 2.-3. Detected points, danger field, per-link vectors (8) and CDF_n.
+  if (readings_usable) {
+    evaluate_detections(
+        cell, measured_, segments_,
+        std::span<const SpotDistance>(input.spots.data(), static_cast<std::size_t>(configured)), detection_);
+  } else {
+    clear_detection(std::min(configured, kMaxSpots), detection_);
+  }
+  output.cdf_n = detection_.cdf_n;
+  output.cdf_n_spot = detection_.cdf_n_spot;
+  output.link_vector = detection_.link_vector;
+  output.detected_points = detection_.count;
+  output.fate = detection_.fate;
+
+  // 4. Evasion: virtual torques (14)(15) at the measured state, admittance filter (16).
+  output.sigma = readings_usable ? virtual_torques(measured_, cell.wire, segments_, detection_.link_vector)
+                                 : JointVector::Zero();
+  const JointVector qd_evasion =
+      admittance_step(state.qd_evasion, output.sigma, params.mass, params.damping, period);
+
+  // 5. (first half) Task release factors (19)(21).
+  const double m = release_factor(detection_.cdf_n, params.delta_th, params.epsilon);
+  const double f = release_factor(detection_.cdf_n, params.delta_th_f, params.epsilon_f);
+  output.m = m;
+  output.f = f;
+
+  // The CLIK closes its loop on the commanded pose (paper Fig. 5).
+  update_kinematics(cell.robot, state.q_ref, state.qd_ref, commanded_);
+  const TaskPose commanded = tcp_pose(commanded_);
+  output.x_pos = commanded.position;
+  const ReferenceLimits limits = make_reference_limits(cell.robot, params.velocity_scale,
+                                                       params.position_margin, params.max_acceleration);
+
+  // 8. (decided here, before a command is formed) Safety overrides: a cause latches the protective stop;
+  // it is released once every cause has stayed clear for stop_clear_s, through the recovery phase.
+  const OverrideCause cause = find_override(config, input, joints_finite);
+  if (cause.reason != OverrideReason::kNone) {
+    if (state.phase != TaskPhase::kStopped) {
+      state.suspended_at = config.task.sample(state.task_time_s).pose;  // x_d,s: the task clock is frozen
+      state.recovery_planned = false;
+      state.phase = TaskPhase::kStopped;
+    }
+    state.stop_reason = cause.reason;
+    state.stop_spot = cause.spot;
+    state.stop_clear_since_s = -1.0;
+  } else if (state.phase == TaskPhase::kStopped) {
+    if (state.stop_clear_since_s < 0.0) state.stop_clear_since_s = input.time_s;
+    if (input.time_s - state.stop_clear_since_s >= params.stop_clear_s) {
+      state.phase = TaskPhase::kRecovering;
+      state.recovery_planned = false;
+      state.stop_reason = OverrideReason::kNone;
+      state.stop_spot = -1;
+      state.stop_clear_since_s = -1.0;
+    }
+  }
+  output.task_time_s = state.task_time_s;
+
+  // No fresh robot state: hold the last reference, integrate nothing, latch nothing for this reason.
+  if (!(input.robot_state_age_s <= params.robot_stale_s)) {
+    output.hold = true;
+    output.q_ref = state.q_ref;
+    output.qd_ref.setZero();
+    const bool stopped = state.phase == TaskPhase::kStopped;
+    output.override_reason = stopped ? state.stop_reason : OverrideReason::kRobotStale;
+    output.override_spot = stopped ? state.stop_spot : -1;
+    output.level = DangerLevel::kStop;
+    output.phase = state.phase;
+    return;
+  }
+
+  if (state.phase == TaskPhase::kStopped) {
+    // Protective stop: decelerate along the path within the acceleration limits, then hold.
+    const LimitedReference braked = limit_reference(limits, period, state.q_ref, state.qd_ref,
+                                                    braking_rate(limits, period, state.qd_ref));
+    state.q_ref = braked.q;
+    state.qd_ref = braked.qd;
+    state.qd_evasion.setZero();  // the filter restarts from rest after the stop
+    output.q_ref = braked.q;
+    output.qd_ref = braked.qd;
+    output.limited = braked.limited;
+    output.override_reason = state.stop_reason;
+    output.override_spot = state.stop_spot;
+    output.level = DangerLevel::kStop;
+    output.phase = TaskPhase::kStopped;
+    return;
+  }
+
+  // 6. Suspension and recovery: choose the reference fed to the CLIK.
+  if (m < 1.0) {
+    if (state.phase != TaskPhase::kSuspended) {
+      state.held_reference = current_reference(state, config.task, commanded);
+      state.suspended_at = config.task.sample(state.task_time_s).pose;
+      state.phase = TaskPhase::kSuspended;
+    }
+  } else if (state.phase == TaskPhase::kSuspended) {
+    state.phase = TaskPhase::kRecovering;
+    state.recovery_planned = false;
+  }
+  output.phase = state.phase;
+  TaskReference reference;
+  switch (state.phase) {
+    case TaskPhase::kApproach:
+    case TaskPhase::kRecovering: {
+      if (!state.recovery_planned) {
+        // From x_d,r (the commanded pose now) to x_d,s, at the recovery limits.
+        state.suspended_at = config.task.sample(state.task_time_s).pose;
+        state.recovery_move = PoseMove(commanded, state.suspended_at, params.recovery);
+        state.recovery_time_s = 0.0;
+        state.recovery_planned = true;
+      }
+      reference = state.recovery_move.sample(state.recovery_time_s);
+      const bool arrived = state.recovery_time_s >= state.recovery_move.duration();
+      state.recovery_time_s += period;
+      if (arrived) {
+        // The task restarts where it was suspended from the next cycle on.
+        state.phase = TaskPhase::kRunning;
+        state.recovery_planned = false;
+      }
+      break;
+    }
+    case TaskPhase::kRunning:
+      reference = config.task.sample(state.task_time_s);
+      state.task_time_s += period;
+      break;
+    case TaskPhase::kSuspended:
+    case TaskPhase::kStopped:
+      reference.pose = state.held_reference;  // x_d = x_d,s, xd_dot = 0
+      break;
+  }
+
+  // 5. (second half) Prioritised CLIK with the release factors.
+  ClikInput clik_input;
+  clik_input.jacobian = frame_jacobian(commanded_, kTcpFrame);
+  clik_input.error.head<3>() = reference.pose.position - commanded.position;
+  clik_input.error.tail<3>() = orientation_error(reference.pose.orientation, commanded.orientation);
+  clik_input.velocity.head<3>() = reference.linear_velocity;
+  clik_input.velocity.tail<3>() = reference.angular_velocity;
+  clik_input.evasion = qd_evasion;
+  clik_input.m = m;
+  clik_input.f = f;
+  ClikOutput clik_output;
+  clik_.compute(clik_params(params), clik_input, clik_output);
+
+  // 7. Reference limiting.
+  const LimitedReference limited = limit_reference(limits, period, state.q_ref, state.qd_ref, clik_output.qd);
+  state.q_ref = limited.q;
+  state.qd_ref = limited.qd;
+  state.qd_evasion = qd_evasion;
+
+  output.q_ref = limited.q;
+  output.qd_ref = limited.qd;
+  output.limited = limited.limited;
+  output.qd_evasion = qd_evasion;
+  output.e_pos = clik_input.error.head<3>();
+  output.e_ori = clik_input.error.tail<3>();
+  output.x_pos_desired = reference.pose.position;
+  output.level = classify_danger(m, f, false);
+}
+
+}  // namespace cellguard::control

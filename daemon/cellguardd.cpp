@@ -1,0 +1,65 @@
+// cellguardd: the safety-control daemon of the robot cell (DESIGN.md). Everything happens in
+// runtime::Daemon; this file only turns the command line and the failures into messages and exit codes.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <iostream>
+#include <string>
+
+#include "control/build_info.hpp"
+#include "control/robot_model.hpp"
+#include "daemon/config/cell_config.hpp"
+#include "daemon/config/yaml_reader.hpp"
+#include "daemon/runtime/daemon.hpp"
+#include "daemon/supervisor/control_server.hpp"
+#include "drivers/cyclelog/log_error.hpp"
+#include "drivers/udp/udp_socket.hpp"
+
+namespace {
+
+// Exit codes (also in the README): 0 clean stop, 1 other failure, 2 bad command line or configuration,
+// 3 real-time set-up refused, 4 device or socket unavailable.
+constexpr int kExitFailure = 1;
+constexpr int kExitConfig = 2;
+constexpr int kExitDevice = 4;
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"cellguardd: safety control of a robot cell with a distributed distance sensor"};
+  std::string config_path = cellguard::config::default_config_path();
+  app.add_option("--config", config_path, "configuration file")->capture_default_str();
+  app.set_version_flag("--version", [] {
+    const auto& b = cellguard::build_info();
+    return std::string("cellguardd ") + b.version + " (commit " + b.git_commit + ")";
+  });
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    cellguard::runtime::DaemonOptions options;
+    options.config_path = config_path;
+    cellguard::runtime::Daemon daemon(options);
+    return daemon.run();
+  } catch (const cellguard::config::ConfigError& e) {
+    std::cerr << "cellguardd: configuration: " << e.what() << '\n';
+    return kExitConfig;
+  } catch (const cellguard::control::ModelError& e) {
+    std::cerr << "cellguardd: robot model: " << e.what() << '\n';
+    return kExitConfig;
+  } catch (const cellguard::udp::UdpError& e) {
+    std::cerr << "cellguardd: link: " << e.what() << '\n';
+    return kExitDevice;
+  } catch (const cellguard::supervisor::ControlServerError& e) {
+    std::cerr << "cellguardd: control socket: " << e.what() << '\n';
+    return kExitDevice;
+  } catch (const cellguard::cyclelog::LogError& e) {
+    std::cerr << "cellguardd: log: " << e.what() << '\n';
+    return kExitDevice;
+  } catch (const std::exception& e) {
+    std::cerr << "cellguardd: " << e.what() << '\n';
+    return kExitFailure;
+  }
+}

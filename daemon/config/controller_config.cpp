@@ -1,0 +1,180 @@
+#include "daemon/config/controller_config.hpp"
+
+#include <array>
+#include <string>
+
+#include "daemon/config/cell_config.hpp"
+#include "daemon/config/task_config.hpp"
+
+namespace cellguard::config {
+namespace {
+
+using control::JointVector;
+using control::kNumJoints;
+using control::TaskRows;
+
+constexpr std::array<const char*, 6> kRowNames{"x", "y", "z", "rx", "ry", "rz"};
+
+double read_positive(const YamlNode& node) {
+  const double value = node.as_double();
+  if (!(value > 0.0)) node.fail("must be > 0, got " + node.as_string());
+  return value;
+}
+
+// A number for every joint, or a list of six.
+JointVector read_per_joint_positive(const YamlNode& node) {
+  JointVector values;
+  if (node.is_sequence()) {
+    if (node.size() != static_cast<std::size_t>(kNumJoints)) {
+      node.fail("must be a number or a list of " + std::to_string(kNumJoints) + " numbers, has " +
+                std::to_string(node.size()));
+    }
+    for (int j = 0; j < kNumJoints; ++j) values[j] = read_positive(node.at(static_cast<std::size_t>(j)));
+  } else {
+    values.setConstant(read_positive(node));
+  }
+  return values;
+}
+
+double read_open_unit(const YamlNode& node) {
+  const double value = node.as_double();
+  if (!(value > 0.0 && value < 1.0)) node.fail("must be in (0, 1), got " + node.as_string());
+  return value;
+}
+
+TaskRows read_rows(const YamlNode& node) {
+  TaskRows rows{};
+  if (!node.is_sequence()) node.fail("must be a list of row names (x, y, z, rx, ry, rz)");
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    const YamlNode entry = node.at(i);
+    const std::string name = entry.as_string();
+    int row = -1;
+    for (int r = 0; r < 6; ++r) {
+      if (name == kRowNames[static_cast<std::size_t>(r)]) row = r;
+    }
+    if (row < 0) entry.fail("unknown row '" + name + "' (expected one of: x, y, z, rx, ry, rz)");
+    if (rows[static_cast<std::size_t>(row)]) entry.fail("row '" + name + "' is given twice");
+    rows[static_cast<std::size_t>(row)] = true;
+  }
+  return rows;
+}
+
+// The node that a cross-check's message should point at: the key when given, else the section.
+YamlNode key_or_section(const YamlNode& section, const std::string& key) {
+  return section.has(key) ? section[key] : section;
+}
+
+void check_not_shorter_than_period(const YamlNode& section, const char* key, double value, double period) {
+  if (value >= period) return;
+  const std::string limit = "must be >= the period (" + std::to_string(period) + " s)";
+  if (section.has(key)) section[key].fail(limit + ", got " + std::to_string(value));
+  section.fail(std::string(key) + " (default " + std::to_string(value) + " s) " + limit);
+}
+
+}  // namespace
+
+const char* task_row_name(int row) {
+  return row >= 0 && row < 6 ? kRowNames[static_cast<std::size_t>(row)] : "?";
+}
+
+control::ControllerParams read_controller_params(const YamlNode& c) {
+  c.expect_keys({"period",
+                 "mass",
+                 "damping",
+                 "delta_th",
+                 "epsilon",
+                 "delta_th_f",
+                 "epsilon_f",
+                 "high_rows",
+                 "low_rows",
+                 "k_high",
+                 "k_low",
+                 "damping_lambda",
+                 "singular_threshold",
+                 "recovery",
+                 "max_acceleration",
+                 "velocity_scale",
+                 "position_margin",
+                 "sensor_stale",
+                 "robot_stale",
+                 "max_consecutive_overruns",
+                 "stop_clear"});
+  control::ControllerParams p;
+  if (c.has("period")) p.period_s = c["period"].as_double_in(0.0005, 0.1);
+
+  if (c.has("mass")) p.mass = read_per_joint_positive(c["mass"]);
+  if (c.has("damping")) p.damping = read_per_joint_positive(c["damping"]);
+
+  if (c.has("delta_th")) p.delta_th = read_positive(c["delta_th"]);
+  if (c.has("epsilon")) p.epsilon = read_open_unit(c["epsilon"]);
+  if (c.has("delta_th_f")) p.delta_th_f = read_positive(c["delta_th_f"]);
+  if (c.has("epsilon_f")) p.epsilon_f = read_open_unit(c["epsilon_f"]);
+  // Table I: m < 1 with f > 0 would release the position task while the orientation task is still held,
+  // and "m < 1, f = 1" is the impossible case. So f must have reached 0 before m starts to fall.
+  const double f_zero_at = p.delta_th_f * (1.0 + p.epsilon_f);
+  const double m_falls_at = p.delta_th * (1.0 - p.epsilon);
+  if (f_zero_at > m_falls_at) {
+    key_or_section(c, c.has("delta_th_f") ? "delta_th_f" : "delta_th")
+        .fail(
+            "the orientation release must end before the position release begins: delta_th_f * (1 + "
+            "epsilon_f) = " +
+            std::to_string(f_zero_at) +
+            " must be <= delta_th * (1 - epsilon) = " + std::to_string(m_falls_at));
+  }
+
+  if (c.has("high_rows")) p.high_rows = read_rows(c["high_rows"]);
+  if (c.has("low_rows")) p.low_rows = read_rows(c["low_rows"]);
+  bool any_high = false;
+  for (int r = 0; r < 6; ++r) {
+    const auto k = static_cast<std::size_t>(r);
+    any_high = any_high || p.high_rows[k];
+    if (p.high_rows[k] && p.low_rows[k]) {
+      key_or_section(c, c.has("low_rows") ? "low_rows" : "high_rows")
+          .fail(std::string("row '") + kRowNames[k] + "' is in both high_rows and low_rows");
+    }
+  }
+  if (!any_high) key_or_section(c, "high_rows").fail("the high-priority task needs at least one row");
+
+  if (c.has("k_high")) p.k_high = read_positive(c["k_high"]);
+  if (c.has("k_low")) p.k_low = read_positive(c["k_low"]);
+  if (c.has("damping_lambda")) p.damping_lambda = c["damping_lambda"].as_double_in(0.0, 1.0);
+  if (c.has("singular_threshold")) p.singular_threshold = c["singular_threshold"].as_double_in(0.0, 1.0);
+
+  if (c.has("recovery")) p.recovery = read_motion_limits(c["recovery"], p.recovery);
+
+  if (c.has("max_acceleration")) p.max_acceleration = read_per_joint_positive(c["max_acceleration"]);
+  if (c.has("velocity_scale")) {
+    const YamlNode node = c["velocity_scale"];
+    p.velocity_scale = node.as_double_in(0.0, 1.0);
+    if (!(p.velocity_scale > 0.0)) node.fail("must be in (0, 1], got " + node.as_string());
+  }
+  if (c.has("position_margin")) p.position_margin = c["position_margin"].as_double_in(0.0, 0.5);
+
+  // Staleness limits shorter than a period would stop the robot every cycle.
+  if (c.has("sensor_stale")) p.sensor_stale_s = read_positive(c["sensor_stale"]);
+  if (c.has("robot_stale")) p.robot_stale_s = read_positive(c["robot_stale"]);
+  check_not_shorter_than_period(c, "sensor_stale", p.sensor_stale_s, p.period_s);
+  check_not_shorter_than_period(c, "robot_stale", p.robot_stale_s, p.period_s);
+  if (c.has("max_consecutive_overruns")) {
+    p.max_consecutive_overruns = c["max_consecutive_overruns"].as_int_in(1, 1000);
+  }
+  if (c.has("stop_clear")) p.stop_clear_s = c["stop_clear"].as_double_in(0.0, 60.0);
+  return p;
+}
+
+control::ControllerParams load_controller_params(const std::string& cell_config_path) {
+  const YamlNode root = YamlNode::load_file(cell_config_path);
+  if (!root.is_map()) root.fail("the configuration must be a map");
+  return root.has("controller") ? read_controller_params(root["controller"]) : control::ControllerParams{};
+}
+
+control::ControllerConfig load_controller_config(const std::string& cell_config_path,
+                                                 const std::string& scenario_path) {
+  control::ControllerConfig config;
+  config.cell = load_cell_config(cell_config_path).cell;
+  config.params = load_controller_params(cell_config_path);
+  config.task = control::TaskTrajectory(load_task_spec(scenario_path));
+  return config;
+}
+
+}  // namespace cellguard::config

@@ -1,0 +1,26 @@
+#pragma once
+
+#include <string>
+
+#include "control/safety_controller.hpp"
+#include "daemon/config/yaml_reader.hpp"
+
+// The safety controller's parameters (optional section `controller:` of config/cellguard.yaml; defaults:
+// control::ControllerParams, the paper's Sec. VI values) and the whole controller configuration of a run:
+// cell model + parameters + the scenario's task. Errors are ConfigError("file:line: controller.key: why").
+namespace cellguard::config {
+
+// The `controller:` map. Keys left out keep their ControllerParams defaults.
+control::ControllerParams read_controller_params(const YamlNode& controller);
+
+// The `controller:` section of a cell configuration file; all defaults when the file has none.
+control::ControllerParams load_controller_params(const std::string& cell_config_path);
+
+// Cell model and controller parameters from the cell configuration file, task from the scenario file.
+control::ControllerConfig load_controller_config(const std::string& cell_config_path,
+                                                 const std::string& scenario_path);
+
+// Task rows by name: x y z (tool position), rx ry rz (tool orientation), as in the Jacobian's rows.
+const char* task_row_name(int row);
+
+}  // namespace cellguard::config

@@ -1,0 +1,320 @@
+#include "daemon/config/daemon_config.hpp"
+
+#include <arpa/inet.h>
+#include <sys/un.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <stdexcept>
+
+#include "daemon/config/yaml_reader.hpp"
+
+namespace cellguard::config {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kMaxDaqChannels = 32;  // daq::kMaxChannels
+constexpr std::uint64_t kKiB = 1024;
+
+fs::path relative_to_file(const std::string& value, const std::string& file) {
+  fs::path p(value);
+  if (p.is_relative()) p = fs::absolute(fs::path(file).parent_path() / p);
+  return p.lexically_normal();
+}
+
+std::string existing_file(const YamlNode& node, const std::string& file) {
+  const std::string value = node.as_string();
+  if (value.empty()) node.fail("must not be empty");
+  const fs::path p = relative_to_file(value, file);
+  if (!fs::is_regular_file(p)) node.fail("file '" + p.string() + "' not found");
+  return p.string();
+}
+
+// A size in bytes: an integer, or a number with the suffix KiB, MiB or GiB ("64MiB").
+std::uint64_t read_size(const YamlNode& node, std::uint64_t lo, std::uint64_t hi) {
+  const std::string text = node.as_string();
+  std::size_t used = 0;
+  double number = 0.0;
+  try {
+    number = std::stod(text, &used);
+  } catch (const std::exception&) {
+    node.fail("'" + text + "' is not a size (bytes, or a number with KiB, MiB or GiB)");
+  }
+  std::string suffix = text.substr(used);
+  while (!suffix.empty() && suffix.front() == ' ') suffix.erase(0, 1);
+  double scale = 1.0;
+  if (suffix == "KiB") {
+    scale = static_cast<double>(kKiB);
+  } else if (suffix == "MiB") {
+    scale = static_cast<double>(kKiB * kKiB);
+  } else if (suffix == "GiB") {
+    scale = static_cast<double>(kKiB * kKiB * kKiB);
+  } else if (!suffix.empty()) {
+    node.fail("'" + text + "' is not a size (bytes, or a number with KiB, MiB or GiB)");
+  }
+  const double bytes = number * scale;
+  if (!std::isfinite(bytes) || bytes != std::floor(bytes))
+    node.fail("'" + text + "' is not a whole number of bytes");
+  if (bytes < static_cast<double>(lo) || bytes > static_cast<double>(hi)) {
+    node.fail(text + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "] bytes");
+  }
+  return static_cast<std::uint64_t>(bytes);
+}
+
+std::string ipv4_address(const YamlNode& node) {
+  const std::string text = node.as_string();
+  in_addr parsed{};
+  if (inet_pton(AF_INET, text.c_str(), &parsed) != 1) node.fail("'" + text + "' is not an IPv4 address");
+  return text;
+}
+
+// File modes are octal: 0660, "0660" or 0o660.
+unsigned file_mode(const YamlNode& node) {
+  std::string text = node.as_string();
+  if (text.rfind("0o", 0) == 0) text.erase(0, 2);
+  if (text.empty() || text.size() > 4 || text.find_first_not_of("01234567") != std::string::npos) {
+    node.fail("'" + node.as_string() + "' is not an octal file mode (like 0660)");
+  }
+  const unsigned mode = static_cast<unsigned>(std::stoul(text, nullptr, 8));
+  if (mode > 0777) node.fail("'" + node.as_string() + "': only permission bits (at most 0777)");
+  if ((mode & 0600) != 0600)
+    node.fail("'" + node.as_string() + "': the owner (the daemon) needs read and write");
+  if ((mode & 0002) != 0) {
+    node.fail("'" + node.as_string() + "': others must not write (anyone could reload the configuration)");
+  }
+  return mode;
+}
+
+void read_thread(const YamlNode& node, ThreadSettings& thread, bool real_time) {
+  if (real_time) {
+    node.expect_keys({"priority", "cpu", "stack_size"});
+    if (node.has("priority")) thread.priority = node["priority"].as_int_in(1, 99);
+  } else {
+    // The recorder writes files: it must never compete with the real-time threads.
+    node.expect_keys({"cpu", "stack_size"});
+  }
+  if (node.has("cpu")) thread.cpu = node["cpu"].as_int_in(-1, 1023);
+  if (node.has("stack_size")) {
+    thread.stack_size = static_cast<std::size_t>(read_size(node["stack_size"], 64 * kKiB, 64 * kKiB * kKiB));
+  }
+}
+
+void read_threads(const YamlNode& node, ThreadsSettings& threads) {
+  node.expect_keys({"sensor", "link", "control", "recorder"});
+  if (node.has("sensor")) read_thread(node["sensor"], threads.sensor, true);
+  if (node.has("link")) read_thread(node["link"], threads.link, true);
+  if (node.has("control")) read_thread(node["control"], threads.control, true);
+  if (node.has("recorder")) read_thread(node["recorder"], threads.recorder, false);
+}
+
+void read_link(const YamlNode& node, LinkSettings& link) {
+  node.expect_keys({"protocol", "bind_address", "bind_port", "peer_address", "peer_port", "period",
+                    "comm_timeout", "hold_periods", "max_bad_in_a_row"});
+  if (node.has("protocol")) {
+    const std::string protocol = node["protocol"].as_string();
+    if (protocol == "orca") {
+      link.protocol = LinkProtocol::orca;
+    } else if (protocol == "egm") {
+      link.protocol = LinkProtocol::egm;
+      link.bind_port = 6511;  // the usual EGM port (docs/protocol.md)
+    } else {
+      node["protocol"].fail("'" + protocol + "' is not a protocol (orca, egm)");
+    }
+  }
+  if (node.has("bind_address")) link.bind_address = ipv4_address(node["bind_address"]);
+  if (node.has("bind_port"))
+    link.bind_port = static_cast<std::uint16_t>(node["bind_port"].as_int_in(1, 65535));
+  if (node.has("peer_address")) link.peer_address = ipv4_address(node["peer_address"]);
+  if (node.has("peer_port"))
+    link.peer_port = static_cast<std::uint16_t>(node["peer_port"].as_int_in(0, 65535));
+  if (node.has("period")) link.period = node["period"].as_double_in(0.001, 0.1);
+  if (node.has("comm_timeout")) {
+    link.comm_timeout = node["comm_timeout"].as_double_in(0.0, 1.0);
+    if (link.timeout_periods() < 2) node["comm_timeout"].fail("must be at least 2 periods");
+  } else if (link.timeout_periods() < 2) {
+    node["period"].fail("comm_timeout (" + std::to_string(link.comm_timeout) + " s) is under 2 periods");
+  }
+  if (node.has("hold_periods")) link.hold_periods = node["hold_periods"].as_int_in(1, 1000);
+  if (link.hold_periods >= link.timeout_periods()) {
+    const YamlNode where = node.has("hold_periods") ? node["hold_periods"] : node;
+    where.fail("hold_periods (" + std::to_string(link.hold_periods) + ") must be below comm_timeout (" +
+               std::to_string(link.timeout_periods()) + " periods)");
+  }
+  if (node.has("max_bad_in_a_row")) link.max_bad_in_a_row = node["max_bad_in_a_row"].as_int_in(1, 1000);
+}
+
+void read_daq(const YamlNode& node, const std::string& file, DaqSettings& daq) {
+  node.expect_keys({"source", "device", "subdevice", "channels", "aref", "range", "sample_period", "scenario",
+                    "replay_file"});
+  if (node.has("source")) {
+    const std::string source = node["source"].as_string();
+    if (source == "comedi") {
+      daq.source = DaqSource::comedi;
+    } else if (source == "simulated") {
+      daq.source = DaqSource::simulated;
+    } else if (source == "replay") {
+      daq.source = DaqSource::replay;
+    } else {
+      node["source"].fail("'" + source + "' is not a DAQ source (comedi, simulated, replay)");
+    }
+  }
+  if (node.has("device")) {
+    daq.device = node["device"].as_string();
+    if (!fs::path(daq.device).is_absolute())
+      node["device"].fail("must be an absolute path like /dev/comedi0");
+  }
+  if (node.has("subdevice")) daq.subdevice = node["subdevice"].as_int_in(-1, 255);
+  if (node.has("channels")) {
+    const YamlNode list = node["channels"];
+    if (list.size() == 0 || list.size() > static_cast<std::size_t>(kMaxDaqChannels)) {
+      list.fail("must list 1 to " + std::to_string(kMaxDaqChannels) + " channels");
+    }
+    daq.channels.clear();
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const auto channel = static_cast<unsigned>(list.at(i).as_int_in(0, 63));
+      for (unsigned other : daq.channels) {
+        if (other == channel) list.at(i).fail("channel " + std::to_string(channel) + " is listed twice");
+      }
+      daq.channels.push_back(channel);
+    }
+  }
+  if (node.has("aref")) {
+    const std::string aref = node["aref"].as_string();
+    if (aref == "ground") {
+      daq.aref = DaqAref::ground;
+    } else if (aref == "common") {
+      daq.aref = DaqAref::common;
+    } else if (aref == "diff") {
+      daq.aref = DaqAref::diff;
+    } else {
+      node["aref"].fail("'" + aref + "' is not a reference (ground, common, diff)");
+    }
+  }
+  if (node.has("range")) {
+    const YamlNode range = node["range"];
+    if (range.is_sequence()) {
+      const std::vector<double> span = range.as_doubles(2);
+      if (span[0] < -10.0 || span[1] > 10.0 || span[0] >= span[1]) {
+        range.fail("must be [min, max] volts with -10 <= min < max <= 10");
+      }
+      daq.range_min = span[0];
+      daq.range_max = span[1];
+    } else {
+      daq.range_index = range.as_int_in(0, 255);
+    }
+  }
+  if (node.has("sample_period")) daq.sample_period = node["sample_period"].as_double_in(0.001, 0.1);
+  if (node.has("scenario")) {
+    if (daq.source != DaqSource::simulated)
+      node["scenario"].fail("only the simulated source uses a scenario");
+    daq.scenario = existing_file(node["scenario"], file);
+  }
+  if (node.has("replay_file")) {
+    if (daq.source != DaqSource::replay) node["replay_file"].fail("only the replay source reads a file");
+    daq.replay_file = existing_file(node["replay_file"], file);
+  } else if (daq.source == DaqSource::replay) {
+    node["source"].fail("the replay source needs replay_file");
+  }
+}
+
+void read_control_socket(const YamlNode& node, const std::string& file, ControlSocketSettings& socket) {
+  node.expect_keys({"path", "mode"});
+  if (node.has("path")) {
+    const std::string value = node["path"].as_string();
+    if (value.empty()) node["path"].fail("must not be empty");
+    socket.path = relative_to_file(value, file).string();
+    if (socket.path.size() >= sizeof(sockaddr_un{}.sun_path)) {
+      node["path"].fail("'" + socket.path + "' is longer than a socket path may be (" +
+                        std::to_string(sizeof(sockaddr_un{}.sun_path) - 1) + " bytes)");
+    }
+  }
+  if (node.has("mode")) socket.mode = file_mode(node["mode"]);
+}
+
+void read_recorder(const YamlNode& node, const std::string& file, RecorderSettings& recorder) {
+  node.expect_keys({"folder", "max_file_size", "files_kept", "ring_capacity"});
+  if (node.has("folder")) {
+    const std::string value = node["folder"].as_string();
+    if (value.empty()) node["folder"].fail("must not be empty");
+    recorder.folder = relative_to_file(value, file).string();
+  }
+  if (node.has("max_file_size")) {
+    recorder.max_file_size = read_size(node["max_file_size"], kKiB * kKiB, 64 * kKiB * kKiB * kKiB);
+  }
+  if (node.has("files_kept")) recorder.files_kept = node["files_kept"].as_int_in(1, 100000);
+  if (node.has("ring_capacity")) {
+    const int capacity = node["ring_capacity"].as_int_in(64, 1 << 20);
+    if ((capacity & (capacity - 1)) != 0) node["ring_capacity"].fail("must be a power of two");
+    recorder.ring_capacity = static_cast<std::size_t>(capacity);
+  }
+}
+
+std::string default_log_folder() {
+  if (const char* logs = std::getenv("LOGS_DIRECTORY"); logs && *logs) {
+    // systemd may list several folders separated by ':'; the unit names one.
+    const std::string all(logs);
+    return all.substr(0, all.find(':'));
+  }
+  return (fs::current_path() / "cellguard-logs").string();
+}
+
+}  // namespace
+
+int LinkSettings::timeout_periods() const {
+  // A tolerance keeps 0.020 / 0.004 at 5 despite rounding.
+  return static_cast<int>(std::ceil(comm_timeout / period - 1e-9));
+}
+
+DaemonConfig load_daemon_config(const std::string& path) {
+  DaemonConfig config;
+
+  const YamlNode root = YamlNode::load_file(path);
+  if (root.is_map() && root.has("daemon")) {
+    const YamlNode section = root["daemon"];
+    section.expect_keys({"threads", "allow_degraded", "lock_memory", "link", "daq", "control_socket",
+                         "recorder", "watchdog"});
+    // The DAQ first: the source decides the default of allow_degraded.
+    if (section.has("daq")) read_daq(section["daq"], path, config.daq);
+    config.allow_degraded = config.daq.source != DaqSource::comedi;
+    if (section.has("allow_degraded")) config.allow_degraded = section["allow_degraded"].as_bool();
+    if (section.has("lock_memory")) config.lock_memory = section["lock_memory"].as_bool();
+    if (section.has("threads")) read_threads(section["threads"], config.threads);
+    if (section.has("link")) read_link(section["link"], config.link);
+    if (section.has("control_socket"))
+      read_control_socket(section["control_socket"], path, config.control_socket);
+    if (section.has("recorder")) read_recorder(section["recorder"], path, config.recorder);
+    if (section.has("watchdog")) {
+      const YamlNode watchdog = section["watchdog"];
+      watchdog.expect_keys({"enabled"});
+      config.watchdog.enabled = watchdog.get_bool("enabled", config.watchdog.enabled);
+    }
+  }
+  if (config.recorder.folder.empty()) config.recorder.folder = default_log_folder();
+  return config;
+}
+
+const char* to_string(LinkProtocol protocol) {
+  switch (protocol) {
+    case LinkProtocol::orca:
+      return "orca";
+    case LinkProtocol::egm:
+      return "egm";
+  }
+  return "?";
+}
+
+const char* to_string(DaqSource source) {
+  switch (source) {
+    case DaqSource::comedi:
+      return "comedi";
+    case DaqSource::simulated:
+      return "simulated";
+    case DaqSource::replay:
+      return "replay";
+  }
+  return "?";
+}
+
+}  // namespace cellguard::config

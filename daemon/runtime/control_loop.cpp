@@ -1,0 +1,180 @@
+#include "daemon/runtime/control_loop.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "daemon/rt/monotonic_clock.hpp"
+#include "drivers/cyclelog/cycle_record_fill.hpp"
+#include "drivers/sensing/spot_distances.hpp"
+
+namespace cellguard::runtime {
+namespace {
+
+control::JointVector to_vector(const orca::JointVector& v) noexcept {
+  control::JointVector out;
+  for (int i = 0; i < control::kNumJoints; ++i) out[i] = v[static_cast<std::size_t>(i)];
+  return out;
+}
+
+orca::JointVector to_array(const control::JointVector& v) noexcept {
+  orca::JointVector out{};
+  for (int i = 0; i < control::kNumJoints; ++i) out[static_cast<std::size_t>(i)] = v[i];
+  return out;
+}
+
+constexpr double kNsToS = 1e-9;
+
+}  // namespace
+
+ControlLoop::ControlLoop(ControlLoopIo io, rt::MonotonicClock& clock, std::int64_t period_ns)
+    : io_(io), clock_(clock), period_ns_(period_ns) {}
+
+void ControlLoop::cycle() noexcept {
+  if (deadline_ns_ == 0) deadline_ns_ = clock_.now_ns() + period_ns_;
+  const bool woken = io_.state_ready.wait_until_ns(deadline_ns_);
+  const std::int64_t woke_ns = clock_.now_ns();
+  bool fresh = false;
+  if (woken && io_.robot.try_read(robot_) && robot_.sequence != last_robot_sequence_) {
+    fresh = true;
+    last_robot_sequence_ = robot_.sequence;
+  }
+  const std::int64_t release_ns = fresh ? robot_.timestamp_ns : deadline_ns_;
+  deadline_ns_ =
+      fresh ? woke_ns + period_ns_ + kDeadlineMarginNs : std::max(deadline_ns_ + period_ns_, woke_ns);
+  compute(release_ns, woke_ns, fresh);
+}
+
+void ControlLoop::compute(std::int64_t release_ns, std::int64_t woke_ns, bool fresh) noexcept {
+  // The configuration snapshot is taken once per cycle: a reload takes effect at a cycle boundary.
+  const handoff::SnapshotView<control::ControllerConfig> config = io_.config.acquire();
+  if (!config) return;
+  if (config.version != config_version_) {
+    config_version_ = config.version;
+  }
+
+  input_.time_s = static_cast<double>(woke_ns) * kNsToS;
+  if (fresh) {
+    const RobotSample& robot = robot_.value;
+    if (!has_robot_state_ || robot.session_id != session_id_) {
+      // A new session: start bumpless from where the robot is.
+      control::SafetyController::reset(state_, to_vector(robot.state.q));
+      session_id_ = robot.session_id;
+      has_robot_state_ = true;
+    }
+    input_.q = to_vector(robot.state.q);
+    input_.qd = to_vector(robot.state.qd);
+  } else {
+    ++stale_cycles_;
+    io_.stats.add_missed_messages();
+  }
+  input_.robot_state_fresh = fresh;
+  input_.robot_state_age_s =
+      has_robot_state_ ? static_cast<double>(woke_ns - robot_.value.received_ns) * kNsToS : INFINITY;
+
+  const bool has_sensor = io_.sensor.try_read(sensor_) && sensor_.valid();
+  if (has_sensor) {
+    input_.sensor_sequence = sensor_.sequence;
+    input_.sensor_age_s = static_cast<double>(woke_ns - sensor_.timestamp_ns) * kNsToS;
+    input_.spot_count = sensing::to_spot_distances(sensor_.value.frame, input_.spots);
+  } else {
+    input_.sensor_age_s = INFINITY;  // never "no obstacle": a stale frame stops the robot
+    input_.spot_count = static_cast<int>(config->cell.spots.spots.size());
+    for (auto& spot : input_.spots) spot = control::SpotDistance{};  // kFault
+  }
+  input_.consecutive_overruns = consecutive_overruns_;
+
+  if (has_robot_state_) {
+    controller_.step(*config, input_, state_, output_);
+  } else {
+    output_ = control::CycleOutput{};
+    output_.hold = true;
+    output_.level = control::DangerLevel::kStop;
+    output_.phase = control::TaskPhase::kStopped;
+  }
+
+  CommandSample command;
+  command.q_ref = to_array(output_.q_ref);
+  command.qd_ref = to_array(output_.qd_ref);
+  command.hold = output_.hold || !has_robot_state_;
+  command.answers_seq = robot_.value.state.seq;
+  command.session_id = session_id_;
+  io_.command.publish(command, clock_.now_ns());
+  if (fresh) io_.command_ready.post();
+
+  const std::int64_t done_ns = clock_.now_ns();
+  const double t = input_.time_s;
+  if (output_.override_reason != last_override_) {
+    if (last_override_ != control::OverrideReason::kNone) {
+      emit_event(t, cyclelog::EventKind::kOverrideEnd, static_cast<std::int64_t>(last_override_), -1,
+                 control::to_string(last_override_));
+    }
+    if (output_.override_reason != control::OverrideReason::kNone) {
+      emit_event(t, cyclelog::EventKind::kOverrideBegin, static_cast<std::int64_t>(output_.override_reason),
+                 output_.override_spot, control::to_string(output_.override_reason));
+    }
+    last_override_ = output_.override_reason;
+  }
+
+  cyclelog::RawInputs raw;
+  raw.cycle = static_cast<std::int64_t>(cycles_);
+  raw.counts = {sensor_.value.counts.data(), has_sensor ? sensor_.value.count : 0u};
+  raw.robot_seq = robot_.value.state.seq;
+  raw.robot_time_s = static_cast<double>(robot_.value.state.t_ctrl_us) * 1e-6;
+  raw.robot_status = robot_.value.state.status;
+  raw.min_separation_m = has_sensor ? sensor_.value.min_separation_m : std::nan("");
+  raw.compute_ns = done_ns - woke_ns;
+  raw.wakeup_latency_ns = std::max<std::int64_t>(0, woke_ns - release_ns);
+  const sensing::SensingFrame& frame = sensor_.value.frame;
+  if (!io_.records.try_push_with([&](cyclelog::CycleRecord& slot) noexcept {
+        cyclelog::fill_record(raw, input_, output_, frame, slot);
+      })) {
+    io_.stats.add_dropped_records();
+  }
+
+  ++cycles_;
+  if (cycles_ % 25 == 0 || output_.level == control::DangerLevel::kStop) {
+    ControlStatus status;
+    status.cycles = cycles_;
+    status.cdf_n = output_.cdf_n;
+    status.m = output_.m;
+    status.f = output_.f;
+    status.level = output_.level;
+    status.phase = output_.phase;
+    status.override_reason = output_.override_reason;
+    status.override_spot = output_.override_spot;
+    status.e_pos_m = output_.e_pos.norm();
+    status.e_ori_rad = output_.e_ori.norm();
+    status.robot_state_seen = has_robot_state_;
+    status.config_version = config_version_;
+    status.spot_count = static_cast<std::uint32_t>(frame.spot_count);
+    std::copy_n(frame.spots.begin(), std::min<std::size_t>(frame.spot_count, status.spots.size()),
+                status.spots.begin());
+    io_.status.publish(status, done_ns);
+  }
+  // An overrun: the cycle ended after the next one was due. N in a row stop the robot (next cycle).
+  consecutive_overruns_ = done_ns - release_ns > period_ns_ ? consecutive_overruns_ + 1 : 0;
+  io_.heartbeat.fetch_add(1, std::memory_order_relaxed);
+  io_.stats.record_cycle(release_ns, std::max<std::int64_t>(0, woke_ns - release_ns), done_ns - woke_ns,
+                         consecutive_overruns_ > 0 ? 1 : 0,
+                         static_cast<std::uint32_t>(consecutive_overruns_));
+}
+
+void ControlLoop::emit_event(double t, cyclelog::EventKind kind, std::int64_t value, int spot,
+                             const char* text) noexcept {
+  (void)io_.events.try_push_with([&](cyclelog::LogEvent& event) noexcept {
+    event.t_s = t;
+    event.kind = static_cast<std::int32_t>(kind);
+    event.value = value;
+    event.spot = spot;
+    (void)event.text.assign(
+        std::string_view(text, std::strlen(text)).substr(0, cyclelog::kEventTextCapacity));
+  });
+}
+
+void ControlLoop::run(const std::atomic<bool>& stop) noexcept {
+  while (!stop.load(std::memory_order_relaxed)) cycle();
+  io_.stats.publish(clock_.now_ns());
+}
+
+}  // namespace cellguard::runtime

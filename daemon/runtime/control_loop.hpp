@@ -1,0 +1,78 @@
+#pragma once
+
+// The control thread's loop body (DESIGN.md section 1): wakes on robot state k (or on its own 4 ms
+// deadline when none comes), takes the latest sensor frame and the current configuration snapshot, runs
+// SafetyController::step, hands the command to the link thread at once, and the record to the recorder.
+#include <atomic>
+#include <cstdint>
+
+#include "control/safety_controller.hpp"
+#include "daemon/handoff/latest_value.hpp"
+#include "daemon/handoff/snapshot.hpp"
+#include "daemon/handoff/spsc_ring.hpp"
+#include "daemon/rt/thread_stats.hpp"
+#include "daemon/runtime/handoff_types.hpp"
+#include "daemon/runtime/wake_event.hpp"
+#include "drivers/cyclelog/log_samples.hpp"
+
+namespace cellguard::rt {
+class MonotonicClock;
+}
+
+namespace cellguard::runtime {
+
+struct ControlLoopIo {
+  handoff::LatestValue<RobotSample>& robot;
+  WakeEvent& state_ready;
+  handoff::LatestValue<SensorSample>& sensor;
+  handoff::LatestValue<CommandSample>& command;
+  WakeEvent& command_ready;
+  handoff::SnapshotExchange<control::ControllerConfig>& config;
+  handoff::SpscRing<cyclelog::CycleRecord>& records;
+  handoff::SpscRing<cyclelog::LogEvent>& events;
+  handoff::LatestValue<ControlStatus>& status;
+  std::atomic<std::uint64_t>& heartbeat;  // advanced once per cycle (the watchdog's evidence)
+  rt::ThreadStatsRecorder& stats;
+};
+
+class ControlLoop {
+ public:
+  // Own deadline: the period plus this margin after the last fresh state, then every period.
+  static constexpr std::int64_t kDeadlineMarginNs = 1'000'000;
+
+  ControlLoop(ControlLoopIo io, rt::MonotonicClock& clock, std::int64_t period_ns);
+
+  // Waits for the next state or the own deadline, then runs one cycle.
+  void cycle() noexcept;
+  void run(const std::atomic<bool>& stop) noexcept;
+
+  std::uint64_t cycles() const noexcept { return cycles_; }
+  std::uint64_t stale_cycles() const noexcept { return stale_cycles_; }
+  const control::ControllerState& state() const noexcept { return state_; }
+
+ private:
+  void compute(std::int64_t release_ns, std::int64_t woke_ns, bool fresh) noexcept;
+  void emit_event(double t, cyclelog::EventKind kind, std::int64_t value, int spot,
+                  const char* text) noexcept;
+
+  ControlLoopIo io_;
+  rt::MonotonicClock& clock_;
+  std::int64_t period_ns_;
+  std::int64_t deadline_ns_ = 0;
+  control::SafetyController controller_;
+  control::ControllerState state_;
+  control::CycleInput input_;
+  control::CycleOutput output_;
+  handoff::Sample<RobotSample> robot_{};
+  handoff::Sample<SensorSample> sensor_{};
+  std::uint64_t last_robot_sequence_ = 0;
+  std::int32_t session_id_ = 0;
+  bool has_robot_state_ = false;
+  std::uint64_t cycles_ = 0;
+  std::uint64_t stale_cycles_ = 0;
+  std::uint64_t config_version_ = 0;
+  control::OverrideReason last_override_ = control::OverrideReason::kNone;
+  int consecutive_overruns_ = 0;
+};
+
+}  // namespace cellguard::runtime

@@ -1,0 +1,515 @@
+#include "daemon/runtime/daemon.hpp"
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/sinks/systemd_sink.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <optional>
+#include <stdexcept>
+#include <thread>
+
+#include "control/build_info.hpp"
+#include "daemon/config/controller_config.hpp"
+#include "daemon/config/daemon_config.hpp"
+#include "daemon/config/sensing_setup.hpp"
+#include "daemon/config/yaml_reader.hpp"
+#include "daemon/handoff/latest_value.hpp"
+#include "daemon/handoff/snapshot.hpp"
+#include "daemon/handoff/spsc_ring.hpp"
+#include "daemon/rt/monotonic_clock.hpp"
+#include "daemon/rt/realtime_setup.hpp"
+#include "daemon/rt/thread_stats.hpp"
+#include "daemon/runtime/control_loop.hpp"
+#include "daemon/runtime/handoff_types.hpp"
+#include "daemon/runtime/link_loop.hpp"
+#include "daemon/runtime/log_header.hpp"
+#include "daemon/runtime/recorder.hpp"
+#include "daemon/runtime/sensor_loop.hpp"
+#include "daemon/runtime/wake_event.hpp"
+#include "daemon/supervisor/control_protocol.hpp"
+#include "daemon/supervisor/control_server.hpp"
+#include "daemon/supervisor/reload.hpp"
+#include "daemon/supervisor/signal_set.hpp"
+#include "daemon/supervisor/supervisor_loop.hpp"
+#include "daemon/supervisor/systemd_notifier.hpp"
+#include "daemon/supervisor/watchdog.hpp"
+#include "drivers/daq/comedi_scan_source.hpp"
+#include "drivers/daq/comedilib_api.hpp"
+#include "drivers/orca/link_quality.hpp"
+#include "drivers/simcell/scenario_yaml.hpp"
+#include "drivers/simdaq/joint_state_provider.hpp"
+#include "drivers/simdaq/simulated_scan_source.hpp"
+#include "drivers/udp/udp_socket.hpp"
+
+namespace cellguard::runtime {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// The simulated cell sees the robot where the controller last reported it.
+class LinkJointState final : public simdaq::JointStateProvider {
+ public:
+  explicit LinkJointState(const handoff::LatestValue<RobotSample>& robot) : robot_(robot) {}
+  bool latest(simdaq::JointState& out) const noexcept override {
+    handoff::Sample<RobotSample> sample;
+    if (!robot_.try_read(sample) || !sample.valid()) return false;
+    for (int i = 0; i < control::kNumJoints; ++i) {
+      out.q[i] = sample.value.state.q[static_cast<std::size_t>(i)];
+      out.qd[i] = sample.value.state.qd[static_cast<std::size_t>(i)];
+    }
+    out.timestamp_ns = sample.timestamp_ns;
+    return true;
+  }
+
+ private:
+  const handoff::LatestValue<RobotSample>& robot_;
+};
+
+std::shared_ptr<spdlog::logger> make_logger() {
+  if (auto existing = spdlog::get("cellguardd")) return existing;
+  std::shared_ptr<spdlog::logger> logger;
+  if (std::getenv("JOURNAL_STREAM") != nullptr) {
+    logger =
+        std::make_shared<spdlog::logger>("cellguardd", std::make_shared<spdlog::sinks::systemd_sink_mt>());
+  } else {
+    logger = std::make_shared<spdlog::logger>("cellguardd",
+                                              std::make_shared<spdlog::sinks::stderr_color_sink_mt>());
+  }
+  spdlog::register_logger(logger);
+  return logger;
+}
+
+rt::ThreadPolicy policy(const char* name, const config::ThreadSettings& settings) {
+  rt::ThreadPolicy p;
+  p.name = name;
+  p.priority = settings.priority;
+  if (settings.cpu >= 0) p.cpus = {settings.cpu};
+  p.stack_size = std::max<std::size_t>(settings.stack_size, 128 * 1024);
+  p.prefault_stack = p.stack_size / 2;
+  return p;
+}
+
+orca::LinkConfig link_config(const config::LinkSettings& settings, const control::RobotModel& robot) {
+  orca::LinkConfig c;
+  c.controller_address = udp::parse_address(settings.peer_address, "0").ip;
+  c.controller_port = settings.peer_port;
+  c.period_us = static_cast<std::int32_t>(std::lround(settings.period * 1e6));
+  c.timeout_periods = settings.timeout_periods();
+  c.max_bad_in_a_row = settings.max_bad_in_a_row;
+  for (std::size_t i = 0; i < orca::kJoints; ++i) c.max_joint_speed[i] = robot.joints[i].max_velocity;
+  if (const std::string_view problem = orca::validate(c); !problem.empty()) {
+    throw config::ConfigError("daemon.link: " + std::string(problem));
+  }
+  return c;
+}
+
+daq::DaqConfig comedi_config(const config::DaqSettings& settings) {
+  daq::DaqConfig c;
+  c.device = settings.device;
+  c.subdevice = settings.subdevice;
+  c.channels = settings.channels;
+  c.period_ns = static_cast<std::int64_t>(std::llround(settings.sample_period * 1e9));
+  c.aref = static_cast<daq::Aref>(settings.aref);
+  c.range_min_v = settings.range_min;
+  c.range_max_v = settings.range_max;
+  if (settings.range_index >= 0) {
+    c.range_policy = daq::RangePolicy::fixed_index;
+    c.range_index = static_cast<unsigned>(settings.range_index);
+  }
+  return c;
+}
+
+supervisor::DurationStats durations(const rt::LatencyHistogram& h) {
+  supervisor::DurationStats d;
+  d.min_s = static_cast<double>(h.min_ns()) * 1e-9;
+  d.mean_s = h.mean_ns() * 1e-9;
+  d.max_s = static_cast<double>(h.max_ns()) * 1e-9;
+  d.p99_s = static_cast<double>(h.percentile_ns(0.99)) * 1e-9;
+  return d;
+}
+
+}  // namespace
+
+struct Daemon::Impl {
+  DaemonOptions options;
+  std::shared_ptr<spdlog::logger> log = make_logger();
+  Clock::time_point started = Clock::now();
+
+  // Configuration.
+  config::DaemonConfig daemon_config;
+  supervisor::LoadedConfig loaded;  // the running configuration's files (for reload comparisons)
+  std::string task_path;
+  handoff::SnapshotExchange<control::ControllerConfig> controller_config;
+  std::shared_ptr<const control::ControllerConfig> first_config;  // set-up copy (spot table, robot)
+  supervisor::RestartPolicy restart_policy;
+
+  // Hand-offs.
+  handoff::LatestValue<RobotSample> robot;
+  handoff::LatestValue<SensorSample> sensor;
+  handoff::LatestValue<CommandSample> command;
+  handoff::LatestValue<ControlStatus> control_status;
+  handoff::LatestValue<LinkStatusSample> link_status;
+  WakeEvent state_ready;
+  WakeEvent command_ready;
+  std::unique_ptr<handoff::SpscRing<cyclelog::CycleRecord>> records;
+  std::unique_ptr<handoff::SpscRing<cyclelog::LogEvent>> events;
+  std::atomic<std::uint64_t> heartbeat{0};
+  handoff::LatestValue<rt::ThreadStats> sensor_stats, link_stats, control_stats;
+  rt::ThreadStatsRecorder sensor_recorder{sensor_stats, 250};
+  rt::ThreadStatsRecorder link_recorder{link_stats, 250};
+  rt::ThreadStatsRecorder control_recorder{control_stats, 250};
+
+  // Devices and loops.
+  std::unique_ptr<LinkJointState> joint_state;
+  std::unique_ptr<daq::ScanSource> owned_source;
+  daq::ScanSource* source = nullptr;
+  const simdaq::SimulatedScanSource* simulated = nullptr;
+  std::unique_ptr<sensing::SpotProcessor> processor;
+  std::unique_ptr<udp::UdpSocket> socket;
+  std::unique_ptr<SensorLoop> sensor_loop;
+  std::unique_ptr<LinkLoop> link_loop;
+  std::unique_ptr<ControlLoop> control_loop;
+  std::unique_ptr<Recorder> recorder;
+  std::string log_path;
+
+  // Supervisor.
+  std::unique_ptr<supervisor::SignalSet> signals;
+  std::unique_ptr<supervisor::ControlServer> server;
+  supervisor::SystemdNotifier notifier;
+  std::unique_ptr<supervisor::Watchdog> watchdog;
+
+  std::atomic<bool> stop_requested{false};
+  std::atomic<bool> stop_sensor{false}, stop_link{false}, stop_control{false}, stop_recorder{false};
+  std::atomic<bool> sensor_stalled{false};
+  std::atomic<bool> ready{false};
+  rt::SetupReport realtime;
+  std::uint64_t reloads_applied = 0;
+
+  explicit Impl(const DaemonOptions& o) : options(o) {}
+
+  void load_configuration();
+  void open_devices();
+  void start_threads(std::vector<rt::RealtimeThread>& threads, std::thread& recorder_thread);
+  void stop_threads(std::vector<rt::RealtimeThread>& threads, std::thread& recorder_thread);
+  supervisor::DaemonStatus status() const;
+  supervisor::ReloadOutcome reload();
+};
+
+void Daemon::Impl::load_configuration() {
+  daemon_config = config::load_daemon_config(options.config_path);
+  if (!options.socket_path.empty()) daemon_config.control_socket.path = options.socket_path;
+  if (options.bind_port != 0) daemon_config.link.bind_port = options.bind_port;
+  if (options.bind_any_port) daemon_config.link.bind_port = 0;
+  task_path = daemon_config.daq.scenario;
+  if (task_path.empty()) {
+    throw config::ConfigError(options.config_path +
+                              ": daemon.daq.scenario: needed for the robot task (a scenario file with a "
+                              "task: section)");
+  }
+  loaded = supervisor::load_config(options.config_path);
+  restart_policy.main_keys.insert(restart_policy.main_keys.end(),
+                                  {"daemon.threads", "daemon.control_socket", "daemon.recorder",
+                                   "daemon.lock_memory", "daemon.allow_degraded"});
+  auto config = config::load_controller_config(options.config_path, task_path);
+  first_config = std::make_shared<const control::ControllerConfig>(config);
+  controller_config.publish(std::move(config));
+}
+
+void Daemon::Impl::open_devices() {
+  const control::ControllerConfig& config = *first_config;
+  records = std::make_unique<handoff::SpscRing<cyclelog::CycleRecord>>(daemon_config.recorder.ring_capacity);
+  events = std::make_unique<handoff::SpscRing<cyclelog::LogEvent>>(256);
+
+  if (daemon_config.link.protocol != config::LinkProtocol::orca) {
+    throw config::ConfigError(options.config_path +
+                              ": daemon.link.protocol: cellguardd runs the orca link; " +
+                              "egm is available in the driver layer but not wired into the daemon yet");
+  }
+  socket = std::make_unique<udp::UdpSocket>(
+      udp::parse_address(daemon_config.link.bind_address, std::to_string(daemon_config.link.bind_port)));
+
+  if (options.scan_source != nullptr) {
+    source = options.scan_source;
+  } else {
+    switch (daemon_config.daq.source) {
+      case config::DaqSource::simulated: {
+        simcell::Scenario scenario = simcell::load_scenario(daemon_config.daq.scenario);
+        simcell::add_fixtures(scenario, config.cell.obstacles);
+        simdaq::SimulatedDaqConfig sim;
+        sim.period_ns = static_cast<std::int64_t>(std::llround(daemon_config.daq.sample_period * 1e9));
+        joint_state = std::make_unique<LinkJointState>(robot);
+        auto simulated_source = std::make_unique<simdaq::SimulatedScanSource>(
+            std::move(scenario), config.cell.spots, config.cell.robot, *joint_state, sim);
+        simulated = simulated_source.get();
+        owned_source = std::move(simulated_source);
+        break;
+      }
+      case config::DaqSource::comedi: {
+        auto comedi = std::make_unique<daq::ComediScanSource>(comedi_config(daemon_config.daq),
+                                                              daq::make_comedilib_api());
+        if (comedi->open() != daq::DaqError::ok) {
+          throw std::runtime_error("DAQ: " + comedi->error_message());
+        }
+        owned_source = std::move(comedi);
+        break;
+      }
+      case config::DaqSource::replay:
+        throw config::ConfigError(options.config_path +
+                                  ": daemon.daq.source: replay is not supported by cellguardd (use simulated "
+                                  "or comedi)");
+    }
+    source = owned_source.get();
+  }
+  processor = config::make_spot_processor(config.cell);
+
+  log_path = !options.log_path.empty() ? options.log_path : new_log_path(daemon_config.recorder.folder);
+  LogHeaderSources sources;
+  sources.source = simulated != nullptr ? cyclelog::LogSource::kSimulate : cyclelog::LogSource::kDaemon;
+  sources.config_path = options.config_path;
+  sources.scenario_path = simulated != nullptr ? daemon_config.daq.scenario : std::string();
+  sources.start_time_s = static_cast<double>(rt::system_monotonic_clock().now_ns()) * 1e-9;
+  const auto header = make_log_header(config, sources);
+  RecorderOptions recorder_options;
+  recorder_options.path = log_path;
+  recorder_options.max_file_bytes = daemon_config.recorder.max_file_size;
+  recorder_options.files_kept = daemon_config.recorder.files_kept;
+  recorder = std::make_unique<Recorder>(recorder_options, *header, *records, *events);
+
+  supervisor::ControlServerOptions server_options;
+  server_options.path = daemon_config.control_socket.path;
+  server_options.mode = static_cast<mode_t>(daemon_config.control_socket.mode);
+  server = std::make_unique<supervisor::ControlServer>(
+      server_options, supervisor::ControlHandlers{[this] { return status(); }, [this] { return reload(); }});
+
+  sensor_loop = std::make_unique<SensorLoop>(*source, *processor, sensor, sensor_recorder, simulated);
+  link_loop = std::make_unique<LinkLoop>(
+      link_config(daemon_config.link, config.cell.robot), *socket,
+      LinkLoopIo{robot, state_ready, command, command_ready, link_status, link_recorder});
+  control_loop = std::make_unique<ControlLoop>(
+      ControlLoopIo{robot, state_ready, sensor, command, command_ready, controller_config, *records, *events,
+                    control_status, heartbeat, control_recorder},
+      rt::system_monotonic_clock(), static_cast<std::int64_t>(std::llround(config.params.period_s * 1e9)));
+  watchdog = std::make_unique<supervisor::Watchdog>(
+      notifier, heartbeat,
+      daemon_config.watchdog.enabled ? supervisor::SystemdNotifier::watchdog_interval() : std::nullopt);
+}
+
+void Daemon::Impl::start_threads(std::vector<rt::RealtimeThread>& threads, std::thread& recorder_thread) {
+  const bool degraded_ok = daemon_config.allow_degraded;
+  if (daemon_config.lock_memory) realtime.merge(rt::lock_memory(degraded_ok));
+  if (realtime.must_stop) return;
+
+  recorder_thread = std::thread([this] { recorder->run(stop_recorder); });
+  if (source->start() != daq::DaqError::ok) {
+    throw std::runtime_error("DAQ: " + source->error_message());
+  }
+  auto start = [&](const char* name, const config::ThreadSettings& settings, std::function<void()> body) {
+    auto result = rt::RealtimeThread::start(policy(name, settings), degraded_ok, std::move(body));
+    realtime.merge(result.report);
+    if (result.thread.joinable()) threads.push_back(std::move(result.thread));
+    return !result.report.must_stop;
+  };
+  const auto& t = daemon_config.threads;
+  const bool ok = start("cg-sensor", t.sensor,
+                        [this] {
+                          while (!stop_sensor.load(std::memory_order_relaxed)) {
+                            if (sensor_stalled.load(std::memory_order_relaxed)) {
+                              rt::MonotonicClock& clock = rt::system_monotonic_clock();
+                              clock.sleep_until_ns(clock.now_ns() + 1'000'000);
+                              continue;
+                            }
+                            if (!sensor_loop->cycle()) break;
+                          }
+                        }) &&
+                  start("cg-control", t.control, [this] { control_loop->run(stop_control); }) &&
+                  start("cg-link", t.link, [this] { link_loop->run(stop_link); });
+  if (!ok) realtime.must_stop = true;
+}
+
+void Daemon::Impl::stop_threads(std::vector<rt::RealtimeThread>& threads, std::thread& recorder_thread) {
+  // The link first: it leaves commanding and says bye while the control thread still runs.
+  stop_link = true;
+  stop_control = true;
+  stop_sensor = true;
+  for (auto& thread : threads) thread.join();
+  if (source != nullptr) source->stop();
+  stop_recorder = true;
+  if (recorder_thread.joinable()) recorder_thread.join();
+}
+
+supervisor::ReloadOutcome Daemon::Impl::reload() {
+  supervisor::ReloadAttempt attempt = supervisor::attempt_reload(loaded, restart_policy, options.config_path);
+  if (!attempt.outcome.is_applied()) {
+    log->warn("reload rejected: {}", attempt.outcome.reason);
+    return attempt.outcome;
+  }
+  try {
+    auto config = config::load_controller_config(options.config_path, task_path);
+    controller_config.publish(std::move(config));
+  } catch (const std::exception& e) {
+    log->warn("reload rejected: {}", e.what());
+    return supervisor::ReloadOutcome::rejected(e.what());
+  }
+  loaded = std::move(*attempt.candidate);
+  ++reloads_applied;
+  log->info("reload applied ({} changes)", attempt.outcome.changes.size());
+  for (const std::string& change : attempt.outcome.changes) log->info("  {}", change);
+  return attempt.outcome;
+}
+
+supervisor::DaemonStatus Daemon::Impl::status() const {
+  supervisor::DaemonStatus s;
+  s.state = stop_requested ? supervisor::DaemonState::stopping
+                           : (ready ? supervisor::DaemonState::running : supervisor::DaemonState::starting);
+  s.pid = static_cast<int>(::getpid());
+  s.uptime_s = std::chrono::duration<double>(Clock::now() - started).count();
+  s.version = build_info().version;
+  s.config_path = options.config_path;
+  s.config_hash = loaded.source.fingerprint;
+
+  handoff::Sample<LinkStatusSample> link;
+  s.link.protocol = config::to_string(daemon_config.link.protocol);
+  if (link_status.try_read(link) && link.valid()) {
+    s.link.state = std::string(orca::to_text(link.value.state));
+    s.link.fault = std::string(orca::to_text(link.value.fault));
+    s.link.quality = std::string(orca::to_text(link.value.quality.grade));
+    s.link.success_rate = link.value.quality.success_rate;
+    s.link.rtt_mean_s = link.value.quality.rtt_mean_us == orca::kNoRoundTrip
+                            ? std::nan("")
+                            : static_cast<double>(link.value.quality.rtt_mean_us) * 1e-6;
+    s.link.missed_periods = link.value.counters.missed_periods;
+    const auto& c = link.value.counters;
+    s.link.dropped_datagrams = c.wrong_source + c.malformed + c.wrong_session + c.stale + c.not_finite;
+  } else {
+    s.link.state = "idle";
+    s.link.fault = "none";
+    s.link.quality = "poor";
+  }
+
+  handoff::Sample<ControlStatus> control;
+  if (control_status.try_read(control) && control.valid()) {
+    const ControlStatus& c = control.value;
+    s.danger_level = control::to_string(c.level);
+    s.cdf_n = c.cdf_n;
+    s.m = c.m;
+    s.f = c.f;
+    s.override_reason = control::to_string(c.override_reason);
+    s.override_spot = c.override_spot;
+    if (!c.robot_state_seen) s.state_detail = "waiting for the robot controller";
+    const auto& spots = first_config->cell.spots.spots;
+    for (std::uint32_t i = 0; i < c.spot_count && i < spots.size(); ++i) {
+      supervisor::SpotHealth h;
+      h.id = spots[i].id;
+      h.status = sensing::to_string(c.spots[i].status);
+      h.reason = sensing::to_string(c.spots[i].reason);
+      h.distance_m = c.spots[i].distance_m;
+      h.age_s = std::isfinite(c.spots[i].age_s) ? c.spots[i].age_s : std::nan("");
+      s.spots.push_back(h);
+    }
+  } else {
+    s.danger_level = "stop";
+  }
+
+  auto timing = [&](const char* name, const handoff::LatestValue<rt::ThreadStats>& stats) {
+    handoff::Sample<rt::ThreadStats> sample;
+    supervisor::ThreadTiming t;
+    t.name = name;
+    if (stats.try_read(sample) && sample.valid()) {
+      t.cycles = sample.value.cycles;
+      t.wakeup_latency = durations(sample.value.wake_latency);
+      t.compute = durations(sample.value.compute);
+      t.overruns = sample.value.overruns;
+      t.missed_messages = sample.value.missed_messages;
+      t.dropped_records = sample.value.dropped_records;
+    }
+    s.threads.push_back(t);
+  };
+  timing("sensor", sensor_stats);
+  timing("link", link_stats);
+  timing("control", control_stats);
+  if (recorder != nullptr) {
+    const RecorderCounters rc = recorder->counters();
+    supervisor::ThreadTiming t;
+    t.name = "recorder";
+    t.cycles = rc.records_written;
+    t.dropped_records = rc.records_dropped + rc.records_lost;
+    s.threads.push_back(t);
+  }
+  return s;
+}
+
+Daemon::Daemon(const DaemonOptions& options) : impl_(std::make_unique<Impl>(options)) {
+  // Signals are blocked before any thread exists, so that every thread inherits the mask and only the
+  // supervisor takes them.
+  impl_->signals = std::make_unique<supervisor::SignalSet>();
+  impl_->load_configuration();
+  impl_->open_devices();
+}
+
+Daemon::~Daemon() = default;
+
+int Daemon::run() {
+  Impl& d = *impl_;
+  std::vector<rt::RealtimeThread> threads;
+  std::thread recorder_thread;
+  d.start_threads(threads, recorder_thread);
+  if (!d.realtime.ok()) {
+    const std::string report = d.realtime.message();
+    if (d.realtime.must_stop) {
+      d.log->error("real-time set-up failed:\n{}", report);
+      d.stop_threads(threads, recorder_thread);
+      return 3;
+    }
+    d.log->warn("running degraded:\n{}", report);
+  }
+  d.ready = true;
+  d.notifier.ready();
+  d.log->info("running: config {}, log {}, control socket {}, link {}", d.options.config_path, d.log_path,
+              d.server->path(), udp::to_string(d.socket->local_address()));
+
+  auto last_status = Clock::now() - std::chrono::seconds(10);
+  supervisor::SupervisorHooks hooks;
+  hooks.reload = [&d] { (void)d.reload(); };
+  hooks.tick = [&d, &last_status] {
+    d.watchdog->tick(supervisor::Watchdog::Clock::now());
+    d.controller_config.collect();
+    const auto now = Clock::now();
+    if (now - last_status >= std::chrono::seconds(1)) {
+      last_status = now;
+      d.notifier.status(supervisor::format_notify_status(d.status()));
+    }
+  };
+  const auto tick = d.watchdog->enabled()
+                        ? std::min(d.watchdog->poll_interval(), std::chrono::milliseconds(100))
+                        : std::chrono::milliseconds(100);
+  const int signal = supervisor::run_supervisor_loop(*d.server, *d.signals, hooks, tick, &d.stop_requested);
+  d.stop_requested = true;
+  d.notifier.stopping();
+  d.log->info("stopping ({})", signal != 0 ? strsignal(signal) : "requested");
+  d.stop_threads(threads, recorder_thread);
+
+  const supervisor::DaemonStatus final_status = d.status();
+  for (const auto& t : final_status.threads) {
+    d.log->info(
+        "{}: {} cycles, wake-up latency mean {:.1f} us max {:.1f} us, compute mean {:.1f} us max {:.1f} "
+        "us, overruns {}, missed {}, dropped {}",
+        t.name, t.cycles, t.wakeup_latency.mean_s * 1e6, t.wakeup_latency.max_s * 1e6, t.compute.mean_s * 1e6,
+        t.compute.max_s * 1e6, t.overruns, t.missed_messages, t.dropped_records);
+  }
+  return 0;
+}
+
+void Daemon::request_stop() noexcept { impl_->stop_requested = true; }
+bool Daemon::ready() const noexcept { return impl_->ready; }
+std::uint16_t Daemon::bound_port() const noexcept { return impl_->socket->local_address().port; }
+const std::string& Daemon::socket_path() const noexcept { return impl_->server->path(); }
+const std::string& Daemon::log_path() const noexcept { return impl_->log_path; }
+supervisor::DaemonStatus Daemon::status() const { return impl_->status(); }
+supervisor::ReloadOutcome Daemon::reload() { return impl_->reload(); }
+void Daemon::stall_sensor(bool stalled) noexcept { impl_->sensor_stalled = stalled; }
+std::string Daemon::realtime_report() const { return impl_->realtime.message(); }
+
+}  // namespace cellguard::runtime

@@ -1,0 +1,65 @@
+#pragma once
+
+// cellguardd as an object: everything DESIGN.md section 1 draws, built from one configuration file.
+// Construction loads and validates the whole configuration and opens the devices and sockets (errors name
+// file, line and key, or the device); run() starts the real-time threads, serves the control socket and
+// the signals on the calling (main) thread until SIGTERM/SIGINT or request_stop(), and shuts down cleanly.
+#include <atomic>
+#include <memory>
+#include <string>
+
+#include "daemon/supervisor/daemon_status.hpp"
+#include "daemon/supervisor/reload_outcome.hpp"
+
+namespace cellguard::daq {
+class ScanSource;
+}
+
+namespace cellguard::runtime {
+
+struct DaemonOptions {
+  std::string config_path;
+  // Replaces the DAQ source of the configuration (tests: a source that can be made to stall). Not owned.
+  daq::ScanSource* scan_source = nullptr;
+  // Overrides of the configuration, for tests and the demo (empty / 0: as configured).
+  std::string socket_path;
+  std::string log_path;                 // the log file itself (default: a new file in the recorder folder)
+  std::uint16_t bind_port = 0;          // 0: as configured; the bound port is bound_port()
+  bool bind_any_port = false;           // bind port 0 (the kernel picks; see bound_port())
+  bool install_signal_handlers = true;  // false: in-process use, stop with request_stop()
+};
+
+class Daemon {
+ public:
+  explicit Daemon(const DaemonOptions& options);
+  ~Daemon();
+  Daemon(const Daemon&) = delete;
+  Daemon& operator=(const Daemon&) = delete;
+
+  // Returns the process exit code: 0 after a clean stop.
+  int run();
+  // From any thread: ends run() as SIGTERM does.
+  void request_stop() noexcept;
+
+  // True once the real-time threads run (READY=1 has been sent).
+  bool ready() const noexcept;
+  std::uint16_t bound_port() const noexcept;
+  const std::string& socket_path() const noexcept;
+  const std::string& log_path() const noexcept;
+
+  supervisor::DaemonStatus status() const;
+  supervisor::ReloadOutcome reload();
+
+  // Test hook: stalls the sensor thread (it stops delivering frames) until released.
+  void stall_sensor(bool stalled) noexcept;
+
+  // The set-up report of the real-time threads (degraded scheduling, refused mlockall), empty when all
+  // succeeded. Valid after run() started the threads.
+  std::string realtime_report() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace cellguard::runtime

@@ -1,0 +1,70 @@
+#pragma once
+
+// What the real-time threads hand each other (DESIGN.md section 1). Trivially copyable values of fixed
+// size, passed through handoff::LatestValue (which adds a sequence number and a timestamp).
+#include <array>
+#include <cstdint>
+#include <limits>
+
+#include "control/cycle.hpp"
+#include "drivers/orca/link_quality.hpp"
+#include "drivers/orca/link_status.hpp"
+#include "drivers/orca/samples.hpp"
+#include "drivers/sensing/reading.hpp"
+
+namespace cellguard::runtime {
+
+// Sensor thread -> control thread: the converted and classified scan, with its raw codes for the log.
+struct SensorSample {
+  sensing::SensingFrame frame;
+  std::array<std::uint16_t, sensing::kMaxSpots> counts{};
+  std::uint32_t count = 0;
+  std::int64_t scan_time_ns = 0;                                       // CLOCK_MONOTONIC time the scan began
+  double min_separation_m = std::numeric_limits<double>::quiet_NaN();  // simulated cell only
+};
+
+// Link thread -> control thread: a fresh robot state of the current session.
+struct RobotSample {
+  orca::RobotState state;
+  std::int32_t session_id = 0;
+  std::int64_t received_ns = 0;
+};
+
+// Control thread -> link thread: the command answering a robot state.
+struct CommandSample {
+  orca::JointVector q_ref{};
+  orca::JointVector qd_ref{};
+  bool hold = true;
+  std::int32_t answers_seq = 0;  // robot_state.seq this command answers
+  std::int32_t session_id = 0;
+};
+
+// Control thread -> supervisor: the figures `cellguard status` shows, published every few cycles.
+struct ControlStatus {
+  std::uint64_t cycles = 0;
+  double cdf_n = 0.0;
+  double m = 1.0;
+  double f = 1.0;
+  control::DangerLevel level = control::DangerLevel::kStop;
+  control::TaskPhase phase = control::TaskPhase::kStopped;
+  control::OverrideReason override_reason = control::OverrideReason::kNone;
+  int override_spot = -1;
+  double e_pos_m = 0.0;
+  double e_ori_rad = 0.0;
+  bool robot_state_seen = false;
+  std::uint64_t config_version = 0;
+  std::array<sensing::SpotReading, sensing::kMaxSpots> spots{};
+  std::uint32_t spot_count = 0;
+};
+
+// Link thread -> supervisor.
+struct LinkStatusSample {
+  orca::LinkState state = orca::LinkState::idle;
+  orca::LinkFault fault = orca::LinkFault::none;
+  std::int32_t session_id = 0;
+  orca::LinkCounters counters;
+  orca::QualityReport quality;
+  std::uint64_t late_answers = 0;  // states the control thread did not answer within the wait (held)
+};
+
+}  // namespace cellguard::runtime

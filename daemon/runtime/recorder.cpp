@@ -1,0 +1,109 @@
+#include "daemon/runtime/recorder.hpp"
+
+#include <ctime>
+#include <filesystem>
+#include <thread>
+
+namespace cellguard::runtime {
+namespace {
+
+// The recorder wakes this often: the rings hold seconds of cycles, so latency here costs nothing.
+constexpr auto kDrainInterval = std::chrono::milliseconds(20);
+constexpr auto kFlushInterval = std::chrono::milliseconds(500);
+
+cyclelog::WriterOptions writer_options(const RecorderOptions& options) {
+  cyclelog::WriterOptions w;
+  w.max_file_bytes = options.max_file_bytes;
+  w.keep_files = options.files_kept;
+  return w;
+}
+
+}  // namespace
+
+std::string new_log_path(const std::string& folder) {
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  char name[64];
+  std::strftime(name, sizeof name, "cellguard-%Y%m%d-%H%M%S.log", &utc);
+  return (std::filesystem::path(folder) / name).string();
+}
+
+Recorder::Recorder(const RecorderOptions& options, const cyclelog::LogHeader& header,
+                   handoff::SpscRing<cyclelog::CycleRecord>& records,
+                   handoff::SpscRing<cyclelog::LogEvent>& events)
+    : options_(options),
+      buffer_(std::max(options.buffer_bytes, cyclelog::LogWriter::min_buffer_bytes())),
+      writer_(buffer_, writer_options(options)),
+      records_(records),
+      events_(events),
+      record_(std::make_unique<cyclelog::CycleRecord>()) {
+  const std::filesystem::path folder = std::filesystem::path(options.path).parent_path();
+  if (!folder.empty()) std::filesystem::create_directories(folder);
+  (void)writer_.open(options.path, header);
+}
+
+std::size_t Recorder::drain() noexcept {
+  std::size_t taken = 0;
+  while (events_.try_pop(event_)) {
+    ++taken;
+    (void)writer_.write(event_);
+  }
+  while (records_.try_pop(*record_)) {
+    ++taken;
+    (void)writer_.write(*record_);
+  }
+  const std::uint64_t dropped = records_.dropped();
+  if (dropped > drops_reported_) {
+    cyclelog::LogEvent drop{};
+    drop.t_s = record_->t_s;
+    drop.kind = static_cast<std::int32_t>(cyclelog::EventKind::kRecordsDropped);
+    drop.value = static_cast<std::int64_t>(dropped - drops_reported_);
+    (void)drop.text.assign("recorder ring full");
+    (void)writer_.write(drop);
+    drops_reported_ = dropped;
+  }
+  const cyclelog::WriterStats& stats = writer_.stats();
+  records_written_.store(stats.records_written, std::memory_order_relaxed);
+  records_lost_.store(stats.records_lost, std::memory_order_relaxed);
+  events_written_.store(stats.events_written, std::memory_order_relaxed);
+  write_errors_.store(stats.write_errors, std::memory_order_relaxed);
+  last_errno_.store(stats.last_errno, std::memory_order_relaxed);
+  return taken;
+}
+
+void Recorder::run(const std::atomic<bool>& stop) noexcept {
+  auto last_flush = std::chrono::steady_clock::now();
+  while (!stop.load(std::memory_order_relaxed)) {
+    drain();
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_flush >= kFlushInterval) {
+      (void)writer_.flush();
+      last_flush = now;
+    }
+    std::this_thread::sleep_for(kDrainInterval);
+  }
+  drain();
+  close();
+}
+
+void Recorder::close() noexcept {
+  (void)writer_.close();
+  const cyclelog::WriterStats& stats = writer_.stats();
+  records_written_.store(stats.records_written, std::memory_order_relaxed);
+  records_lost_.store(stats.records_lost, std::memory_order_relaxed);
+  write_errors_.store(stats.write_errors, std::memory_order_relaxed);
+}
+
+RecorderCounters Recorder::counters() const noexcept {
+  RecorderCounters c;
+  c.records_written = records_written_.load(std::memory_order_relaxed);
+  c.records_lost = records_lost_.load(std::memory_order_relaxed);
+  c.records_dropped = records_.dropped();
+  c.events_written = events_written_.load(std::memory_order_relaxed);
+  c.write_errors = write_errors_.load(std::memory_order_relaxed);
+  c.last_errno = last_errno_.load(std::memory_order_relaxed);
+  return c;
+}
+
+}  // namespace cellguard::runtime

@@ -1,0 +1,61 @@
+#include "daemon/runtime/sensor_loop.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "daemon/rt/monotonic_clock.hpp"
+#include "drivers/simdaq/simulated_scan_source.hpp"
+
+namespace cellguard::runtime {
+
+SensorLoop::SensorLoop(daq::ScanSource& source, sensing::SpotProcessor& processor,
+                       handoff::LatestValue<SensorSample>& out, rt::ThreadStatsRecorder& stats,
+                       const simdaq::SimulatedScanSource* simulated) noexcept
+    : source_(source), processor_(processor), out_(out), stats_(stats), simulated_(simulated) {}
+
+bool SensorLoop::cycle() noexcept {
+  if (source_.read_scan(scan_) != daq::DaqError::ok) return false;
+  rt::MonotonicClock& clock = rt::system_monotonic_clock();
+  const std::int64_t woke_ns = clock.now_ns();
+  const std::size_t spots = processor_.config().spot_count;
+
+  if (scan_.valid && scan_.channel_count == spots) {
+    const double t = static_cast<double>(scan_.timestamp_ns) * 1e-9;
+    sample_.frame = processor_.process_counts(scan_.scan_number, t, scan_.channel_counts());
+  } else {
+    // A placeholder (overrun, no joint state for the simulated cell) or a scan of the wrong width: every
+    // spot is a fault, never "nothing in range"; the filters start again with the next real scan.
+    ++invalid_scans_;
+    processor_.reset();
+    sample_.frame.scan_number = scan_.scan_number;
+    sample_.frame.time_s = static_cast<double>(scan_.timestamp_ns) * 1e-9;
+    sample_.frame.spot_count = spots;
+    for (std::size_t i = 0; i < spots; ++i) {
+      sample_.frame.spots[i] = sensing::SpotReading{};  // kFault, kNotReady
+      sample_.frame.spots[i].distance_m = std::nan("");
+      sample_.frame.spots[i].age_s = INFINITY;
+    }
+  }
+  sample_.count =
+      static_cast<std::uint32_t>(std::min<std::size_t>(scan_.channel_count, sample_.counts.size()));
+  std::copy_n(scan_.counts.begin(), sample_.count, sample_.counts.begin());
+  sample_.scan_time_ns = scan_.timestamp_ns;
+  sample_.min_separation_m = simulated_ != nullptr ? simulated_->cell().true_min_separation() : std::nan("");
+  out_.publish(sample_, scan_.timestamp_ns);
+
+  const std::int64_t done_ns = clock.now_ns();
+  const std::uint64_t skipped =
+      scan_.lost_before ? 1 : 0;  // the source counts the lost scans themselves (SourceCounters)
+  stats_.record_cycle(scan_.timestamp_ns, std::max<std::int64_t>(0, woke_ns - scan_.timestamp_ns),
+                      done_ns - woke_ns, skipped, 0);
+  return true;
+}
+
+void SensorLoop::run(const std::atomic<bool>& stop) noexcept {
+  while (!stop.load(std::memory_order_relaxed)) {
+    if (!cycle()) break;
+  }
+  stats_.publish(rt::system_monotonic_clock().now_ns());
+}
+
+}  // namespace cellguard::runtime

@@ -1,0 +1,86 @@
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+// What `cellguard status` shows: a plain snapshot the supervisor assembles from the real-time threads'
+// published values. Enumerations of other layers (danger level, link state, spot status ...) travel as
+// their text names, so this model and its JSON do not depend on the control or driver layers.
+// Durations are seconds; quantities that are unknown are NaN (null in JSON).
+namespace cellguard::supervisor {
+
+enum class DaemonState : std::uint8_t { starting, running, stopping, fault };
+
+const char* to_string(DaemonState state) noexcept;
+std::optional<DaemonState> daemon_state_from_string(const std::string& text);
+
+struct LinkSummary {
+  std::string protocol;       // "orca", "egm", "sim" ...
+  std::string state;          // orca::to_text(LinkState): idle, monitoring, commanding, fault
+  std::string fault;          // orca::to_text(LinkFault): none, comm timeout, bad datagrams
+  std::string quality;        // orca::to_text(LinkGrade): poor, fair, good, excellent
+  double success_rate = 0.0;  // fresh states over the quality window, 0..1
+  double rtt_mean_s = 0.0;    // NaN when no round trip was measured
+  std::uint64_t missed_periods = 0;
+  std::uint64_t dropped_datagrams = 0;
+};
+
+struct SpotHealth {
+  int id = 0;
+  std::string status;       // sensing::to_string(SpotStatus): "valid", "fault" ...
+  std::string reason;       // sensing::to_string(SpotReason): "none", "open wire" ...
+  double distance_m = 0.0;  // NaN for a fault
+  double age_s = 0.0;       // NaN when unknown (a fault)
+};
+
+// min / mean / max / 99th percentile of a duration over the statistics window.
+struct DurationStats {
+  double min_s = 0.0;
+  double mean_s = 0.0;
+  double max_s = 0.0;
+  double p99_s = 0.0;
+};
+
+struct ThreadTiming {
+  std::string name;  // sensor, link, control, recorder ...
+  std::uint64_t cycles = 0;
+  DurationStats wakeup_latency;  // actual wake-up minus the intended one
+  DurationStats compute;         // from wake-up to the end of the cycle's work
+  std::uint64_t overruns = 0;
+  std::uint64_t missed_messages = 0;
+  std::uint64_t dropped_records = 0;
+};
+
+struct DaemonStatus {
+  DaemonState state = DaemonState::starting;
+  std::string state_detail;  // why a fault or a stop, free text; empty otherwise
+  int pid = 0;
+  double uptime_s = 0.0;
+  std::string version;  // of the daemon's build
+
+  std::string config_path;
+  std::string config_hash;  // fingerprint of every file the configuration was read from
+
+  LinkSummary link;
+
+  std::string danger_level = "low";  // control::to_string(DangerLevel): low, medium, high, stop
+  double cdf_n = 0.0;
+  int cdf_n_spot = -1;  // spot index attaining cdf_n, -1: none
+  double m = 1.0;
+  double f = 1.0;
+  std::string override_reason = "none";  // control::to_string(OverrideReason)
+  int override_spot = -1;
+
+  std::vector<SpotHealth> spots;
+  std::vector<ThreadTiming> threads;
+};
+
+// Several lines for a person, ending in a newline.
+std::string format_status(const DaemonStatus& status);
+
+// One line for sd_notify STATUS=: state, link and danger.
+std::string format_notify_status(const DaemonStatus& status);
+
+}  // namespace cellguard::supervisor

@@ -1,0 +1,32 @@
+#pragma once
+// Filling a CycleRecord from what the control thread has at the end of a cycle. Allocation-free and
+// noexcept: it runs on the real-time thread before the record goes into the recorder's ring.
+
+#include <cstdint>
+#include <limits>
+#include <span>
+
+#include "control/cycle.hpp"
+#include "drivers/cyclelog/log_samples.hpp"
+#include "drivers/sensing/reading.hpp"
+
+namespace cellguard::cyclelog {
+
+// The inputs that neither control::CycleInput nor the sensing frame carries.
+struct RawInputs {
+  std::int64_t cycle = 0;
+  std::span<const std::uint16_t> counts;  // the scan's raw ADC codes, table order; empty when unknown
+  std::int64_t robot_seq = 0;
+  double robot_time_s = 0.0;
+  std::int32_t robot_status = 0;
+  double min_separation_m = std::numeric_limits<double>::quiet_NaN();  // simulator ground truth
+  std::int64_t compute_ns = 0;
+  std::int64_t wakeup_latency_ns = 0;
+};
+
+// Overwrites every field of `out`. The per-spot arrays take the frame's spot count (at most kMaxSpots);
+// counts beyond it, and input spots beyond it, are ignored.
+void fill_record(const RawInputs& raw, const control::CycleInput& input, const control::CycleOutput& output,
+                 const sensing::SensingFrame& frame, CycleRecord& out) noexcept;
+
+}  // namespace cellguard::cyclelog

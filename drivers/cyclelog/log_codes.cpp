@@ -1,0 +1,78 @@
+#include "drivers/cyclelog/log_codes.hpp"
+
+#include "control/cycle.hpp"
+#include "drivers/cyclelog/log_samples.hpp"
+#include "drivers/sensing/reading.hpp"
+
+namespace cellguard::cyclelog {
+namespace {
+
+std::string unknown(long code) { return "code " + std::to_string(code); }
+
+}  // namespace
+
+// The control enums are named by control::to_string, so that logs, status and messages agree.
+std::string level_name(std::uint8_t code) {
+  if (code > static_cast<std::uint8_t>(control::DangerLevel::kStop)) return unknown(code);
+  return control::to_string(static_cast<control::DangerLevel>(code));
+}
+
+std::string override_name(std::uint8_t code) {
+  if (code == static_cast<std::uint8_t>(control::OverrideReason::kNone)) return "";
+  if (code > static_cast<std::uint8_t>(control::OverrideReason::kInvalidInput)) return unknown(code);
+  return control::to_string(static_cast<control::OverrideReason>(code));
+}
+
+std::string phase_name(std::uint8_t code) {
+  if (code > static_cast<std::uint8_t>(control::TaskPhase::kStopped)) return unknown(code);
+  return control::to_string(static_cast<control::TaskPhase>(code));
+}
+
+std::string spot_status_name(std::uint8_t code) {
+  using sensing::SpotStatus;
+  switch (static_cast<SpotStatus>(code)) {
+    case SpotStatus::kValid:
+      return "valid";
+    case SpotStatus::kNothingInRange:
+      return "nothing_in_range";
+    case SpotStatus::kMinRange:
+      return "min_range";
+    case SpotStatus::kFault:
+      return "fault";
+  }
+  return unknown(code);
+}
+
+std::string event_kind_name(std::int32_t code) {
+  switch (static_cast<EventKind>(code)) {
+    case EventKind::kSessionStart:
+      return "session_start";
+    case EventKind::kSessionEnd:
+      return "session_end";
+    case EventKind::kOverrideBegin:
+      return "override_begin";
+    case EventKind::kOverrideEnd:
+      return "override_end";
+    case EventKind::kReloadApplied:
+      return "reload_applied";
+    case EventKind::kReloadRejected:
+      return "reload_rejected";
+    case EventKind::kRecordsDropped:
+      return "records_dropped";
+    case EventKind::kNote:
+      return "note";
+  }
+  return unknown(code);
+}
+
+std::string source_name(std::uint8_t code) {
+  switch (static_cast<LogSource>(code)) {
+    case LogSource::kSimulate:
+      return "simulate";
+    case LogSource::kDaemon:
+      return "daemon";
+  }
+  return unknown(code);
+}
+
+}  // namespace cellguard::cyclelog

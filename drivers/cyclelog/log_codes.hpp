@@ -1,0 +1,17 @@
+#pragma once
+// Names of the one-byte codes a cycle log stores (docs/log-format.md), for export, plots and messages.
+// A code this build does not know reads as "code N" rather than failing: logs outlive builds.
+
+#include <cstdint>
+#include <string>
+
+namespace cellguard::cyclelog {
+
+std::string level_name(std::uint8_t code);        // control::DangerLevel: low, medium, high, stop
+std::string override_name(std::uint8_t code);     // control::OverrideReason; "" for kNone
+std::string phase_name(std::uint8_t code);        // control::TaskPhase
+std::string spot_status_name(std::uint8_t code);  // sensing::SpotStatus
+std::string event_kind_name(std::int32_t code);   // EventKind
+std::string source_name(std::uint8_t code);       // LogSource: simulate, daemon
+
+}  // namespace cellguard::cyclelog

@@ -1,0 +1,207 @@
+#include "drivers/cyclelog/log_reader.hpp"
+
+#include <sys/stat.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include "drivers/cyclelog/log_error.hpp"
+#include "drivers/labcomm/wire.hpp"
+
+namespace cellguard::cyclelog {
+namespace {
+
+constexpr std::size_t kInitialWindow = 1 << 20;
+// No cellguard sample comes near this; a longer packet means a damaged length field.
+constexpr std::size_t kMaxWindow = 16 << 20;
+
+std::string quoted(std::string_view text) { return "'" + std::string(text.substr(0, 64)) + "'"; }
+
+}  // namespace
+
+LogReader::LogReader(const std::string& path) : path_(path), header_(std::make_unique<LogHeader>()) {
+  header_sample_ = decoder_.add<LogHeader>();
+  record_sample_ = decoder_.add<CycleRecord>();
+  event_sample_ = decoder_.add<LogEvent>();
+
+  struct stat info {};
+  if (::stat(path.c_str(), &info) != 0) fail(std::string("cannot be read: ") + std::strerror(errno));
+  if (S_ISDIR(info.st_mode)) fail("is a directory, not a log file");
+  file_ = std::fopen(path.c_str(), "rb");
+  if (file_ == nullptr) fail(std::string("cannot be read: ") + std::strerror(errno));
+  file_bytes_ = static_cast<std::uint64_t>(info.st_size);
+  window_.resize(kInitialWindow);
+  read_header();
+}
+
+LogReader::~LogReader() {
+  if (file_ != nullptr) std::fclose(file_);
+}
+
+void LogReader::fail(const std::string& what) const { throw LogError(path_ + ": " + what); }
+
+bool LogReader::fill() {
+  if (eof_) return false;
+  if (begin_ > 0) {
+    std::memmove(window_.data(), window_.data() + begin_, end_ - begin_);
+    end_ -= begin_;
+    begin_ = 0;
+  }
+  if (end_ == window_.size()) {
+    if (window_.size() >= kMaxWindow) return false;
+    window_.resize(window_.size() * 2);
+  }
+  const std::size_t n = std::fread(window_.data() + end_, 1, window_.size() - end_, file_);
+  if (n == 0) {
+    if (std::ferror(file_)) fail(std::string("read error: ") + std::strerror(errno));
+    eof_ = true;
+    return false;
+  }
+  end_ += n;
+  return true;
+}
+
+LogReader::Framing LogReader::next_packet(labcomm::Packet& packet) {
+  for (;;) {
+    const std::span<const std::uint8_t> bytes(window_.data() + begin_, end_ - begin_);
+    const labcomm::Error e = bytes.empty() ? labcomm::Error::truncated : labcomm::read_packet(bytes, packet);
+    if (e == labcomm::Error::ok) {
+      begin_ += packet.size;
+      consumed_ += packet.size;
+      return Framing::kPacket;
+    }
+    if (e != labcomm::Error::truncated) return Framing::kBroken;
+    if (fill()) continue;
+    if (!eof_) return Framing::kBroken;  // a packet longer than kMaxWindow
+    return begin_ == end_ ? Framing::kEnd : Framing::kTruncated;
+  }
+}
+
+// A log_header whose layout differs from this build's: its first two fields (format, format_version) keep
+// their place in every version, so read them by hand to say what the file is.
+void LogReader::check_header_version(const labcomm::Packet& packet) const {
+  labcomm::Reader r(packet.payload);
+  const std::string_view format = r.get_string();
+  const auto version = static_cast<std::int32_t>(r.get_be32());
+  if (r.failed() || format != kFormatName) {
+    fail("not a cellguard log (its log_header is not that of " + std::string(kFormatName) + ")");
+  }
+  fail("log format version " + std::to_string(version) + " is not supported (this build reads version " +
+       std::to_string(kFormatVersion) + ")");
+}
+
+void LogReader::read_header() {
+  labcomm::Packet packet;
+  labcomm::Received rx;
+  bool first = true;
+  for (;;) {
+    const Framing framing = next_packet(packet);
+    if (framing == Framing::kEnd) {
+      fail(first ? "is empty, not a cellguard log"
+                 : "ends before its log_header: not a complete cellguard log");
+    }
+    if (framing == Framing::kTruncated) {
+      fail(first ? "not a cellguard log (not a LabComm2014 stream)"
+                 : "truncated before the end of its log_header");
+    }
+    if (framing == Framing::kBroken) fail("not a cellguard log (not a LabComm2014 stream)");
+
+    const labcomm::Error e = decoder_.process(packet, rx);
+    if (first) {
+      if (e != labcomm::Error::ok || rx.kind != labcomm::PacketKind::version) {
+        fail("not a cellguard log (it does not start with a LabComm2014 VERSION)");
+      }
+      first = false;
+      continue;
+    }
+    if (rx.kind == labcomm::PacketKind::sample_def || packet.id == labcomm::kIdSampleDef) {
+      if (e == labcomm::Error::ok || e == labcomm::Error::signature_mismatch) {
+        defined_names_[rx.defined_id] = std::string(rx.name);
+      }
+      if (e == labcomm::Error::signature_mismatch && rx.name == LogHeader::labcomm_name) {
+        foreign_header_id_ = rx.defined_id;
+      }
+      continue;
+    }
+    if (foreign_header_id_ != 0 && packet.id == foreign_header_id_) check_header_version(packet);
+    if (e == labcomm::Error::ok && rx.kind != labcomm::PacketKind::sample) continue;
+    if (e == labcomm::Error::ok && rx.is(header_sample_)) {
+      if (decoder_.decode(rx, header_sample_, *header_) != labcomm::Error::ok) {
+        fail("damaged log_header");
+      }
+      if (header_->format.view() != kFormatName) {
+        fail("not a cellguard log (format " + quoted(header_->format.view()) + ")");
+      }
+      if (header_->format_version != kFormatVersion) {
+        fail("log format version " + std::to_string(header_->format_version) +
+             " is not supported (this build reads version " + std::to_string(kFormatVersion) + ")");
+      }
+      return;
+    }
+    if (packet.id >= labcomm::kFirstSampleId) {
+      const auto name = defined_names_.find(packet.id);
+      fail("not a cellguard log (a LabComm2014 stream whose first sample is " +
+           (name != defined_names_.end() ? quoted(name->second) : "undefined") + ", not a log_header)");
+    }
+    // Other system packets (SAMPLE_REF, PRAGMA, ...) before the header are allowed.
+  }
+}
+
+LogReader::Item LogReader::next() {
+  labcomm::Packet packet;
+  labcomm::Received rx;
+  for (;;) {
+    const Framing framing = next_packet(packet);
+    if (framing == Framing::kEnd) return Item::kEnd;
+    if (framing == Framing::kTruncated) {
+      truncated_ = true;
+      return Item::kEnd;
+    }
+    if (framing == Framing::kBroken) {
+      fail("damaged packet framing at byte " + std::to_string(consumed_) + " (reading stops there)");
+    }
+    const std::uint64_t at = consumed_ - packet.size;
+    const labcomm::Error e = decoder_.process(packet, rx);
+    if (e == labcomm::Error::unregistered_sample) {
+      ++skipped_;
+      continue;
+    }
+    if (e != labcomm::Error::ok) {
+      if (packet.id == foreign_header_id_ && foreign_header_id_ != 0) check_header_version(packet);
+      fail("damaged packet at byte " + std::to_string(at) + ": " + std::string(labcomm::message(e)));
+    }
+    if (rx.kind == labcomm::PacketKind::sample_def) {
+      defined_names_[rx.defined_id] = std::string(rx.name);
+      continue;
+    }
+    if (rx.kind != labcomm::PacketKind::sample) continue;
+    labcomm::Error d = labcomm::Error::ok;
+    if (rx.is(record_sample_)) {
+      d = decoder_.decode(rx, record_sample_, record_);
+      if (d == labcomm::Error::ok) {
+        ++records_read_;
+        return Item::kRecord;
+      }
+    } else if (rx.is(event_sample_)) {
+      d = decoder_.decode(rx, event_sample_, event_);
+      if (d == labcomm::Error::ok) {
+        ++events_read_;
+        return Item::kEvent;
+      }
+    } else if (rx.is(header_sample_)) {
+      auto next_header = std::make_unique<LogHeader>();
+      d = decoder_.decode(rx, header_sample_, *next_header);
+      if (d == labcomm::Error::ok) {
+        if (next_header->format_version != kFormatVersion) {
+          fail("log format version " + std::to_string(next_header->format_version) + " at byte " +
+               std::to_string(at) + " is not supported");
+        }
+        header_ = std::move(next_header);
+        continue;
+      }
+    }
+    fail("damaged sample at byte " + std::to_string(at) + ": " + std::string(labcomm::message(d)));
+  }
+}
+
+}  // namespace cellguard::cyclelog

@@ -1,0 +1,174 @@
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "daemon/config/cell_config.hpp"
+#include "daemon/config/controller_config.hpp"
+#include "tests/config/yaml_file_fixture.hpp"
+
+namespace cellguard::config {
+namespace {
+
+using testing::config_error_of;
+using testing::line_of;
+using testing::write_yaml;
+
+const std::string kCellConfig = std::string(CELLGUARD_SOURCE_DIR) + "/config/cellguard.yaml";
+
+control::ControllerParams params_from(const std::string& name, const std::string& body) {
+  return load_controller_params(write_yaml(name, "controller:\n" + body));
+}
+
+TEST(ControllerConfig, ShippedSectionHoldsTheDefaults) {
+  const control::ControllerParams loaded = load_controller_params(kCellConfig);
+  const control::ControllerParams defaults;
+  EXPECT_EQ(loaded.period_s, defaults.period_s);
+  EXPECT_EQ(loaded.mass, defaults.mass);
+  EXPECT_EQ(loaded.damping, defaults.damping);
+  EXPECT_EQ(loaded.delta_th, defaults.delta_th);
+  EXPECT_EQ(loaded.epsilon, defaults.epsilon);
+  EXPECT_EQ(loaded.delta_th_f, defaults.delta_th_f);
+  EXPECT_EQ(loaded.epsilon_f, defaults.epsilon_f);
+  EXPECT_EQ(loaded.high_rows, defaults.high_rows);
+  EXPECT_EQ(loaded.low_rows, defaults.low_rows);
+  EXPECT_EQ(loaded.k_high, defaults.k_high);
+  EXPECT_EQ(loaded.k_low, defaults.k_low);
+  EXPECT_EQ(loaded.damping_lambda, defaults.damping_lambda);
+  EXPECT_EQ(loaded.singular_threshold, defaults.singular_threshold);
+  EXPECT_EQ(loaded.recovery.linear_speed, defaults.recovery.linear_speed);
+  EXPECT_EQ(loaded.recovery.linear_accel, defaults.recovery.linear_accel);
+  EXPECT_EQ(loaded.recovery.angular_speed, defaults.recovery.angular_speed);
+  EXPECT_EQ(loaded.recovery.angular_accel, defaults.recovery.angular_accel);
+  EXPECT_EQ(loaded.max_acceleration, defaults.max_acceleration);
+  EXPECT_EQ(loaded.velocity_scale, defaults.velocity_scale);
+  EXPECT_EQ(loaded.position_margin, defaults.position_margin);
+  EXPECT_EQ(loaded.sensor_stale_s, defaults.sensor_stale_s);
+  EXPECT_EQ(loaded.robot_stale_s, defaults.robot_stale_s);
+  EXPECT_EQ(loaded.max_consecutive_overruns, defaults.max_consecutive_overruns);
+  EXPECT_EQ(loaded.stop_clear_s, defaults.stop_clear_s);
+}
+
+TEST(ControllerConfig, PaperValuesOfSectionSix) {
+  const control::ControllerParams p = load_controller_params(kCellConfig);
+  EXPECT_EQ(p.delta_th, 11.5);
+  EXPECT_EQ(p.delta_th_f, 7.5);
+  EXPECT_EQ(p.epsilon, 0.15);
+  EXPECT_EQ(p.epsilon_f, 0.25);
+  EXPECT_EQ(p.k_high, 1.0);
+  EXPECT_EQ(p.k_low, 10.0);
+}
+
+TEST(ControllerConfig, CellConfigStillLoadsWithTheSection) { EXPECT_NO_THROW(load_cell_config(kCellConfig)); }
+
+TEST(ControllerConfig, MissingSectionGivesDefaults) {
+  const control::ControllerParams p = load_controller_params(write_yaml("no-controller.yaml", "robot: {}\n"));
+  EXPECT_EQ(p.delta_th, control::ControllerParams{}.delta_th);
+  EXPECT_EQ(p.mass, control::ControllerParams{}.mass);
+}
+
+TEST(ControllerConfig, ReadsScalarsListsAndRows) {
+  const control::ControllerParams p = params_from("values.yaml",
+                                                  "  period: 0.008\n"
+                                                  "  mass: [0.1, 0.2, 0.3, 0.4, 0.5, 0.6]\n"
+                                                  "  damping: 2.5\n"
+                                                  "  delta_th: 20\n"
+                                                  "  high_rows: [x, y, z, rz]\n"
+                                                  "  low_rows: [rx, ry]\n"
+                                                  "  recovery: {linear_speed: 0.1}\n"
+                                                  "  max_acceleration: [1, 2, 3, 4, 5, 6]\n"
+                                                  "  sensor_stale: 0.012\n"
+                                                  "  robot_stale: 0.016\n"
+                                                  "  max_consecutive_overruns: 5\n");
+  EXPECT_EQ(p.period_s, 0.008);
+  EXPECT_EQ(p.mass[0], 0.1);
+  EXPECT_EQ(p.mass[5], 0.6);
+  EXPECT_EQ(p.damping, control::JointVector::Constant(2.5));
+  EXPECT_EQ(p.delta_th, 20.0);
+  EXPECT_EQ(p.high_rows, (control::TaskRows{true, true, true, false, false, true}));
+  EXPECT_EQ(p.low_rows, (control::TaskRows{false, false, false, true, true, false}));
+  EXPECT_EQ(p.recovery.linear_speed, 0.1);
+  EXPECT_EQ(p.recovery.angular_speed, control::MotionLimits{}.angular_speed);  // not given: default
+  EXPECT_EQ(p.max_acceleration[3], 4.0);
+  EXPECT_EQ(p.sensor_stale_s, 0.012);
+  EXPECT_EQ(p.robot_stale_s, 0.016);
+  EXPECT_EQ(p.max_consecutive_overruns, 5);
+  EXPECT_EQ(p.epsilon, control::ControllerParams{}.epsilon);
+}
+
+TEST(ControllerConfig, LowRowsMayBeEmpty) {
+  const control::ControllerParams p = params_from("no-low.yaml", "  low_rows: []\n");
+  EXPECT_EQ(p.low_rows, (control::TaskRows{}));
+}
+
+struct BadCase {
+  const char* name;
+  const char* body;    // the `controller:` section's lines
+  const char* marker;  // text on the line the error must name
+  const char* key;     // key path the error must name
+  const char* why;     // part of the reason
+};
+
+class ControllerConfigErrors : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(ControllerConfigErrors, NameFileLineAndKey) {
+  const BadCase& c = GetParam();
+  const std::string text = std::string("# a cell\ncontroller:\n") + c.body;
+  const std::string file = write_yaml(std::string("bad-") + c.name + ".yaml", text);
+  const std::string message = config_error_of([&] { load_controller_params(file); });
+  const std::string where = file + ":" + std::to_string(line_of(text, c.marker)) + ": " + c.key + ": ";
+  EXPECT_EQ(message.rfind(where, 0), 0u) << message << "\nexpected to start with " << where;
+  EXPECT_NE(message.find(c.why), std::string::npos) << message;
+}
+
+const BadCase kBadCases[] = {
+    {"unknown-key", "  period: 0.004\n  epsilonn: 0.1\n", "epsilonn", "controller.epsilonn", "unknown key"},
+    {"wrong-type", "  mass: heavy\n", "heavy", "controller.mass", "not a finite number"},
+    {"list-size", "  damping: [1, 1, 1, 1, 1]\n", "damping", "controller.damping", "list of 6"},
+    {"negative-mass", "  mass: [0.1, 0.1, -0.1, 0.1, 0.1, 0.1]\n", "mass", "controller.mass[2]", "> 0"},
+    {"zero-damping", "  damping: 0\n", "damping", "controller.damping", "> 0"},
+    {"epsilon-one", "  epsilon: 1.0\n", "epsilon", "controller.epsilon", "(0, 1)"},
+    {"epsilon-f-zero", "  epsilon_f: 0\n", "epsilon_f", "controller.epsilon_f", "(0, 1)"},
+    {"bands-overlap", "  delta_th: 11.5\n  delta_th_f: 9.0\n", "delta_th_f", "controller.delta_th_f",
+     "must be <= delta_th * (1 - epsilon)"},
+    {"bands-overlap-by-epsilon", "  epsilon: 0.3\n  delta_th: 11.5\n", "delta_th:", "controller.delta_th",
+     "orientation release must end"},
+    {"negative-threshold", "  delta_th: -1\n", "delta_th", "controller.delta_th", "> 0"},
+    {"rows-overlap", "  high_rows: [x, y, z]\n  low_rows: [z, rx]\n", "low_rows", "controller.low_rows",
+     "'z' is in both"},
+    {"rows-overlap-default-low", "  high_rows: [x, rx]\n", "high_rows", "controller.high_rows",
+     "'rx' is in both"},
+    {"empty-high", "  high_rows: []\n  low_rows: [rx]\n", "high_rows", "controller.high_rows",
+     "at least one row"},
+    {"unknown-row", "  high_rows: [x, y, w]\n", "high_rows", "controller.high_rows[2]", "unknown row 'w'"},
+    {"duplicate-row", "  high_rows: [x, x]\n", "high_rows", "controller.high_rows[1]", "given twice"},
+    {"rows-not-list", "  high_rows: xyz\n", "high_rows", "controller.high_rows", "list of row names"},
+    {"period-range", "  period: 0.5\n", "period", "controller.period", "out of range"},
+    {"k-low-zero", "  k_low: 0\n", "k_low", "controller.k_low", "> 0"},
+    {"lambda-range", "  damping_lambda: 2\n", "damping_lambda", "controller.damping_lambda", "out of range"},
+    {"recovery-key", "  recovery: {linear_sped: 0.2}\n", "recovery", "controller.recovery.linear_sped",
+     "unknown key"},
+    {"recovery-value", "  recovery:\n    angular_accel: -2\n", "angular_accel",
+     "controller.recovery.angular_accel", "> 0"},
+    {"velocity-scale-zero", "  velocity_scale: 0\n", "velocity_scale", "controller.velocity_scale", "(0, 1]"},
+    {"velocity-scale-big", "  velocity_scale: 1.5\n", "velocity_scale", "controller.velocity_scale",
+     "out of range"},
+    {"margin-negative", "  position_margin: -0.1\n", "position_margin", "controller.position_margin",
+     "out of range"},
+    {"sensor-stale-short", "  period: 0.004\n  sensor_stale: 0.002\n", "sensor_stale",
+     "controller.sensor_stale", ">= the period"},
+    {"robot-stale-default-short", "  period: 0.01\n", "period", "controller", ">= the period"},
+    {"overruns-zero", "  max_consecutive_overruns: 0\n", "max_consecutive",
+     "controller.max_consecutive_overruns", "out of range"},
+    {"overruns-float", "  max_consecutive_overruns: 2.5\n", "max_consecutive",
+     "controller.max_consecutive_overruns", "not an integer"},
+    {"stop-clear-negative", "  stop_clear: -1\n", "stop_clear", "controller.stop_clear", "out of range"},
+    {"not-a-map", "  - 1\n", "- 1", "controller", "must be a map"},
+};
+
+INSTANTIATE_TEST_SUITE_P(All, ControllerConfigErrors, ::testing::ValuesIn(kBadCases),
+                         [](const ::testing::TestParamInfo<BadCase>& param_info) {
+                           return testing::identifier(param_info.param.name);
+                         });
+
+}  // namespace
+}  // namespace cellguard::config

@@ -1,0 +1,387 @@
+// The cycle log: round trip, truncation, foreign files, rotation and write errors.
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "drivers/cyclelog/log_codes.hpp"
+#include "drivers/cyclelog/log_error.hpp"
+#include "drivers/cyclelog/log_reader.hpp"
+#include "drivers/cyclelog/log_writer.hpp"
+#include "drivers/labcomm/labcomm.hpp"
+#include "tests/cyclelog/synthetic_log.hpp"
+
+namespace cellguard::cyclelog {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::synthetic_event;
+using testing::synthetic_header;
+using testing::synthetic_record;
+
+class TempDir {
+ public:
+  TempDir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    path_ = fs::temp_directory_path() / ("cyclelog_test_" + std::to_string(::getpid()) + "_" + info->name());
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~TempDir() { fs::remove_all(path_); }
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+
+ private:
+  fs::path path_;
+};
+
+std::vector<std::uint8_t> read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void write_bytes(const std::string& path, const std::uint8_t* data, std::size_t size) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
+}
+
+// The LabComm encoding is the bit pattern of every field (doubles as IEEE-754 bits), so equal encodings
+// mean bit-identical values.
+template <class T>
+std::vector<std::uint8_t> encoding(const T& value) {
+  std::vector<std::uint8_t> bytes(labcomm::encoded_size(value));
+  const auto r = labcomm::encode_value(value, bytes);
+  EXPECT_TRUE(r.ok());
+  bytes.resize(r.size);
+  return bytes;
+}
+
+// A LabComm sample of another application.
+struct Other {
+  static constexpr std::string_view labcomm_name = "robot_state";
+  std::int32_t seq = 0;
+  template <class V, class S>
+  static constexpr void labcomm_fields(V& visit, S& self) {
+    visit("seq", self.seq);
+  }
+};
+
+// log_header as a future format version might change it.
+struct FutureHeader {
+  static constexpr std::string_view labcomm_name = "log_header";
+  labcomm::BoundedString<32> format;
+  std::int32_t format_version = 2;
+  double new_field = 1.0;
+  template <class V, class S>
+  static constexpr void labcomm_fields(V& visit, S& self) {
+    visit("format", self.format);
+    visit("format_version", self.format_version);
+    visit("new_field", self.new_field);
+  }
+};
+
+std::string error_of(const std::string& path) {
+  try {
+    LogReader reader(path);
+  } catch (const LogError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(CycleLog, RoundTripIsBitExact) {
+  TempDir dir;
+  const std::string path = dir.file("run.cglog");
+  std::vector<std::uint8_t> buffer(LogWriter::min_buffer_bytes());  // smallest buffer: many flushes
+  std::vector<CycleRecord> written;
+  std::vector<LogEvent> events;
+  {
+    LogWriter writer(buffer);
+    ASSERT_EQ(writer.open(path, synthetic_header()), WriteStatus::kOk);
+    for (int k = 0; k < 200; ++k) {
+      if (k % 50 == 0) {
+        events.push_back(synthetic_event(k * 0.004, EventKind::kNote, "note " + std::to_string(k)));
+        ASSERT_EQ(writer.write(events.back()), WriteStatus::kOk);
+      }
+      written.push_back(synthetic_record(k));
+      ASSERT_EQ(writer.write(written.back()), WriteStatus::kOk);
+    }
+    ASSERT_EQ(writer.close(), WriteStatus::kOk);
+    EXPECT_EQ(writer.stats().records_written, 200u);
+    EXPECT_EQ(writer.stats().events_written, 4u);
+    EXPECT_EQ(writer.stats().bytes_written, fs::file_size(path));
+  }
+  // Awkward values survive: NaN (a fault distance), +inf (no person), -0.0 and a subnormal.
+  ASSERT_TRUE(std::isnan(written[3].distance_m[3]));
+  ASSERT_TRUE(std::isinf(written[0].min_separation_m));
+  ASSERT_TRUE(std::signbit(written[0].qd_evasion[0]));
+
+  LogReader reader(path);
+  EXPECT_EQ(encoding(reader.header()), encoding([] {
+              LogHeader h = synthetic_header();
+              h.format.assign(kFormatName);
+              return h;
+            }()));
+  EXPECT_EQ(reader.header().format.view(), kFormatName);
+  EXPECT_EQ(reader.header().format_version, kFormatVersion);
+  EXPECT_EQ(reader.header().spot_count, testing::kSpots);
+
+  std::size_t records = 0;
+  std::size_t event_count = 0;
+  for (LogReader::Item item; (item = reader.next()) != LogReader::Item::kEnd;) {
+    if (item == LogReader::Item::kRecord) {
+      ASSERT_LT(records, written.size());
+      const CycleRecord& r = reader.record();
+      const CycleRecord& w = written[records];
+      EXPECT_EQ(encoding(r), encoding(w)) << "record " << records;
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(r.t_s), std::bit_cast<std::uint64_t>(w.t_s));
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(r.q_ref[5]), std::bit_cast<std::uint64_t>(w.q_ref[5]));
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(r.min_separation_m),
+                std::bit_cast<std::uint64_t>(w.min_separation_m));
+      ASSERT_EQ(r.distance_m.size(), w.distance_m.size());
+      for (std::size_t i = 0; i < r.distance_m.size(); ++i) {
+        EXPECT_EQ(std::bit_cast<std::uint64_t>(r.distance_m[i]),
+                  std::bit_cast<std::uint64_t>(w.distance_m[i]));
+      }
+      ++records;
+    } else {
+      ASSERT_LT(event_count, events.size());
+      EXPECT_EQ(encoding(reader.event()), encoding(events[event_count]));
+      // Events come in file order, before the record they preceded.
+      EXPECT_EQ(records, event_count * 50);
+      ++event_count;
+    }
+  }
+  EXPECT_EQ(records, written.size());
+  EXPECT_EQ(event_count, events.size());
+  EXPECT_FALSE(reader.truncated());
+  EXPECT_EQ(reader.valid_bytes(), reader.file_bytes());
+}
+
+TEST(CycleLog, FillRecordCopiesInputsAndOutputs) {
+  const CycleRecord r = synthetic_record(35);
+  EXPECT_EQ(r.cycle, 35);
+  EXPECT_EQ(r.counts.size(), static_cast<std::size_t>(testing::kSpots));
+  EXPECT_EQ(r.counts[2], static_cast<std::int16_t>((35 * 37 + 2 * 211) % 4096));
+  EXPECT_EQ(r.distance_m.size(), static_cast<std::size_t>(testing::kSpots));
+  EXPECT_EQ(r.spot_kind.size(), static_cast<std::size_t>(testing::kSpots));
+  EXPECT_EQ(r.scan_number, 1035);
+  EXPECT_EQ(r.level, static_cast<std::uint8_t>(control::DangerLevel::kStop));
+  EXPECT_EQ(override_name(r.override_reason), "minimum_range");
+  EXPECT_EQ(r.override_spot, 5);
+  EXPECT_EQ(level_name(r.level), "stop");
+  EXPECT_EQ(r.robot_seq, 5035);
+  EXPECT_EQ(r.robot_status, 3);
+  EXPECT_DOUBLE_EQ(r.e_pos[0], 4e-3);
+  EXPECT_EQ(phase_name(r.phase), "suspended");
+  EXPECT_EQ(level_name(200), "code 200");
+}
+
+// Cutting the file anywhere inside its last sample leaves every earlier sample readable.
+TEST(CycleLog, TruncatedFileReadsUpToTheLastWholeSample) {
+  TempDir dir;
+  const std::string whole = dir.file("whole.cglog");
+  testing::write_synthetic_log(whole, 5);
+  const std::vector<std::uint8_t> bytes = read_bytes(whole);
+  labcomm::Encoder encoder;
+  encoder.add<LogHeader>();
+  const auto record_id = encoder.add<CycleRecord>();
+  std::vector<std::uint8_t> last(labcomm::max_packet_size<CycleRecord>());
+  const auto encoded = encoder.write(record_id, synthetic_record(4), last);
+  ASSERT_TRUE(encoded.ok());
+  const std::size_t last_start = bytes.size() - encoded.size;
+  ASSERT_TRUE(std::equal(last.begin(), last.begin() + static_cast<std::ptrdiff_t>(encoded.size),
+                         bytes.begin() + static_cast<std::ptrdiff_t>(last_start)));
+
+  const std::string cut = dir.file("cut.cglog");
+  for (std::size_t size = last_start; size < bytes.size(); ++size) {
+    write_bytes(cut, bytes.data(), size);
+    LogReader reader(cut);
+    std::size_t records = 0;
+    std::size_t events = 0;
+    for (LogReader::Item item; (item = reader.next()) != LogReader::Item::kEnd;) {
+      (item == LogReader::Item::kRecord ? records : events) += 1;
+    }
+    EXPECT_EQ(records, 4u) << "cut at " << size;
+    EXPECT_EQ(events, 1u) << "cut at " << size;
+    EXPECT_EQ(reader.truncated(), size > last_start) << "cut at " << size;
+    EXPECT_EQ(reader.valid_bytes(), last_start) << "cut at " << size;
+  }
+}
+
+TEST(CycleLog, FileCutInsideTheHeaderIsRejectedClearly) {
+  TempDir dir;
+  const std::string whole = dir.file("whole.cglog");
+  testing::write_synthetic_log(whole, 1);
+  const std::vector<std::uint8_t> bytes = read_bytes(whole);
+  const std::string cut = dir.file("cut.cglog");
+  write_bytes(cut, bytes.data(), 300);
+  EXPECT_NE(error_of(cut).find("log_header"), std::string::npos) << error_of(cut);
+}
+
+TEST(CycleLog, ForeignFilesAreRejectedWithAClearError) {
+  TempDir dir;
+  EXPECT_NE(error_of(dir.file("missing.cglog")).find("cannot be read"), std::string::npos);
+
+  const std::string empty = dir.file("empty");
+  write_bytes(empty, nullptr, 0);
+  EXPECT_NE(error_of(empty).find("is empty, not a cellguard log"), std::string::npos) << error_of(empty);
+
+  const std::string text = dir.file("text.csv");
+  const std::string csv = "t,level\n0,low\n";
+  write_bytes(text, reinterpret_cast<const std::uint8_t*>(csv.data()), csv.size());
+  EXPECT_NE(error_of(text).find("not a cellguard log"), std::string::npos) << error_of(text);
+
+  std::mt19937 rng(7);
+  std::vector<std::uint8_t> noise(4096);
+  for (int trial = 0; trial < 50; ++trial) {
+    for (auto& b : noise) b = static_cast<std::uint8_t>(rng());
+    const std::string garbage = dir.file("garbage");
+    write_bytes(garbage, noise.data(), noise.size());
+    EXPECT_NE(error_of(garbage).find("not a cellguard log"), std::string::npos) << error_of(garbage);
+  }
+
+  // A LabComm stream of another application.
+  labcomm::Encoder encoder;
+  const auto other = encoder.add<Other>();
+  std::vector<std::uint8_t> stream(256);
+  std::size_t used = encoder.write_preamble(stream).size;
+  used += encoder.write(other, Other{}, std::span(stream).subspan(used)).size;
+  const std::string foreign = dir.file("foreign.lc");
+  write_bytes(foreign, stream.data(), used);
+  const std::string message = error_of(foreign);
+  EXPECT_NE(message.find("not a cellguard log"), std::string::npos) << message;
+  EXPECT_NE(message.find("robot_state"), std::string::npos) << message;
+  EXPECT_NE(message.find(foreign), std::string::npos) << message;
+}
+
+// A future version that changed log_header's layout: the reader names the version instead of failing on
+// the signature.
+TEST(CycleLog, UnknownFormatVersionIsNamed) {
+  TempDir dir;
+  labcomm::Encoder encoder;
+  const auto future = encoder.add<FutureHeader>();
+  FutureHeader h;
+  h.format.assign(kFormatName);
+  std::vector<std::uint8_t> stream(1024);
+  std::size_t used = encoder.write_preamble(stream).size;
+  used += encoder.write(future, h, std::span(stream).subspan(used)).size;
+  const std::string path = dir.file("future.cglog");
+  write_bytes(path, stream.data(), used);
+  const std::string message = error_of(path);
+  EXPECT_NE(message.find("format version 2 is not supported"), std::string::npos) << message;
+
+  // The same layout with another version number.
+  labcomm::Encoder same;
+  const auto header = same.add<LogHeader>();
+  auto v9 = std::make_unique<LogHeader>(synthetic_header());
+  v9->format.assign(kFormatName);
+  v9->format_version = 9;
+  std::vector<std::uint8_t> bytes(64 * 1024);
+  used = same.write_preamble(bytes).size;
+  used += same.write(header, *v9, std::span(bytes).subspan(used)).size;
+  write_bytes(path, bytes.data(), used);
+  EXPECT_NE(error_of(path).find("format version 9 is not supported"), std::string::npos) << error_of(path);
+}
+
+TEST(CycleLog, RotationKeepsEveryFileSelfContained) {
+  TempDir dir;
+  const std::string path = dir.file("run.cglog");
+  std::vector<std::uint8_t> buffer(LogWriter::min_buffer_bytes() * 4);
+  const auto header = synthetic_header();
+  WriterOptions options;
+  std::uint64_t header_bytes = 0;
+  {
+    LogWriter probe(buffer);
+    ASSERT_EQ(probe.open(dir.file("probe"), header), WriteStatus::kOk);
+    header_bytes = probe.file_bytes();
+  }
+  const std::size_t record_bytes = labcomm::encoded_size(synthetic_record(0)) + 4;
+  options.max_file_bytes = header_bytes + 6 * record_bytes;
+  options.keep_files = 2;
+  LogWriter writer(buffer, options);
+  ASSERT_EQ(writer.open(path, header), WriteStatus::kOk);
+  constexpr int kRecords = 100;
+  for (int k = 0; k < kRecords; ++k) ASSERT_EQ(writer.write(synthetic_record(k)), WriteStatus::kOk);
+  ASSERT_EQ(writer.close(), WriteStatus::kOk);
+  EXPECT_GT(writer.stats().files_started, 3u);
+  EXPECT_EQ(writer.stats().records_written, static_cast<std::uint64_t>(kRecords));
+
+  EXPECT_FALSE(fs::exists(path + ".3"));
+  std::int64_t next_cycle = -1;
+  std::int32_t previous_index = -1;
+  for (const std::string& file : {path + ".2", path + ".1", path}) {
+    ASSERT_TRUE(fs::exists(file)) << file;
+    EXPECT_LE(fs::file_size(file), options.max_file_bytes) << file;
+    LogReader reader(file);  // each file opens on its own: signatures and header again
+    EXPECT_EQ(reader.header().spot_count, header.spot_count);
+    EXPECT_EQ(reader.header().config_text, header.config_text);
+    if (previous_index >= 0) {
+      EXPECT_EQ(reader.header().file_index, previous_index + 1);
+    }
+    previous_index = reader.header().file_index;
+    std::size_t records = 0;
+    while (reader.next() == LogReader::Item::kRecord) {
+      if (next_cycle >= 0) {
+        EXPECT_EQ(reader.record().cycle, next_cycle) << file;
+      }
+      next_cycle = reader.record().cycle + 1;
+      ++records;
+    }
+    EXPECT_FALSE(reader.truncated());
+    EXPECT_GE(records, 1u);
+  }
+  EXPECT_EQ(previous_index, static_cast<std::int32_t>(writer.stats().files_started) - 1);
+  EXPECT_EQ(next_cycle, kRecords);
+}
+
+TEST(CycleLog, FullDiskIsReportedAndCountedWithoutThrowing) {
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  std::vector<std::uint8_t> buffer(LogWriter::min_buffer_bytes() * 2);
+  LogWriter writer(buffer);
+  EXPECT_EQ(writer.open("/dev/full", synthetic_header()), WriteStatus::kWriteFailed);
+  EXPECT_EQ(writer.stats().last_errno, ENOSPC);
+  int failures = 0;
+  constexpr int kRecords = 50;
+  for (int k = 0; k < kRecords; ++k) {
+    if (writer.write(synthetic_record(k)) == WriteStatus::kWriteFailed) ++failures;
+  }
+  EXPECT_GT(failures, 0);
+  EXPECT_EQ(writer.write(synthetic_event(1.0, EventKind::kRecordsDropped, "disk full")),
+            WriteStatus::kOk);  // buffered
+  EXPECT_EQ(writer.flush(), WriteStatus::kWriteFailed);
+  EXPECT_EQ(writer.stats().records_written, 0u);
+  EXPECT_EQ(writer.stats().records_lost, static_cast<std::uint64_t>(kRecords));
+  EXPECT_EQ(writer.stats().events_lost, 1u);
+  EXPECT_GE(writer.stats().write_errors, static_cast<std::uint64_t>(failures) + 1);
+  EXPECT_EQ(writer.stats().last_errno, ENOSPC);
+  EXPECT_EQ(writer.buffered_bytes(), 0u);
+  EXPECT_EQ(writer.close(), WriteStatus::kWriteFailed);
+  EXPECT_EQ(writer.write(synthetic_record(0)), WriteStatus::kNotOpen);
+}
+
+TEST(CycleLog, WriterRefusesABufferThatCannotHoldARecord) {
+  std::vector<std::uint8_t> buffer(LogWriter::min_buffer_bytes() - 1);
+  EXPECT_THROW(LogWriter writer(buffer), std::invalid_argument);
+}
+
+TEST(CycleLog, OpenFailureThrowsLogErrorNamingTheFile) {
+  std::vector<std::uint8_t> buffer(LogWriter::min_buffer_bytes());
+  LogWriter writer(buffer);
+  try {
+    writer.open("/nonexistent-dir/run.cglog", synthetic_header());
+    FAIL() << "no error";
+  } catch (const LogError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent-dir/run.cglog"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace cellguard::cyclelog

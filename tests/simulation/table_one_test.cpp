@@ -1,0 +1,151 @@
+// The paper's Table I on the three scenarios of its experiments, in closed loop against the simulated cell:
+// low danger keeps both tasks, medium danger releases the orientation only, high danger releases both,
+// the tasks come back in reverse order through the recovery phase, the robot's limits hold throughout and
+// nobody is touched.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "tests/simulation/scenario_run.hpp"
+
+namespace cellguard::test {
+namespace {
+
+using control::DangerLevel;
+using control::TaskPhase;
+
+class TableOne : public ::testing::TestWithParam<const char*> {
+ protected:
+  const ScenarioRun& run() const { return run_scenario(GetParam()); }
+};
+
+// Cycles past the approach to the task's first pose.
+bool settled(const CycleRow& row) { return row.phase != TaskPhase::kApproach; }
+
+TEST_P(TableOne, VisitsAllThreeDangerLevels) {
+  int seen[4] = {0, 0, 0, 0};
+  for (const CycleRow& row : run().rows) ++seen[static_cast<int>(row.level)];
+  EXPECT_GT(seen[static_cast<int>(DangerLevel::kLow)], 0);
+  EXPECT_GT(seen[static_cast<int>(DangerLevel::kMedium)], 0);
+  EXPECT_GT(seen[static_cast<int>(DangerLevel::kHigh)], 0);
+}
+
+TEST_P(TableOne, NoPersonRobotContact) {
+  double smallest = INFINITY;
+  for (const CycleRow& row : run().rows) smallest = std::min(smallest, row.min_sep);
+  EXPECT_GT(smallest, 0.0) << "a person touched the robot";
+}
+
+TEST_P(TableOne, LowDangerKeepsBothTasks) {
+  // Once the errors of an earlier release have been worked off (1 s of low danger in the running phase),
+  // both errors stay near zero for as long as the danger stays low.
+  const auto& rows = run().rows;
+  double low_since = -1.0;
+  int checked = 0;
+  for (const CycleRow& row : rows) {
+    const bool low_running = row.level == DangerLevel::kLow && row.phase == TaskPhase::kRunning;
+    if (!low_running) {
+      low_since = -1.0;
+      continue;
+    }
+    if (low_since < 0.0) low_since = row.t;
+    if (row.t - low_since < 1.0) continue;
+    ++checked;
+    ASSERT_LT(row.e_pos, 1e-3) << "t = " << row.t;
+    ASSERT_LT(row.e_ori, 1e-2) << "t = " << row.t;
+  }
+  EXPECT_GT(checked, 0);
+}
+
+TEST_P(TableOne, MediumDangerReleasesOrientationOnly) {
+  // The position task is kept (error below 5 mm) while the orientation is given up to the evasion.
+  double largest_e_pos = 0.0;
+  double largest_e_ori = 0.0;
+  for (const CycleRow& row : run().rows) {
+    if (row.level != DangerLevel::kMedium || row.phase != TaskPhase::kRunning) continue;
+    largest_e_pos = std::max(largest_e_pos, row.e_pos);
+    largest_e_ori = std::max(largest_e_ori, row.e_ori);
+  }
+  EXPECT_LT(largest_e_pos, 5e-3);
+  EXPECT_GT(largest_e_ori, 1e-3) << "the orientation never gave way to the evasion";
+}
+
+TEST_P(TableOne, HighDangerReleasesBothTasks) {
+  double largest_e_pos = 0.0;
+  double largest_e_ori = 0.0;
+  for (const CycleRow& row : run().rows) {
+    if (row.level != DangerLevel::kHigh) continue;
+    largest_e_pos = std::max(largest_e_pos, row.e_pos);
+    largest_e_ori = std::max(largest_e_ori, row.e_ori);
+  }
+  EXPECT_GT(largest_e_pos, 5e-3) << "the position task was never given up";
+  EXPECT_GT(largest_e_ori, 1e-3);
+}
+
+TEST_P(TableOne, TasksResumeInReverseOrder) {
+  // From high danger the controller first comes back to medium (position task resumed, orientation still
+  // released) and only then to low: high never jumps straight to low.
+  const auto& rows = run().rows;
+  int high_exits = 0;
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    if (rows[i - 1].level == DangerLevel::kHigh && rows[i].level != DangerLevel::kHigh &&
+        rows[i].level != DangerLevel::kStop) {
+      ++high_exits;
+      EXPECT_EQ(rows[i].level, DangerLevel::kMedium) << "t = " << rows[i].t;
+    }
+  }
+  EXPECT_GT(high_exits, 0);
+}
+
+TEST_P(TableOne, RecoveryBringsTheErrorsBackToZero) {
+  // Every recovery ends back on the suspended reference, and the task restarts from there.
+  const auto& rows = run().rows;
+  int recoveries = 0;
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    if (rows[i - 1].phase == TaskPhase::kRecovering && rows[i].phase == TaskPhase::kRunning) {
+      ++recoveries;
+      EXPECT_LT(rows[i].e_pos, 2e-3) << "t = " << rows[i].t;
+    }
+  }
+  EXPECT_GT(recoveries, 0);
+}
+
+TEST_P(TableOne, ReferencesStayWithinTheRobotLimits) {
+  const ScenarioRun& r = run();
+  const control::ControllerParams& params = r.config->params;
+  const double period = params.period_s;
+  const auto& joints = r.config->cell.robot.joints;
+  for (std::size_t i = 0; i < r.rows.size(); ++i) {
+    const CycleRow& row = r.rows[i];
+    for (int j = 0; j < control::kNumJoints; ++j) {
+      const auto& joint = joints[static_cast<std::size_t>(j)];
+      ASSERT_GE(row.q_ref[j], joint.lower) << "joint " << j + 1 << " t = " << row.t;
+      ASSERT_LE(row.q_ref[j], joint.upper) << "joint " << j + 1 << " t = " << row.t;
+      ASSERT_LE(std::abs(row.qd_ref[j]), joint.max_velocity * (1.0 + 1e-9)) << "joint " << j + 1;
+      if (i > 0) {
+        const double accel = (row.qd_ref[j] - r.rows[i - 1].qd_ref[j]) / period;
+        ASSERT_LE(std::abs(accel), params.max_acceleration[j] * (1.0 + 1e-6))
+            << "joint " << j + 1 << " t = " << row.t;
+      }
+    }
+  }
+}
+
+TEST_P(TableOne, ReachesTheTask) {
+  // The approach from the start-up pose ends, and the run spends most of its time on the task.
+  const auto& rows = run().rows;
+  const auto on_task = std::count_if(rows.begin(), rows.end(), settled);
+  EXPECT_GT(on_task, static_cast<long>(rows.size() / 2));
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenarios, TableOne,
+                         ::testing::Values("fixed-pose", "linear-path", "pick-and-place"),
+                         [](const auto& info) {
+                           std::string name = info.param;
+                           std::replace(name.begin(), name.end(), '-', '_');
+                           return name;
+                         });
+
+}  // namespace
+}  // namespace cellguard::test

@@ -1,0 +1,128 @@
+// `cellguard status` and `cellguard reload` through the real executable, against a fake daemon (a
+// ControlServer with fake handlers) started by the test.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "daemon/supervisor/status_json.hpp"
+#include "tests/supervisor/sample_status.hpp"
+#include "tests/supervisor/supervisor_test_support.hpp"
+
+namespace cellguard::supervisor {
+namespace {
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+
+// environment: "NAME=value " assignments put before the command.
+CommandResult run(const std::string& args, const testing::TempDir& dir, const std::string& environment = "") {
+  const std::string err_file = dir.file("stderr.txt");
+  const std::string command =
+      environment + std::string(CELLGUARD_BINARY_DIR) + "/bin/cellguard " + args + " 2>" + err_file;
+  CommandResult r;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return r;
+  std::array<char, 4096> buffer{};
+  while (std::size_t n = std::fread(buffer.data(), 1, buffer.size(), pipe)) r.out.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  if (FILE* f = std::fopen(err_file.c_str(), "r")) {
+    while (std::size_t n = std::fread(buffer.data(), 1, buffer.size(), f)) r.err.append(buffer.data(), n);
+    std::fclose(f);
+  }
+  return r;
+}
+
+class CliControlTest : public ::testing::Test {
+ protected:
+  void start(ControlHandlers handlers) {
+    ControlServerOptions options;
+    options.path = socket();
+    server_ = std::make_unique<testing::ServerThread>(options, std::move(handlers));
+  }
+  std::string socket() const { return dir_.file("c.sock"); }
+
+  testing::TempDir dir_;
+  std::unique_ptr<testing::ServerThread> server_;
+};
+
+TEST_F(CliControlTest, StatusPrintsTheHumanFormat) {
+  start({[] { return testing::sample_status(); }, nullptr});
+  const CommandResult r = run("status --socket " + socket(), dir_);
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_EQ(r.out, format_status(testing::sample_status()));
+  EXPECT_TRUE(r.err.empty()) << r.err;
+}
+
+TEST_F(CliControlTest, StatusJsonIsTheSchema) {
+  start({[] { return testing::sample_status(); }, nullptr});
+  const CommandResult r = run("status --json --socket " + socket(), dir_);
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const DaemonStatus s = status_from_json(nlohmann::json::parse(r.out));
+  EXPECT_EQ(s.pid, 4242);
+  EXPECT_EQ(s.link.state, "commanding");
+  EXPECT_EQ(s.threads.size(), 2u);
+  EXPECT_EQ(nlohmann::json::parse(r.out), status_to_json(testing::sample_status()));
+}
+
+TEST_F(CliControlTest, SocketFromTheEnvironment) {
+  start({[] { return testing::sample_status(); }, nullptr});
+  const CommandResult r = run("status --json", dir_, "CELLGUARD_SOCKET=" + socket() + " ");
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_EQ(status_from_json(nlohmann::json::parse(r.out)).pid, 4242);
+}
+
+TEST_F(CliControlTest, ReloadAppliedExitsZero) {
+  start({nullptr, [] { return ReloadOutcome::applied({"detection.d_min: changed from '0.20' to '0.25'"}); }});
+  const CommandResult r = run("reload --socket " + socket(), dir_);
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_EQ(r.out, "applied\n  detection.d_min: changed from '0.20' to '0.25'\n");
+}
+
+TEST_F(CliControlTest, ReloadRejectedPrintsTheReasonAndExitsOne) {
+  const std::string reason =
+      "/etc/cellguard/cellguard.yaml:5: robot.urdf: changed from 'a.urdf' to 'b.urdf'; this needs a restart "
+      "of "
+      "cellguardd";
+  start({nullptr, [reason] { return ReloadOutcome::rejected(reason); }});
+  const CommandResult r = run("reload --socket " + socket(), dir_);
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  EXPECT_EQ(r.out, "rejected: " + reason + "\n");
+}
+
+TEST_F(CliControlTest, UnreachableDaemonIsOneClearLineAndExitOne) {
+  const std::string missing = dir_.file("nobody.sock");
+  for (const char* command : {"status", "reload"}) {
+    const CommandResult r = run(std::string(command) + " --socket " + missing, dir_);
+    EXPECT_EQ(r.exit_code, 1) << command;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+    EXPECT_EQ(r.err, "cellguard: cannot reach the daemon at " + missing +
+                         ": No such file or directory (is cellguardd running? --socket)\n")
+        << command;
+  }
+}
+
+TEST_F(CliControlTest, DaemonErrorIsReported) {
+  start({[]() -> DaemonStatus { throw std::runtime_error("not started yet"); }, nullptr});
+  const CommandResult r = run("status --socket " + socket(), dir_);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("not started yet"), std::string::npos) << r.err;
+}
+
+TEST_F(CliControlTest, HelpNamesTheOptions) {
+  for (const char* command : {"status", "reload"}) {
+    const CommandResult r = run(std::string(command) + " --help", dir_);
+    EXPECT_EQ(r.exit_code, 0) << command;
+    EXPECT_NE(r.out.find("--socket"), std::string::npos) << r.out;
+  }
+}
+
+}  // namespace
+}  // namespace cellguard::supervisor

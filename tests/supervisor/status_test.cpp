@@ -1,0 +1,149 @@
+// DaemonStatus: the JSON schema cellguard-status/1 round trip, strict reading, the human format.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "daemon/supervisor/daemon_status.hpp"
+#include "daemon/supervisor/status_json.hpp"
+#include "tests/supervisor/sample_status.hpp"
+
+namespace cellguard::supervisor {
+namespace {
+
+using nlohmann::json;
+
+void expect_same(const DurationStats& a, const DurationStats& b) {
+  EXPECT_DOUBLE_EQ(a.min_s, b.min_s);
+  EXPECT_DOUBLE_EQ(a.mean_s, b.mean_s);
+  EXPECT_DOUBLE_EQ(a.max_s, b.max_s);
+  EXPECT_DOUBLE_EQ(a.p99_s, b.p99_s);
+}
+
+TEST(StatusJson, RoundTripKeepsEveryMember) {
+  const DaemonStatus s = testing::sample_status();
+  const std::string text = status_to_json(s).dump();
+  const DaemonStatus r = status_from_json(json::parse(text));
+
+  EXPECT_EQ(r.state, s.state);
+  EXPECT_EQ(r.state_detail, s.state_detail);
+  EXPECT_EQ(r.pid, s.pid);
+  EXPECT_DOUBLE_EQ(r.uptime_s, s.uptime_s);
+  EXPECT_EQ(r.version, s.version);
+  EXPECT_EQ(r.config_path, s.config_path);
+  EXPECT_EQ(r.config_hash, s.config_hash);
+  EXPECT_EQ(r.link.protocol, s.link.protocol);
+  EXPECT_EQ(r.link.state, s.link.state);
+  EXPECT_EQ(r.link.fault, s.link.fault);
+  EXPECT_EQ(r.link.quality, s.link.quality);
+  EXPECT_DOUBLE_EQ(r.link.success_rate, s.link.success_rate);
+  EXPECT_DOUBLE_EQ(r.link.rtt_mean_s, s.link.rtt_mean_s);
+  EXPECT_EQ(r.link.missed_periods, s.link.missed_periods);
+  EXPECT_EQ(r.link.dropped_datagrams, s.link.dropped_datagrams);
+  EXPECT_EQ(r.danger_level, s.danger_level);
+  EXPECT_DOUBLE_EQ(r.cdf_n, s.cdf_n);
+  EXPECT_EQ(r.cdf_n_spot, s.cdf_n_spot);
+  EXPECT_DOUBLE_EQ(r.m, s.m);
+  EXPECT_DOUBLE_EQ(r.f, s.f);
+  EXPECT_EQ(r.override_reason, s.override_reason);
+  EXPECT_EQ(r.override_spot, s.override_spot);
+
+  ASSERT_EQ(r.spots.size(), s.spots.size());
+  for (std::size_t i = 0; i < s.spots.size(); ++i) {
+    EXPECT_EQ(r.spots[i].id, s.spots[i].id);
+    EXPECT_EQ(r.spots[i].status, s.spots[i].status);
+    EXPECT_EQ(r.spots[i].reason, s.spots[i].reason);
+    if (std::isnan(s.spots[i].distance_m)) {
+      EXPECT_TRUE(std::isnan(r.spots[i].distance_m));
+      EXPECT_TRUE(std::isnan(r.spots[i].age_s));
+    } else {
+      EXPECT_DOUBLE_EQ(r.spots[i].distance_m, s.spots[i].distance_m);
+      EXPECT_DOUBLE_EQ(r.spots[i].age_s, s.spots[i].age_s);
+    }
+  }
+  ASSERT_EQ(r.threads.size(), s.threads.size());
+  for (std::size_t i = 0; i < s.threads.size(); ++i) {
+    EXPECT_EQ(r.threads[i].name, s.threads[i].name);
+    EXPECT_EQ(r.threads[i].cycles, s.threads[i].cycles);
+    expect_same(r.threads[i].wakeup_latency, s.threads[i].wakeup_latency);
+    expect_same(r.threads[i].compute, s.threads[i].compute);
+    EXPECT_EQ(r.threads[i].overruns, s.threads[i].overruns);
+    EXPECT_EQ(r.threads[i].missed_messages, s.threads[i].missed_messages);
+    EXPECT_EQ(r.threads[i].dropped_records, s.threads[i].dropped_records);
+  }
+}
+
+TEST(StatusJson, HasTheDocumentedShape) {
+  const json j = status_to_json(testing::sample_status());
+  EXPECT_EQ(j["schema"], kStatusSchema);
+  EXPECT_EQ(j["state"], "running");
+  EXPECT_EQ(j["link"]["state"], "commanding");
+  EXPECT_EQ(j["danger"]["level"], "medium");
+  EXPECT_EQ(j["config"]["hash"], "0123456789abcdef");
+  EXPECT_TRUE(j["spots"][1]["distance_m"].is_null()) << "NaN must be written as null";
+  EXPECT_EQ(j["threads"][0]["wakeup_latency"]["p99_s"].get<double>(), 23e-6);
+}
+
+TEST(StatusJson, EveryDaemonStateRoundTrips) {
+  for (DaemonState state :
+       {DaemonState::starting, DaemonState::running, DaemonState::stopping, DaemonState::fault}) {
+    DaemonStatus s = testing::sample_status();
+    s.state = state;
+    EXPECT_EQ(status_from_json(status_to_json(s)).state, state);
+  }
+}
+
+TEST(StatusJson, MissingMemberIsNamed) {
+  json j = status_to_json(testing::sample_status());
+  j["link"].erase("state");
+  try {
+    status_from_json(j);
+    FAIL() << "a status without link.state was accepted";
+  } catch (const StatusFormatError& e) {
+    EXPECT_STREQ(e.what(), "link.state: missing");
+  }
+}
+
+TEST(StatusJson, WrongTypesAndSchemaAreRefused) {
+  json wrong_type = status_to_json(testing::sample_status());
+  wrong_type["spots"][2]["id"] = "twenty";
+  EXPECT_THROW(status_from_json(wrong_type), StatusFormatError);
+
+  json negative = status_to_json(testing::sample_status());
+  negative["threads"][0]["overruns"] = -1;
+  EXPECT_THROW(status_from_json(negative), StatusFormatError);
+
+  json other_schema = status_to_json(testing::sample_status());
+  other_schema["schema"] = "cellguard-status/2";
+  EXPECT_THROW(status_from_json(other_schema), StatusFormatError);
+
+  json unknown_state = status_to_json(testing::sample_status());
+  unknown_state["state"] = "sleeping";
+  EXPECT_THROW(status_from_json(unknown_state), StatusFormatError);
+
+  EXPECT_THROW(status_from_json(json::array()), StatusFormatError);
+}
+
+TEST(StatusFormat, HumanFormatShowsTheEssentials) {
+  const DaemonStatus s = testing::sample_status();
+  const std::string text = format_status(s);
+  for (const char* expected :
+       {"running", "pid 4242", "up 1h 02m 05s", "/etc/cellguard/cellguard.yaml", "commanding", "quality good",
+        "medium", "open wire", "control", "sensor", "900001"}) {
+    EXPECT_NE(text.find(expected), std::string::npos) << expected << " missing in\n" << text;
+  }
+  // One line per spot and per thread, plus the headers.
+  const auto lines = std::count(text.begin(), text.end(), '\n');
+  EXPECT_EQ(lines, 7 + 1 + static_cast<long>(s.spots.size()) + 1 + static_cast<long>(s.threads.size()));
+}
+
+TEST(StatusFormat, NotifyStatusIsOneLineWithStateLinkAndDanger) {
+  DaemonStatus s = testing::sample_status();
+  s.override_reason = "spot fault";
+  const std::string line = format_notify_status(s);
+  EXPECT_EQ(line.find('\n'), std::string::npos);
+  EXPECT_EQ(line, "running; link commanding (good); danger medium; override spot fault");
+}
+
+}  // namespace
+}  // namespace cellguard::supervisor

@@ -1,0 +1,330 @@
+#include "tools/cli/plot_command.hpp"
+
+#include <sys/wait.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "control/cycle.hpp"
+#include "control/safety_controller.hpp"
+#include "drivers/cyclelog/log_error.hpp"
+#include "drivers/cyclelog/log_reader.hpp"
+#include "drivers/cyclelog/log_samples.hpp"
+#include "tools/cli/export_command.hpp"
+
+namespace cellguard::tools {
+namespace {
+
+constexpr int kExitFailure = 1;
+constexpr int kExitBadInput = 2;
+constexpr double kMaxPlottedDistance = 0.8;  // m: farther readings are left out of panel (a)
+
+struct PlotOptions {
+  std::string log_path;
+  std::string out_path;
+  int width = 1000;
+  int height = 1200;
+  std::string title;
+};
+
+[[noreturn]] void refuse(const std::string& message, int code) {
+  std::cerr << "cellguard plot: " << message << '\n';
+  throw CLI::RuntimeError(code);
+}
+
+// A stretch of cycles at one danger level above low.
+struct Shade {
+  double from = 0.0;
+  double to = 0.0;
+  std::uint8_t level = 0;
+};
+
+std::string find_gnuplot() {
+  const char* path = std::getenv("PATH");
+  std::stringstream dirs(path != nullptr ? path : "");
+  for (std::string dir; std::getline(dirs, dir, ':');) {
+    if (dir.empty()) continue;
+    const std::string candidate = dir + "/gnuplot";
+    if (::access(candidate.c_str(), X_OK) == 0) return candidate;
+  }
+  return "";
+}
+
+std::string shell_quoted(const std::string& text) {
+  std::string out = "'";
+  for (const char c : text) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+// gnuplot's single-quoted strings take a quote as ''.
+std::string gnuplot_quoted(const std::string& text) {
+  std::string out = "'";
+  for (const char c : text) out += c == '\'' ? std::string("''") : std::string(1, c);
+  return out + "'";
+}
+
+// pngcairo draws antialiased lines and dashes; the libgd `png` terminal is the fallback.
+std::string png_terminal(const std::string& gnuplot) {
+  FILE* pipe = ::popen((shell_quoted(gnuplot) + " -e 'set terminal' 2>&1").c_str(), "r");
+  if (pipe == nullptr) return "png";
+  std::string text;
+  std::array<char, 4096> buffer{};
+  while (const std::size_t n = std::fread(buffer.data(), 1, buffer.size(), pipe))
+    text.append(buffer.data(), n);
+  ::pclose(pipe);
+  return text.find("pngcairo") != std::string::npos ? "pngcairo" : "png";
+}
+
+std::uint32_t shade_colour(std::uint8_t level) {
+  switch (static_cast<control::DangerLevel>(level)) {
+    case control::DangerLevel::kMedium:
+      return 0xffe45c;  // yellow
+    case control::DangerLevel::kHigh:
+      return 0xff7a7a;  // red
+    default:
+      return 0xb4b4b4;  // stop: grey
+  }
+}
+
+class TemporaryDirectory {
+ public:
+  TemporaryDirectory() {
+    const char* base = std::getenv("TMPDIR");
+    std::string pattern =
+        std::string(base != nullptr && *base != '\0' ? base : "/tmp") + "/cellguard-plot-XXXXXX";
+    if (::mkdtemp(pattern.data()) == nullptr)
+      refuse("cannot create a temporary directory in " + pattern, kExitFailure);
+    path_ = pattern;
+  }
+  ~TemporaryDirectory() {
+    std::error_code ignored;
+    std::filesystem::remove_all(path_, ignored);
+  }
+  std::string file(const std::string& name) const { return path_ + "/" + name; }
+
+ private:
+  std::string path_;
+};
+
+void run_plot(const PlotOptions& options) {
+  if (options.width < 200 || options.height < 200 || options.width > 10000 || options.height > 10000) {
+    refuse("--width and --height must be in 200..10000 pixels", kExitBadInput);
+  }
+  std::unique_ptr<cyclelog::LogReader> reader;
+  try {
+    reader = std::make_unique<cyclelog::LogReader>(options.log_path);
+  } catch (const cyclelog::LogError& e) {
+    refuse(e.what(), kExitBadInput);
+  }
+  const std::string gnuplot = find_gnuplot();
+  if (gnuplot.empty()) {
+    refuse("gnuplot is not installed (Debian package gnuplot-nox: apt-get install gnuplot-nox)",
+           kExitFailure);
+  }
+
+  const ReleaseThresholds thresholds = release_thresholds(reader->header());
+  if (thresholds.defaulted) {
+    std::cerr << "cellguard plot: note: " << thresholds.origin << '\n';
+  }
+  const int spots = std::clamp(reader->header().spot_count, 0, static_cast<int>(cyclelog::kMaxSpots));
+
+  TemporaryDirectory temporary;
+  const std::string data_path = temporary.file("cycles.dat");
+  const std::string shade_path = temporary.file("levels.dat");
+  std::ofstream data(data_path);
+  std::uint64_t rows = 0;
+  double t_first = 0.0;
+  double t_last = 0.0;
+  std::vector<Shade> shades;
+  bool any_distance = false;
+  bool shade_open = false;
+  try {
+    for (cyclelog::LogReader::Item item; (item = reader->next()) != cyclelog::LogReader::Item::kEnd;) {
+      if (item != cyclelog::LogReader::Item::kRecord) continue;
+      const cyclelog::CycleRecord& r = reader->record();
+      if (rows == 0) t_first = r.t_s;
+      const double t = r.t_s - t_first;
+      // A stretch lasts from its first cycle to the cycle after its last one.
+      if (shade_open) shades.back().to = t;
+      const bool shaded = r.level != static_cast<std::uint8_t>(control::DangerLevel::kLow);
+      if (shaded && !(shade_open && shades.back().level == r.level)) shades.push_back({t, t, r.level});
+      shade_open = shaded;
+      t_last = t;
+      data << format_double(t) << ' ' << format_double(r.cdf_n) << ' '
+           << format_double(orientation_error_norm(r)) << ' ' << format_double(position_error_norm(r));
+      for (int i = 0; i < spots; ++i) {
+        double d = 0.0;
+        const bool shown = spot_distance(r, static_cast<std::size_t>(i), d) && d <= kMaxPlottedDistance;
+        data << ' ' << (shown ? format_double(d) : "NaN");
+        any_distance = any_distance || shown;
+      }
+      data << '\n';
+      ++rows;
+    }
+  } catch (const cyclelog::LogError& e) {
+    std::cerr << "cellguard plot: warning: " << e.what() << "; plotting the " << rows
+              << " records before it\n";
+  }
+  data.close();
+  if (reader->truncated()) {
+    std::cerr << "cellguard plot: warning: " << options.log_path << " is truncated; plotting its " << rows
+              << " whole records\n";
+  }
+  if (rows == 0) refuse(options.log_path + ": no cycle records to plot", kExitBadInput);
+  const double period = reader->header().period_s > 0.0 ? reader->header().period_s : 0.004;
+  if (shade_open) shades.back().to = t_last + period;
+  const double t_end = t_last + period;
+
+  std::ofstream shade_file(shade_path);
+  for (const Shade& s : shades) {
+    shade_file << format_double(s.from) << ' ' << format_double(s.to) << ' ' << shade_colour(s.level) << '\n';
+  }
+  shade_file.close();
+  if (!data || !shade_file) refuse("cannot write the temporary plot data", kExitFailure);
+
+  const std::string terminal = png_terminal(gnuplot);
+  const std::string boxes =
+      shades.empty() ? ""
+                     : gnuplot_quoted(shade_path) +
+                           " using (($1+$2)/2):(1):($2-$1):3 axes x1y2 with boxes fs solid 0.6 noborder "
+                           "lc rgb variable notitle, ";
+  const double th_m = thresholds.delta_th * (1.0 - thresholds.epsilon);
+  const double th_f = thresholds.delta_th_f * (1.0 - thresholds.epsilon_f);
+
+  std::ostringstream script;
+  script << "set terminal " << terminal << " size " << options.width << ',' << options.height
+         << (terminal == "pngcairo" ? " font 'sans,10'" : "") << "\n"
+         << "set output " << gnuplot_quoted(options.out_path) << "\n"
+         << "set encoding utf8\n"
+         << "set datafile missing 'NaN'\n"
+         << "set multiplot layout 4,1 margins 0.09,0.97,0.05,0.96 spacing 0,0.015"
+         << (options.title.empty() ? "" : " title " + gnuplot_quoted(options.title)) << "\n"
+         << "set xrange [0:" << format_double(t_end) << "]\n"
+         << "set y2range [0:1]\nunset y2tics\nset grid xtics ytics lc rgb '#dddddd'\n"
+         << "set key top right opaque\nset format x ''\n"
+         // (a) spot distances
+         << "set ylabel 'spot distance (m)'\nset yrange [0:" << kMaxPlottedDistance << "]\n"
+         << "set label 1 '(a)' at graph 0.01, graph 0.9 front\n"
+         << "plot " << boxes;
+  if (any_distance) {
+    script << "for [i=5:" << 4 + spots << "] " << gnuplot_quoted(data_path)
+           << " using 1:i with lines lw 1 notitle\n";
+  } else {
+    script << "NaN notitle\n";
+  }
+  script << "set ylabel 'CDF_n'\nset yrange [0:*]\nset label 1 '(b)'\n"
+         << "plot " << boxes << gnuplot_quoted(data_path)
+         << " using 1:2 with lines lw 1.5 lc rgb '#1f4e9c' title 'CDF_n', " << format_double(th_m)
+         << " with lines dt 2 lw 1.5 lc rgb 'black' title "
+         << gnuplot_quoted("δ_{th}(1-ε) = " + format_double(th_m)) << ", " << format_double(th_f)
+         << " with lines dt 4 lw 1.5 lc rgb '#8a2be2' title "
+         << gnuplot_quoted("δ_{th,f}(1-ε_f) = " + format_double(th_f)) << "\n"
+         << "set ylabel '|e_{ori}| (rad)'\nset label 1 '(c)'\n"
+         << "plot " << boxes << gnuplot_quoted(data_path)
+         << " using 1:3 with lines lw 1.5 lc rgb '#2e7d32' title '|e_{ori}|'\n"
+         << "set ylabel '|e_{pos}| (m)'\nset label 1 '(d)'\nset format x '%g'\nset xlabel 't (s)'\n"
+         << "plot " << boxes << gnuplot_quoted(data_path)
+         << " using 1:4 with lines lw 1.5 lc rgb '#c62828' title '|e_{pos}|'\n"
+         << "unset multiplot\nset output\n";
+
+  std::error_code ignored;
+  std::filesystem::remove(options.out_path, ignored);
+  FILE* pipe = ::popen((shell_quoted(gnuplot) + " 2>&1").c_str(), "w");
+  if (pipe == nullptr) refuse("cannot start " + gnuplot, kExitFailure);
+  const std::string text = script.str();
+  std::fwrite(text.data(), 1, text.size(), pipe);
+  const int status = ::pclose(pipe);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    refuse("gnuplot failed (exit status " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) +
+               ") writing " + options.out_path,
+           kExitFailure);
+  }
+  std::error_code size_error;
+  const auto size = std::filesystem::file_size(options.out_path, size_error);
+  if (size_error || size == 0) refuse("gnuplot did not write " + options.out_path, kExitFailure);
+  std::cerr << "cellguard plot: wrote " << options.out_path << " (" << rows << " cycles, " << terminal
+            << " terminal; thresholds from " << (thresholds.defaulted ? "defaults" : thresholds.origin)
+            << ")\n";
+}
+
+}  // namespace
+
+ReleaseThresholds release_thresholds(const cyclelog::LogHeader& header) {
+  ReleaseThresholds t;
+  const auto usable = [](double v) { return std::isfinite(v) && v > 0.0; };
+  if (usable(header.delta_th) && usable(header.epsilon) && usable(header.delta_th_f) &&
+      usable(header.epsilon_f)) {
+    t.delta_th = header.delta_th;
+    t.epsilon = header.epsilon;
+    t.delta_th_f = header.delta_th_f;
+    t.epsilon_f = header.epsilon_f;
+    t.origin = "the log header";
+    return t;
+  }
+  const control::ControllerParams defaults;
+  t.delta_th = defaults.delta_th;
+  t.epsilon = defaults.epsilon;
+  t.delta_th_f = defaults.delta_th_f;
+  t.epsilon_f = defaults.epsilon_f;
+  try {
+    const YAML::Node root = YAML::Load(std::string(header.config_text.view()));
+    const YAML::Node controller = root.IsMap() ? root["controller"] : YAML::Node();
+    if (!root.IsMap()) throw YAML::Exception(YAML::Mark::null_mark(), "not a mapping");
+    if (controller && controller.IsMap()) {
+      if (controller["delta_th"]) t.delta_th = controller["delta_th"].as<double>();
+      if (controller["epsilon"]) t.epsilon = controller["epsilon"].as<double>();
+      if (controller["delta_th_f"]) t.delta_th_f = controller["delta_th_f"].as<double>();
+      if (controller["epsilon_f"]) t.epsilon_f = controller["epsilon_f"].as<double>();
+      t.origin = "the recorded configuration";
+    } else {
+      t.origin = "the controller's defaults (the recorded configuration has no controller section)";
+    }
+    return t;
+  } catch (const YAML::Exception&) {
+    t.delta_th = defaults.delta_th;
+    t.epsilon = defaults.epsilon;
+    t.delta_th_f = defaults.delta_th_f;
+    t.epsilon_f = defaults.epsilon_f;
+    t.defaulted = true;
+    t.origin =
+        "the log has no thresholds and its configuration does not parse: using the defaults delta_th " +
+        format_double(t.delta_th) + ", epsilon " + format_double(t.epsilon) + ", delta_th_f " +
+        format_double(t.delta_th_f) + ", epsilon_f " + format_double(t.epsilon_f);
+    return t;
+  }
+}
+
+void add_plot_command(CLI::App& app) {
+  auto options = std::make_shared<PlotOptions>();
+  CLI::App* command = app.add_subcommand(
+      "plot",
+      "Plot a cycle log as PNG: spot distances, CDF_n, |e_ori| and |e_pos| over time (needs gnuplot)");
+  command->add_option("LOG", options->log_path, "Cycle log written by cellguardd or cellguard simulate")
+      ->required();
+  command->add_option("--out", options->out_path, "PNG file to write")->required();
+  command->add_option("--width", options->width, "Image width in pixels")->capture_default_str();
+  command->add_option("--height", options->height, "Image height in pixels")->capture_default_str();
+  command->add_option("--title", options->title, "Title above the panels");
+  command->footer(
+      "Panels share the time axis (s from the first record): (a) filtered spot distances up to 0.8 m,\n"
+      "(b) CDF_n with delta_th(1-epsilon) and delta_th_f(1-epsilon_f) dashed, (c) |e_ori| (rad), (d) "
+      "|e_pos|\n"
+      "(m). Medium danger is shaded yellow, high red, protective stop grey. Needs gnuplot (Debian package\n"
+      "gnuplot-nox).");
+  command->callback([options] { run_plot(*options); });
+}
+
+}  // namespace cellguard::tools

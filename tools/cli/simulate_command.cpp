@@ -1,0 +1,162 @@
+#include "tools/cli/simulate_command.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "daemon/config/cell_config.hpp"
+#include "daemon/config/controller_config.hpp"
+#include "daemon/runtime/log_header.hpp"
+#include "drivers/cyclelog/cycle_record_fill.hpp"
+#include "drivers/cyclelog/log_error.hpp"
+#include "drivers/cyclelog/log_writer.hpp"
+#include "drivers/simcell/scenario_yaml.hpp"
+#include "tools/cli/arguments.hpp"
+#include "tools/simulation/closed_loop.hpp"
+#include "tools/simulation/run_summary.hpp"
+
+namespace cellguard::tools {
+namespace {
+
+constexpr int kExitFailure = 1;
+
+struct SimulateOptions {
+  std::string config_path;
+  std::string scenario_path;
+  double duration_s = 0.0;  // 0: the scenario's own duration
+  std::string out_path;
+  std::uint64_t seed = 1;
+  bool quiet = false;
+};
+
+sim::CycleFigures figures_of(const sim::CycleTrace& trace, double period_s) {
+  const control::CycleOutput& out = *trace.output;
+  sim::CycleFigures figures;
+  figures.period_s = period_s;
+  figures.level = out.level;
+  figures.phase = out.phase;
+  figures.e_pos_m = out.e_pos.norm();
+  figures.e_ori_rad = out.e_ori.norm();
+  figures.min_separation_m = trace.min_separation_m;
+  figures.override_reason = out.override_reason;
+  figures.limited = out.limited;
+  return figures;
+}
+
+int run_simulate(const SimulateOptions& options) {
+  const control::ControllerConfig config =
+      config::load_controller_config(options.config_path, options.scenario_path);
+  simcell::Scenario scenario = simcell::load_scenario(options.scenario_path);
+  simcell::add_fixtures(scenario, config.cell.obstacles);
+  const double duration = options.duration_s > 0.0 ? options.duration_s : scenario.duration_s;
+  if (!(duration > 0.0)) throw UsageError("--duration: the scenario has no duration; give one (> 0 s)");
+
+  sim::ClosedLoopOptions loop_options;
+  loop_options.seed = options.seed;
+  sim::ClosedLoop loop(config, scenario, loop_options);
+
+  runtime::LogHeaderSources sources;
+  sources.source = cyclelog::LogSource::kSimulate;
+  sources.config_path = options.config_path;
+  sources.scenario_path = options.scenario_path;
+  sources.seed = options.seed;
+  const auto header = runtime::make_log_header(config, sources);
+
+  std::vector<std::uint8_t> buffer(std::max<std::size_t>(cyclelog::LogWriter::min_buffer_bytes(), 1 << 20));
+  cyclelog::LogWriter writer(buffer);
+  if (writer.open(options.out_path, *header) != cyclelog::WriteStatus::kOk) {
+    std::cerr << "cellguard simulate: " << options.out_path << ": cannot write the log header\n";
+    return kExitFailure;
+  }
+
+  const double period = config.params.period_s;
+  const auto cycles = static_cast<std::uint64_t>(std::llround(duration / period));
+  sim::RunSummary summary;
+  auto record = std::make_unique<cyclelog::CycleRecord>();
+  const auto wall_start = std::chrono::steady_clock::now();
+  int next_progress = 1;
+  for (std::uint64_t i = 0; i < cycles; ++i) {
+    const sim::CycleTrace& trace = loop.step();
+    summary.add(figures_of(trace, period));
+    if (std::getenv("CELLGUARD_SIM_TRACE") && i % 250 == 0)
+      std::fprintf(stderr,
+                   "t=%.2f level=%s reason=%s spot=%d phase=%s cdf=%.2f m=%.2f f=%.2f epos=%.4f eori=%.4f\n",
+                   trace.time_s, control::to_string(trace.output->level),
+                   control::to_string(trace.output->override_reason), trace.output->override_spot,
+                   control::to_string(trace.output->phase), trace.output->cdf_n, trace.output->m,
+                   trace.output->f, trace.output->e_pos.norm(), trace.output->e_ori.norm());
+    if (std::getenv("CELLGUARD_SIM_TRACE") && i % 250 == 0) {
+      for (std::size_t k = 0; k < trace.cell->count; ++k)
+        if (std::isfinite(trace.cell->true_distance_m[k]))
+          std::fprintf(stderr, "   spot#%zu d=%.3f hit=%d fate=%d\n", k, trace.cell->true_distance_m[k],
+                       static_cast<int>(trace.cell->hit[k]), static_cast<int>(trace.output->fate[k]));
+    }
+
+    cyclelog::RawInputs raw;
+    raw.cycle = static_cast<std::int64_t>(trace.cycle);
+    raw.counts = {trace.cell->counts.data(), trace.cell->count};
+    raw.robot_seq = static_cast<std::int64_t>(trace.cycle);
+    raw.robot_time_s = trace.time_s;
+    raw.min_separation_m = trace.min_separation_m;
+    cyclelog::fill_record(raw, *trace.input, *trace.output, *trace.sensing, *record);
+    if (writer.write(*record) != cyclelog::WriteStatus::kOk) {
+      std::cerr << "cellguard simulate: " << options.out_path
+                << ": write failed: " << std::strerror(writer.stats().last_errno) << '\n';
+      return kExitFailure;
+    }
+    if (!options.quiet && (i + 1) * 10 >= static_cast<std::uint64_t>(next_progress) * cycles) {
+      std::fprintf(stderr, "simulate: %5.1f / %.1f s\n", trace.time_s + period, duration);
+      ++next_progress;
+    }
+  }
+  if (writer.close() != cyclelog::WriteStatus::kOk) {
+    std::cerr << "cellguard simulate: " << options.out_path
+              << ": write failed: " << std::strerror(writer.stats().last_errno) << '\n';
+    return kExitFailure;
+  }
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+
+  std::cout << "scenario " << scenario.name << " (" << options.scenario_path << "), seed " << options.seed
+            << '\n';
+  summary.print(std::cout);
+  char line[160];
+  std::snprintf(line, sizeof line, "%.1f s simulated in %.2f s: %.0fx real time\nlog: %s (%llu bytes)\n",
+                duration, wall_s, wall_s > 0.0 ? duration / wall_s : 0.0, options.out_path.c_str(),
+                static_cast<unsigned long long>(writer.stats().bytes_written));
+  std::cout << line;
+  return 0;
+}
+
+}  // namespace
+
+void add_simulate_command(CLI::App& app) {
+  auto options = std::make_shared<SimulateOptions>();
+  options->config_path = config::default_config_path();
+  CLI::App* command = app.add_subcommand(
+      "simulate",
+      "Run the simulated cell in closed loop (scene, sensors, sensing, controller, servo model) as fast as "
+      "it goes, write the log and print a summary");
+  command->add_option("--config", options->config_path, "cell configuration file")->capture_default_str();
+  command->add_option("--scenario", options->scenario_path, "scenario file (people, objects, faults, task)")
+      ->required();
+  command->add_option("--duration", options->duration_s, "simulated time in s (default: the scenario's)")
+      ->check(CLI::NonNegativeNumber);
+  command->add_option("--out", options->out_path, "log file to write (docs/log-format.md)")->required();
+  command->add_option("--seed", options->seed, "seed of the sensor noise and the people")
+      ->capture_default_str();
+  command->add_flag("--quiet", options->quiet, "no progress on stderr");
+  command->callback([options] {
+    const int code = run_simulate(*options);
+    if (code != 0) throw CLI::RuntimeError(code);
+  });
+}
+
+}  // namespace cellguard::tools
