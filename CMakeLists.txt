@@ -30,6 +30,7 @@ include(cmake/Dependencies.cmake)
 include(cmake/BuildInfo.cmake)
 
 add_subdirectory(control)
+include(cmake/RealtimePlatform.cmake)
 add_subdirectory(drivers)
 add_subdirectory(daemon)
 add_subdirectory(tools)

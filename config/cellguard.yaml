@@ -34,6 +34,13 @@ obstacles:
   - name: box_table
     vertices: [[0.30, 0.25, 0.0], [0.70, 0.25, 0.0], [0.70, 0.65, 0.0], [0.30, 0.65, 0.0],
                [0.30, 0.25, 0.30], [0.70, 0.25, 0.30], [0.70, 0.65, 0.30], [0.30, 0.65, 0.30]]
+  # What stands on the tables belongs to the cell too: the spots look at it at every pick and drop.
+  - name: screw_box            # on box_table
+    vertices: [[0.40, 0.375, 0.30], [0.60, 0.375, 0.30], [0.60, 0.525, 0.30], [0.40, 0.525, 0.30],
+               [0.40, 0.375, 0.40], [0.60, 0.375, 0.40], [0.60, 0.525, 0.40], [0.40, 0.525, 0.40]]
+  - name: screw_support        # on pick_table
+    vertices: [[0.54, -0.44, 0.25], [0.66, -0.44, 0.25], [0.66, -0.36, 0.25], [0.54, -0.36, 0.25],
+               [0.54, -0.44, 0.35], [0.66, -0.44, 0.35], [0.66, -0.36, 0.35], [0.54, -0.36, 0.35]]
 
 # The daemon (cellguardd). Every key is optional; the values below are the defaults for the simulated cell
 # (but for the scenario: without one the cell has no people). config/cell-pc.yaml shows the real cell PC.

@@ -29,6 +29,16 @@ int main(int argc, char** argv) {
   CLI::App app{"cellguardd: safety control of a robot cell with a distributed distance sensor"};
   std::string config_path = cellguard::config::default_config_path();
   app.add_option("--config", config_path, "configuration file")->capture_default_str();
+  cellguard::runtime::DaemonOptions options;
+  app.add_option("--socket", options.socket_path, "control socket (default: daemon.control_socket.path)");
+  app.add_option("--log", options.log_path, "log file (default: a new file in daemon.recorder.folder)");
+  app.add_option("--scenario", options.scenario_path,
+                 "scenario of the simulated cell, with the task (default: daemon.daq.scenario)");
+  int port = -1;
+  app.add_option("--port", port,
+                 "UDP port of the controller link (0: any free port, named in the log; default: "
+                 "daemon.link.bind_port)")
+      ->check(CLI::Range(0, 65535));
   app.set_version_flag("--version", [] {
     const auto& b = cellguard::build_info();
     return std::string("cellguardd ") + b.version + " (commit " + b.git_commit + ")";
@@ -39,8 +49,9 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
   try {
-    cellguard::runtime::DaemonOptions options;
     options.config_path = config_path;
+    if (port == 0) options.bind_any_port = true;
+    if (port > 0) options.bind_port = static_cast<std::uint16_t>(port);
     cellguard::runtime::Daemon daemon(options);
     return daemon.run();
   } catch (const cellguard::config::ConfigError& e) {

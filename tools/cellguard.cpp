@@ -9,6 +9,7 @@
 #include "daemon/config/yaml_reader.hpp"
 #include "tools/cli/arguments.hpp"
 #include "tools/cli/calibrate_command.hpp"
+#include "tools/cli/demo_command.hpp"
 #include "tools/cli/export_command.hpp"
 #include "tools/cli/model_commands.hpp"
 #include "tools/cli/plot_command.hpp"
@@ -45,6 +46,7 @@ int main(int argc, char** argv) {
   cellguard::tools::add_simulate_command(app);
   cellguard::tools::add_export_command(app);
   cellguard::tools::add_plot_command(app);
+  cellguard::tools::add_demo_command(app);
 
   const auto commands = app.get_subcommands([](const CLI::App*) { return true; });
   const bool known = argc > 1 && std::any_of(commands.begin(), commands.end(),

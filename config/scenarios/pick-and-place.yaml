@@ -3,7 +3,7 @@
 # there; later a second worker comes from the other side to put new screws into the support.
 # Format: docs/simcell.md. Units: m, s, rad. The robot's base is at the origin, x forward, z up; the tables
 # themselves are the known obstacles of config/cellguard.yaml (box_table on the left, pick_table on the
-# right); the objects below stand on them.
+# right); the screw box and the support on them are known obstacles there too.
 format: cellguard-scenario/1
 name: pick-and-place
 description: two workers reaching into the workspace from different sides during a pick-and-place cycle
@@ -35,11 +35,8 @@ people:
       - {arm: left, start: 27.0, end: 29.0, target: [0.60, -0.40, 0.35]}  # into the support
       - {arm: left, start: 30.0, end: 32.0, target: [0.64, -0.40, 0.35]}
 
-objects:
-  - name: screw_box                  # on box_table (top at 0.30 m)
-    box: {centre: [0.50, 0.45, 0.35], size: [0.20, 0.15, 0.10]}
-  - name: screw_support              # on pick_table (top at 0.25 m)
-    box: {centre: [0.60, -0.40, 0.30], size: [0.12, 0.08, 0.10]}
+objects: []                          # the screw box and the support are known obstacles of the cell
+                                     # (config/cellguard.yaml), so the simulator places them from there
 
 faults: []                           # none: the experiment ran with healthy sensors
 

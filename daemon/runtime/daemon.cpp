@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <mutex>
 #include <optional>
 #include <stdexcept>
 #include <thread>
@@ -187,6 +188,11 @@ struct Daemon::Impl {
   std::atomic<bool> ready{false};
   rt::SetupReport realtime;
   std::uint64_t reloads_applied = 0;
+  // reload() and status() may be called from any thread (the supervisor's control socket and SIGHUP, the
+  // demo, tests): reloads run one at a time, and the running configuration's fingerprint is read and
+  // replaced under a short lock.
+  std::mutex reload_mutex;
+  mutable std::mutex loaded_mutex;
 
   explicit Impl(const DaemonOptions& o) : options(o) {}
 
@@ -201,6 +207,7 @@ struct Daemon::Impl {
 void Daemon::Impl::load_configuration() {
   daemon_config = config::load_daemon_config(options.config_path);
   if (!options.socket_path.empty()) daemon_config.control_socket.path = options.socket_path;
+  if (!options.scenario_path.empty()) daemon_config.daq.scenario = options.scenario_path;
   if (options.bind_port != 0) daemon_config.link.bind_port = options.bind_port;
   if (options.bind_any_port) daemon_config.link.bind_port = 0;
   task_path = daemon_config.daq.scenario;
@@ -341,6 +348,7 @@ void Daemon::Impl::stop_threads(std::vector<rt::RealtimeThread>& threads, std::t
 }
 
 supervisor::ReloadOutcome Daemon::Impl::reload() {
+  const std::lock_guard<std::mutex> serialised(reload_mutex);
   supervisor::ReloadAttempt attempt = supervisor::attempt_reload(loaded, restart_policy, options.config_path);
   if (!attempt.outcome.is_applied()) {
     log->warn("reload rejected: {}", attempt.outcome.reason);
@@ -353,8 +361,11 @@ supervisor::ReloadOutcome Daemon::Impl::reload() {
     log->warn("reload rejected: {}", e.what());
     return supervisor::ReloadOutcome::rejected(e.what());
   }
-  loaded = std::move(*attempt.candidate);
-  ++reloads_applied;
+  {
+    const std::lock_guard<std::mutex> lock(loaded_mutex);
+    loaded = std::move(*attempt.candidate);
+    ++reloads_applied;
+  }
   log->info("reload applied ({} changes)", attempt.outcome.changes.size());
   for (const std::string& change : attempt.outcome.changes) log->info("  {}", change);
   return attempt.outcome;
@@ -368,7 +379,10 @@ supervisor::DaemonStatus Daemon::Impl::status() const {
   s.uptime_s = std::chrono::duration<double>(Clock::now() - started).count();
   s.version = build_info().version;
   s.config_path = options.config_path;
-  s.config_hash = loaded.source.fingerprint;
+  {
+    const std::lock_guard<std::mutex> lock(loaded_mutex);
+    s.config_hash = loaded.source.fingerprint;
+  }
 
   handoff::Sample<LinkStatusSample> link;
   s.link.protocol = config::to_string(daemon_config.link.protocol);

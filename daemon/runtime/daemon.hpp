@@ -23,6 +23,7 @@ struct DaemonOptions {
   daq::ScanSource* scan_source = nullptr;
   // Overrides of the configuration, for tests and the demo (empty / 0: as configured).
   std::string socket_path;
+  std::string scenario_path;  // the simulated cell's scenario and the task (daemon.daq.scenario)
   std::string log_path;                 // the log file itself (default: a new file in the recorder folder)
   std::uint16_t bind_port = 0;          // 0: as configured; the bound port is bound_port()
   bool bind_any_port = false;           // bind port 0 (the kernel picks; see bound_port())

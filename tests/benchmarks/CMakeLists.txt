@@ -6,3 +6,9 @@ target_compile_definitions(bench_field PRIVATE CELLGUARD_SOURCE_DIR="${CMAKE_SOU
 add_executable(bench_controller bench_controller.cpp)
 target_link_libraries(bench_controller PRIVATE cellguard_config cellguard_flags benchmark::benchmark)
 target_compile_definitions(bench_controller PRIVATE CELLGUARD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+include(${CMAKE_SOURCE_DIR}/tools/simulation/CMakeLists.txt)
+add_executable(bench_simulate bench_simulate.cpp)
+target_link_libraries(bench_simulate PRIVATE cellguard_simulation cellguard_cyclelog cellguard_flags
+                                             benchmark::benchmark)
+target_compile_definitions(bench_simulate PRIVATE CELLGUARD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

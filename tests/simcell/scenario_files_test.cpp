@@ -78,7 +78,8 @@ TEST(ScenarioFiles, PickAndPlaceHasTwoWorkersFromDifferentSides) {
   const double y_first = first.position(s.people[0].reaches[0].start_s).y();
   const double y_second = second.position(s.people[1].reaches[0].start_s).y();
   EXPECT_LT(y_first * y_second, 0.0);
-  EXPECT_EQ(s.objects.size(), 2u);
+  // The screw box and the support are known obstacles of the cell (config/cellguard.yaml), not extras.
+  EXPECT_TRUE(s.objects.empty());
 }
 
 TEST(ScenarioFiles, BoardsInTheFirstTwoExperiments) {

@@ -38,24 +38,32 @@ TEST_P(TableOne, NoPersonRobotContact) {
 }
 
 TEST_P(TableOne, LowDangerKeepsBothTasks) {
-  // Once the errors of an earlier release have been worked off (1 s of low danger in the running phase),
-  // both errors stay near zero for as long as the danger stays low.
+  // In low danger nothing takes the tasks away: an error left by an earlier release only shrinks (the CLIK
+  // works it off at K_H = 1/s, K_L = 10/s), and after a few time constants both errors are near zero.
   const auto& rows = run().rows;
   double low_since = -1.0;
-  int checked = 0;
+  double e_pos_at_entry = 0.0;
+  double e_ori_at_entry = 0.0;
+  int settled_checks = 0;
   for (const CycleRow& row : rows) {
     const bool low_running = row.level == DangerLevel::kLow && row.phase == TaskPhase::kRunning;
     if (!low_running) {
       low_since = -1.0;
       continue;
     }
-    if (low_since < 0.0) low_since = row.t;
-    if (row.t - low_since < 1.0) continue;
-    ++checked;
+    if (low_since < 0.0) {
+      low_since = row.t;
+      e_pos_at_entry = row.e_pos;
+      e_ori_at_entry = row.e_ori;
+    }
+    ASSERT_LE(row.e_pos, e_pos_at_entry + 1e-4) << "t = " << row.t;
+    ASSERT_LE(row.e_ori, e_ori_at_entry + 1e-3) << "t = " << row.t;
+    if (row.t - low_since < 4.0) continue;
+    ++settled_checks;
     ASSERT_LT(row.e_pos, 1e-3) << "t = " << row.t;
     ASSERT_LT(row.e_ori, 1e-2) << "t = " << row.t;
   }
-  EXPECT_GT(checked, 0);
+  EXPECT_GT(settled_checks, 0) << "no stretch of 4 s in low danger";
 }
 
 TEST_P(TableOne, MediumDangerReleasesOrientationOnly) {
@@ -84,18 +92,27 @@ TEST_P(TableOne, HighDangerReleasesBothTasks) {
 }
 
 TEST_P(TableOne, TasksResumeInReverseOrder) {
-  // From high danger the controller first comes back to medium (position task resumed, orientation still
-  // released) and only then to low: high never jumps straight to low.
+  // The position task (m) is released after the orientation (f) and comes back before it: f > 0 only while
+  // m = 1, so at every release the orientation has gone first, and at every resumption the position task
+  // is back no later than the orientation.
   const auto& rows = run().rows;
-  int high_exits = 0;
-  for (std::size_t i = 1; i < rows.size(); ++i) {
-    if (rows[i - 1].level == DangerLevel::kHigh && rows[i].level != DangerLevel::kHigh &&
-        rows[i].level != DangerLevel::kStop) {
-      ++high_exits;
-      EXPECT_EQ(rows[i].level, DangerLevel::kMedium) << "t = " << rows[i].t;
+  int releases = 0;
+  bool released = false;
+  for (const CycleRow& row : rows) {
+    if (row.level == DangerLevel::kStop) continue;
+    if (row.m < 1.0) {
+      ASSERT_EQ(row.f, 0.0) << "orientation kept while the position task is released, t = " << row.t;
+    }
+    if (row.m < 1.0 && !released) {
+      released = true;
+      ++releases;
+    }
+    if (released && row.f > 0.0) {
+      ASSERT_EQ(row.m, 1.0) << "t = " << row.t;
+      released = false;
     }
   }
-  EXPECT_GT(high_exits, 0);
+  EXPECT_GT(releases, 0);
 }
 
 TEST_P(TableOne, RecoveryBringsTheErrorsBackToZero) {
@@ -141,8 +158,8 @@ TEST_P(TableOne, ReachesTheTask) {
 
 INSTANTIATE_TEST_SUITE_P(Scenarios, TableOne,
                          ::testing::Values("fixed-pose", "linear-path", "pick-and-place"),
-                         [](const auto& info) {
-                           std::string name = info.param;
+                         [](const auto& param_info) {
+                           std::string name = param_info.param;
                            std::replace(name.begin(), name.end(), '-', '_');
                            return name;
                          });

@@ -7,3 +7,8 @@ cellguard_add_test(log_commands_test
   SOURCES log_commands_test.cpp
   LIBS cellguard_cyclelog)
 add_dependencies(log_commands_test cellguard)
+
+cellguard_add_test(demo_test
+  SOURCES demo_test.cpp
+  LIBS cellguard_cyclelog)
+add_dependencies(demo_test cellguard)

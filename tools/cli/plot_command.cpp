@@ -28,21 +28,10 @@
 namespace cellguard::tools {
 namespace {
 
-constexpr int kExitFailure = 1;
-constexpr int kExitBadInput = 2;
 constexpr double kMaxPlottedDistance = 0.8;  // m: farther readings are left out of panel (a)
 
-struct PlotOptions {
-  std::string log_path;
-  std::string out_path;
-  int width = 1000;
-  int height = 1200;
-  std::string title;
-};
-
-[[noreturn]] void refuse(const std::string& message, int code) {
-  std::cerr << "cellguard plot: " << message << '\n';
-  throw CLI::RuntimeError(code);
+[[noreturn]] void refuse(const std::string& message, PlotFailure failure) {
+  throw PlotError(failure, message);
 }
 
 // A stretch of cycles at one danger level above low.
@@ -106,7 +95,7 @@ class TemporaryDirectory {
     std::string pattern =
         std::string(base != nullptr && *base != '\0' ? base : "/tmp") + "/cellguard-plot-XXXXXX";
     if (::mkdtemp(pattern.data()) == nullptr)
-      refuse("cannot create a temporary directory in " + pattern, kExitFailure);
+      refuse("cannot create a temporary directory in " + pattern, PlotFailure::kFailed);
     path_ = pattern;
   }
   ~TemporaryDirectory() {
@@ -119,25 +108,30 @@ class TemporaryDirectory {
   std::string path_;
 };
 
-void run_plot(const PlotOptions& options) {
+}  // namespace
+
+PlotError::PlotError(PlotFailure failure, const std::string& message)
+    : std::runtime_error(message), failure_(failure) {}
+
+PlotResult write_plot(const PlotRequest& options, std::ostream& notes, const std::string& who) {
   if (options.width < 200 || options.height < 200 || options.width > 10000 || options.height > 10000) {
-    refuse("--width and --height must be in 200..10000 pixels", kExitBadInput);
+    refuse("--width and --height must be in 200..10000 pixels", PlotFailure::kBadInput);
   }
   std::unique_ptr<cyclelog::LogReader> reader;
   try {
     reader = std::make_unique<cyclelog::LogReader>(options.log_path);
   } catch (const cyclelog::LogError& e) {
-    refuse(e.what(), kExitBadInput);
+    refuse(e.what(), PlotFailure::kBadInput);
   }
   const std::string gnuplot = find_gnuplot();
   if (gnuplot.empty()) {
     refuse("gnuplot is not installed (Debian package gnuplot-nox: apt-get install gnuplot-nox)",
-           kExitFailure);
+           PlotFailure::kNoGnuplot);
   }
 
   const ReleaseThresholds thresholds = release_thresholds(reader->header());
   if (thresholds.defaulted) {
-    std::cerr << "cellguard plot: note: " << thresholds.origin << '\n';
+    notes << who << ": note: " << thresholds.origin << '\n';
   }
   const int spots = std::clamp(reader->header().spot_count, 0, static_cast<int>(cyclelog::kMaxSpots));
 
@@ -149,7 +143,7 @@ void run_plot(const PlotOptions& options) {
   double t_first = 0.0;
   double t_last = 0.0;
   std::vector<Shade> shades;
-  bool any_distance = false;
+  std::array<bool, cyclelog::kMaxSpots> spot_shown{};
   bool shade_open = false;
   try {
     for (cyclelog::LogReader::Item item; (item = reader->next()) != cyclelog::LogReader::Item::kEnd;) {
@@ -169,21 +163,20 @@ void run_plot(const PlotOptions& options) {
         double d = 0.0;
         const bool shown = spot_distance(r, static_cast<std::size_t>(i), d) && d <= kMaxPlottedDistance;
         data << ' ' << (shown ? format_double(d) : "NaN");
-        any_distance = any_distance || shown;
+        spot_shown[static_cast<std::size_t>(i)] = spot_shown[static_cast<std::size_t>(i)] || shown;
       }
       data << '\n';
       ++rows;
     }
   } catch (const cyclelog::LogError& e) {
-    std::cerr << "cellguard plot: warning: " << e.what() << "; plotting the " << rows
-              << " records before it\n";
+    notes << who << ": warning: " << e.what() << "; plotting the " << rows << " records before it\n";
   }
   data.close();
   if (reader->truncated()) {
-    std::cerr << "cellguard plot: warning: " << options.log_path << " is truncated; plotting its " << rows
-              << " whole records\n";
+    notes << who << ": warning: " << options.log_path << " is truncated; plotting its " << rows
+          << " whole records\n";
   }
-  if (rows == 0) refuse(options.log_path + ": no cycle records to plot", kExitBadInput);
+  if (rows == 0) refuse(options.log_path + ": no cycle records to plot", PlotFailure::kBadInput);
   const double period = reader->header().period_s > 0.0 ? reader->header().period_s : 0.004;
   if (shade_open) shades.back().to = t_last + period;
   const double t_end = t_last + period;
@@ -193,7 +186,7 @@ void run_plot(const PlotOptions& options) {
     shade_file << format_double(s.from) << ' ' << format_double(s.to) << ' ' << shade_colour(s.level) << '\n';
   }
   shade_file.close();
-  if (!data || !shade_file) refuse("cannot write the temporary plot data", kExitFailure);
+  if (!data || !shade_file) refuse("cannot write the temporary plot data", PlotFailure::kFailed);
 
   const std::string terminal = png_terminal(gnuplot);
   const std::string boxes =
@@ -219,12 +212,14 @@ void run_plot(const PlotOptions& options) {
          << "set ylabel 'spot distance (m)'\nset yrange [0:" << kMaxPlottedDistance << "]\n"
          << "set label 1 '(a)' at graph 0.01, graph 0.9 front\n"
          << "plot " << boxes;
-  if (any_distance) {
-    script << "for [i=5:" << 4 + spots << "] " << gnuplot_quoted(data_path)
-           << " using 1:i with lines lw 1 notitle\n";
-  } else {
-    script << "NaN notitle\n";
+  // Only spots that saw something in range: gnuplot warns about columns without a single value.
+  std::string distance_curves;
+  for (int i = 0; i < spots; ++i) {
+    if (!spot_shown[static_cast<std::size_t>(i)]) continue;
+    distance_curves += (distance_curves.empty() ? "" : ", ") + gnuplot_quoted(data_path) +
+                       " using 1:" + std::to_string(5 + i) + " with lines lw 1 notitle";
   }
+  script << (distance_curves.empty() ? "NaN notitle" : distance_curves) << "\n";
   script << "set ylabel 'CDF_n'\nset yrange [0:*]\nset label 1 '(b)'\n"
          << "plot " << boxes << gnuplot_quoted(data_path)
          << " using 1:2 with lines lw 1.5 lc rgb '#1f4e9c' title 'CDF_n', " << format_double(th_m)
@@ -243,24 +238,24 @@ void run_plot(const PlotOptions& options) {
   std::error_code ignored;
   std::filesystem::remove(options.out_path, ignored);
   FILE* pipe = ::popen((shell_quoted(gnuplot) + " 2>&1").c_str(), "w");
-  if (pipe == nullptr) refuse("cannot start " + gnuplot, kExitFailure);
+  if (pipe == nullptr) refuse("cannot start " + gnuplot, PlotFailure::kFailed);
   const std::string text = script.str();
   std::fwrite(text.data(), 1, text.size(), pipe);
   const int status = ::pclose(pipe);
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     refuse("gnuplot failed (exit status " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) +
                ") writing " + options.out_path,
-           kExitFailure);
+           PlotFailure::kFailed);
   }
   std::error_code size_error;
   const auto size = std::filesystem::file_size(options.out_path, size_error);
-  if (size_error || size == 0) refuse("gnuplot did not write " + options.out_path, kExitFailure);
-  std::cerr << "cellguard plot: wrote " << options.out_path << " (" << rows << " cycles, " << terminal
-            << " terminal; thresholds from " << (thresholds.defaulted ? "defaults" : thresholds.origin)
-            << ")\n";
+  if (size_error || size == 0) refuse("gnuplot did not write " + options.out_path, PlotFailure::kFailed);
+  PlotResult result;
+  result.cycles = rows;
+  result.terminal = terminal;
+  result.thresholds_origin = thresholds.defaulted ? "defaults" : thresholds.origin;
+  return result;
 }
-
-}  // namespace
 
 ReleaseThresholds release_thresholds(const cyclelog::LogHeader& header) {
   ReleaseThresholds t;
@@ -308,7 +303,7 @@ ReleaseThresholds release_thresholds(const cyclelog::LogHeader& header) {
 }
 
 void add_plot_command(CLI::App& app) {
-  auto options = std::make_shared<PlotOptions>();
+  auto options = std::make_shared<PlotRequest>();
   CLI::App* command = app.add_subcommand(
       "plot",
       "Plot a cycle log as PNG: spot distances, CDF_n, |e_ori| and |e_pos| over time (needs gnuplot)");
@@ -324,7 +319,16 @@ void add_plot_command(CLI::App& app) {
       "|e_pos|\n"
       "(m). Medium danger is shaded yellow, high red, protective stop grey. Needs gnuplot (Debian package\n"
       "gnuplot-nox).");
-  command->callback([options] { run_plot(*options); });
+  command->callback([options] {
+    try {
+      const PlotResult result = write_plot(*options, std::cerr, "cellguard plot");
+      std::cerr << "cellguard plot: wrote " << options->out_path << " (" << result.cycles << " cycles, "
+                << result.terminal << " terminal; thresholds from " << result.thresholds_origin << ")\n";
+    } catch (const PlotError& e) {
+      std::cerr << "cellguard plot: " << e.what() << '\n';
+      throw CLI::RuntimeError(e.exit_code());
+    }
+  });
 }
 
 }  // namespace cellguard::tools

@@ -1,0 +1,26 @@
+# cellguardd integration tests over loopback with the simulated IRC5 (slow: each test runs a daemon for a
+# few seconds; the whole folder takes about 30 s).
+if(NOT TARGET cellguard_daemon)
+  return()
+endif()
+include(${CMAKE_SOURCE_DIR}/tools/sim_controller/CMakeLists.txt)
+include(${CMAKE_SOURCE_DIR}/tools/simulation/CMakeLists.txt)
+
+# Replaces the global allocation functions and counts per thread name (see thread_allocation_counter.hpp).
+add_library(cellguard_test_thread_allocation_counter OBJECT ${CMAKE_SOURCE_DIR}/tests/support/thread_allocation_counter.cpp)
+target_include_directories(cellguard_test_thread_allocation_counter PUBLIC "${CMAKE_SOURCE_DIR}")
+target_link_libraries(cellguard_test_thread_allocation_counter PRIVATE cellguard_flags)
+
+set(_daemon_test_libs cellguard_daemon cellguard_sim_controller cellguard_simulation Threads::Threads)
+
+cellguard_add_test(daemon_runtime_test
+  SOURCES daemon_runtime_test.cpp
+  LIBS ${_daemon_test_libs})
+cellguard_add_test(daemon_allocation_test
+  SOURCES daemon_allocation_test.cpp
+  LIBS ${_daemon_test_libs} cellguard_test_thread_allocation_counter)
+cellguard_add_test(daemon_process_test
+  SOURCES cellguardd_process_test.cpp
+  LIBS ${_daemon_test_libs} nlohmann_json::nlohmann_json)
+add_dependencies(daemon_process_test cellguardd cellguard)
+

@@ -1,0 +1,236 @@
+// The cellguardd executable as systemd runs it: READY=1 and STOPPING=1 on NOTIFY_SOCKET, `cellguard status`
+// and `cellguard reload` over its control socket, a clean exit on SIGTERM, and exit code 2 with file, line
+// and key for a bad configuration. Slow: about 4 s.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <poll.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "drivers/cyclelog/log_reader.hpp"
+#include "tests/daemon/daemon_test_support.hpp"
+
+extern char** environ;
+
+namespace cellguard::daemon_test {
+namespace {
+
+using namespace std::chrono_literals;
+
+const std::string kDaemon = std::string(CELLGUARD_BINARY_DIR) + "/bin/cellguardd";
+const std::string kCli = std::string(CELLGUARD_BINARY_DIR) + "/bin/cellguard";
+
+// A datagram socket standing in for systemd's notification socket.
+class NotifySocket {
+ public:
+  explicit NotifySocket(const std::string& path) : path_(path) {
+    fd_ = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+    sockaddr_un a{};
+    a.sun_family = AF_UNIX;
+    std::strncpy(a.sun_path, path.c_str(), sizeof a.sun_path - 1);
+    bound_ = ::bind(fd_, reinterpret_cast<const sockaddr*>(&a), sizeof a) == 0;
+  }
+  ~NotifySocket() { ::close(fd_); }
+  NotifySocket(const NotifySocket&) = delete;
+  NotifySocket& operator=(const NotifySocket&) = delete;
+  bool bound() const { return bound_; }
+
+  // Collects messages until one contains `line` (true) or `limit` passes (false).
+  bool wait_for_line(const std::string& line, std::chrono::milliseconds limit) {
+    const auto end = std::chrono::steady_clock::now() + limit;
+    for (;;) {
+      for (const std::string& m : messages_) {
+        if (("\n" + m + "\n").find("\n" + line + "\n") != std::string::npos) return true;
+      }
+      const auto left =
+          std::chrono::duration_cast<std::chrono::milliseconds>(end - std::chrono::steady_clock::now());
+      if (left.count() <= 0) return false;
+      pollfd p{fd_, POLLIN, 0};
+      if (::poll(&p, 1, static_cast<int>(left.count())) <= 0) continue;
+      char buffer[4096];
+      const ssize_t n = ::recv(fd_, buffer, sizeof buffer, 0);
+      if (n > 0) messages_.emplace_back(buffer, static_cast<std::size_t>(n));
+    }
+  }
+  const std::vector<std::string>& messages() const { return messages_; }
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+  bool bound_ = false;
+  std::vector<std::string> messages_;
+};
+
+// A child process with stdout and stderr in a file.
+class Child {
+ public:
+  Child(const std::vector<std::string>& args, const std::string& output, const std::string& notify_socket) {
+    std::vector<char*> argv;
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    std::vector<std::string> env_text;
+    for (char** e = environ; *e != nullptr; ++e) {
+      const std::string entry = *e;
+      if (entry.rfind("NOTIFY_SOCKET=", 0) == 0 || entry.rfind("WATCHDOG_", 0) == 0 ||
+          entry.rfind("JOURNAL_STREAM=", 0) == 0)
+        continue;
+      env_text.push_back(entry);
+    }
+    if (!notify_socket.empty()) env_text.push_back("NOTIFY_SOCKET=" + notify_socket);
+    std::vector<char*> envp;
+    for (std::string& e : env_text) envp.push_back(e.data());
+    envp.push_back(nullptr);
+
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, output.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&actions, 1, 2);
+    posix_spawnattr_t attributes;
+    posix_spawnattr_init(&attributes);
+    sigset_t none;
+    sigemptyset(&none);
+    posix_spawnattr_setsigmask(&attributes, &none);
+    posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETSIGMASK);
+    if (posix_spawn(&pid_, argv[0], &actions, &attributes, argv.data(), envp.data()) != 0) pid_ = -1;
+    posix_spawn_file_actions_destroy(&actions);
+    posix_spawnattr_destroy(&attributes);
+  }
+  ~Child() {
+    if (pid_ > 0 && !exited_) {
+      ::kill(pid_, SIGKILL);
+      (void)wait(10s);
+    }
+  }
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
+
+  pid_t pid() const { return pid_; }
+  // The exit code, or nullopt when it did not exit within `limit` (or died of a signal: -signal).
+  std::optional<int> wait(std::chrono::milliseconds limit) {
+    const auto end = std::chrono::steady_clock::now() + limit;
+    for (;;) {
+      int status = 0;
+      const pid_t r = ::waitpid(pid_, &status, WNOHANG);
+      if (r == pid_) {
+        exited_ = true;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+      }
+      if (r < 0 || std::chrono::steady_clock::now() >= end) return std::nullopt;
+      std::this_thread::sleep_for(5ms);
+    }
+  }
+
+ private:
+  pid_t pid_ = -1;
+  bool exited_ = false;
+};
+
+// Runs a command line; its standard output, and its exit code in `code`.
+std::string run(const std::string& command, int& code) {
+  std::string out;
+  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
+  if (pipe == nullptr) {
+    code = -1;
+    return out;
+  }
+  char buffer[4096];
+  std::size_t n = 0;
+  while ((n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) out.append(buffer, n);
+  const int status = ::pclose(pipe);
+  code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return out;
+}
+
+// The link's bound address from the daemon's "running: ..." line: "127.0.0.1:<port>".
+std::uint16_t port_from(const std::string& output) {
+  static const std::regex link(R"(link 127\.0\.0\.1:(\d+))");
+  std::smatch m;
+  if (!std::regex_search(output, m, link)) return 0;
+  return static_cast<std::uint16_t>(std::stoi(m[1]));
+}
+
+TEST(CellguarddProcessTest, NotifiesAnswersReloadsAndStopsCleanlyOnSigterm) {
+  TempDir dir;
+  const std::string notify_path = dir.file("notify");
+  NotifySocket notify(notify_path);
+  ASSERT_TRUE(notify.bound());
+  const std::string config = dir.file("cellguard.yaml");
+  write_text(config, absolute_config_text());
+  const std::string socket = dir.file("cg.sock");
+  const std::string log = dir.file("run.log");
+  const std::string output = dir.file("cellguardd.out");
+
+  Child daemon({kDaemon, "--config", config, "--socket", socket, "--log", log, "--port", "0"}, output,
+               notify_path);
+  ASSERT_GT(daemon.pid(), 0);
+  ASSERT_TRUE(notify.wait_for_line("READY=1", 20s)) << read_text(output);
+  const std::uint16_t port = port_from(read_text(output));
+  ASSERT_NE(port, 0) << read_text(output);
+  ControllerThread controller(controller_for(port, start_pose(config)));
+
+  int code = -1;
+  bool commanding = false;
+  nlohmann::json status;
+  ASSERT_TRUE(wait_for(
+      [&] {
+        const std::string text = run(kCli + " status --json --socket " + socket, code);
+        if (code != 0) return false;
+        status = nlohmann::json::parse(text, nullptr, false);
+        commanding = !status.is_discarded() && status["link"]["state"] == "commanding";
+        return commanding;
+      },
+      5s))
+      << "exit code " << code << ": " << status.dump();
+  EXPECT_EQ(status["state"], "running");
+  EXPECT_EQ(status["pid"], daemon.pid());
+
+  const std::string reload = run(kCli + " reload --socket " + socket, code);
+  EXPECT_EQ(code, 0) << reload;
+  EXPECT_EQ(reload.rfind("applied", 0), 0u) << reload;
+
+  controller.stop();
+  ASSERT_EQ(::kill(daemon.pid(), SIGTERM), 0);
+  const std::optional<int> exit_code = daemon.wait(10s);
+  ASSERT_TRUE(exit_code.has_value()) << "cellguardd did not stop within 10 s of SIGTERM";
+  EXPECT_EQ(*exit_code, 0) << read_text(output);
+  EXPECT_TRUE(notify.wait_for_line("STOPPING=1", 1s));
+  EXPECT_NE(read_text(output).find("control:"), std::string::npos) << "no statistics at the end";
+
+  cyclelog::LogReader reader(log);
+  EXPECT_EQ(reader.header().spot_count, 20);
+  while (reader.next() != cyclelog::LogReader::Item::kEnd) {
+  }
+  EXPECT_FALSE(reader.truncated()) << reader.valid_bytes() << " of " << reader.file_bytes() << " bytes whole";
+  EXPECT_GT(reader.records_read(), 250u);
+  EXPECT_EQ(reader.valid_bytes(), reader.file_bytes());
+}
+
+TEST(CellguarddProcessTest, BadConfigurationExitsWithCode2NamingFileLineAndKey) {
+  TempDir dir;
+  std::string text = absolute_config_text();
+  ASSERT_TRUE(replace_once(text, "max_bad_in_a_row: 3", "max_bad_in_row: 3"));
+  const std::string config = dir.file("bad.yaml");
+  write_text(config, text);
+  const std::string output = dir.file("cellguardd.out");
+  Child daemon({kDaemon, "--config", config, "--socket", dir.file("cg.sock"), "--log", dir.file("run.log")},
+               output, "");
+  ASSERT_GT(daemon.pid(), 0);
+  const std::optional<int> exit_code = daemon.wait(20s);
+  ASSERT_TRUE(exit_code.has_value());
+  EXPECT_EQ(*exit_code, 2);
+  const std::string message = read_text(output);
+  const std::string where = config + ":" + std::to_string(line_of(text, "max_bad_in_row:")) + ":";
+  EXPECT_NE(message.find(where), std::string::npos) << message;
+  EXPECT_NE(message.find("max_bad_in_row"), std::string::npos) << message;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("cg.sock"))) << "a control socket without a daemon";
+}
+
+}  // namespace
+}  // namespace cellguard::daemon_test

@@ -1,0 +1,68 @@
+// No heap allocation in the daemon's real-time threads after start-up (DESIGN.md section 1): the daemon
+// runs with the simulated IRC5, and after it has settled every allocation is counted by thread name.
+// Slow: about 4 s.
+#include <gtest/gtest.h>
+
+#include "tests/daemon/daemon_test_support.hpp"
+#include "tests/support/thread_allocation_counter.hpp"
+
+namespace cellguard::daemon_test {
+namespace {
+
+using namespace std::chrono_literals;
+using cellguard::testing::ThreadAllocationCounter;
+
+std::atomic<int*> sink{nullptr};
+
+TEST(DaemonAllocationTest, CounterSeesAThreadByItsName) {
+  ThreadAllocationCounter::arm({"cg-probe", "cg-quiet"});
+  std::thread probe([] {
+    pthread_setname_np(pthread_self(), "cg-probe");
+    for (int i = 0; i < 3; ++i) {
+      int* p = new int(i);
+      sink.store(p);  // escapes, so the allocation cannot be elided
+      delete sink.exchange(nullptr);
+    }
+  });
+  probe.join();
+  ThreadAllocationCounter::disarm();
+  EXPECT_GE(ThreadAllocationCounter::count("cg-probe"), 3);
+  EXPECT_EQ(ThreadAllocationCounter::count("cg-quiet"), 0);
+  EXPECT_EQ(ThreadAllocationCounter::count("unwatched"), -1);
+}
+
+TEST(DaemonAllocationTest, RealTimeThreadsDoNotAllocateInSteadyOperation) {
+  TempDir dir;
+  runtime::DaemonOptions o;
+  o.config_path = kConfig;
+  o.socket_path = dir.file("cg.sock");
+  o.log_path = dir.file("run.log");
+  o.bind_any_port = true;
+  o.install_signal_handlers = false;
+  DaemonThread d(o);
+  ASSERT_TRUE(d.wait_ready());
+  ControllerThread controller(controller_for(d.daemon().bound_port(), start_pose()));
+  ASSERT_TRUE(wait_for([&] { return d.daemon().status().link.state == "commanding"; }, 3s));
+  std::this_thread::sleep_for(1s);
+
+  ThreadAllocationCounter::arm({"cg-sensor", "cg-link", "cg-control"});
+  // The supervisor keeps working meanwhile (status over the socket, as `cellguard status` asks).
+  for (int i = 0; i < 20; ++i) {
+    (void)d.daemon().status();
+    std::this_thread::sleep_for(100ms);
+  }
+  ThreadAllocationCounter::disarm();
+  const std::string summary = ThreadAllocationCounter::summary();
+  const auto status = d.daemon().status();
+  controller.stop();
+  EXPECT_EQ(d.stop(), 0);
+
+  std::cout << "allocations in 2 s of steady operation: " << summary << '\n';
+  EXPECT_EQ(status.link.state, "commanding") << "the run was not steady: " << status.link.fault;
+  EXPECT_EQ(ThreadAllocationCounter::count("cg-sensor"), 0) << summary;
+  EXPECT_EQ(ThreadAllocationCounter::count("cg-link"), 0) << summary;
+  EXPECT_EQ(ThreadAllocationCounter::count("cg-control"), 0) << summary;
+}
+
+}  // namespace
+}  // namespace cellguard::daemon_test

@@ -1,0 +1,313 @@
+// cellguardd in-process over loopback with the simulated IRC5: start-up, steady operation, reload, link
+// faults, a stalled sensor thread and the recorded log. Each test runs a daemon for a few seconds (slow:
+// about 3-5 s each).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "control/cycle.hpp"
+#include "daemon/supervisor/control_client.hpp"
+#include "drivers/cyclelog/log_reader.hpp"
+#include "tests/daemon/daemon_test_support.hpp"
+
+namespace cellguard::daemon_test {
+namespace {
+
+using namespace std::chrono_literals;
+
+class DaemonRuntimeTest : public ::testing::Test {
+ protected:
+  runtime::DaemonOptions options(const std::string& config = kConfig) const {
+    runtime::DaemonOptions o;
+    o.config_path = config;
+    o.socket_path = dir_.file("cg.sock");
+    o.log_path = dir_.file("run.log");
+    o.bind_any_port = true;
+    o.install_signal_handlers = false;
+    return o;
+  }
+
+  static bool commanding(runtime::Daemon& d) { return d.status().link.state == "commanding"; }
+
+  static std::uint64_t control_cycles(const supervisor::DaemonStatus& s) {
+    for (const auto& t : s.threads) {
+      if (t.name == "control") return t.cycles;
+    }
+    return 0;
+  }
+
+  TempDir dir_;
+  orca::JointVector q0_ = start_pose();
+};
+
+struct LogSummary {
+  std::vector<cyclelog::CycleRecord> records;
+  std::uint64_t events = 0;
+  bool truncated = true;
+  std::int32_t spot_count = -1;
+  double delta_th = 0.0;
+  double period_s = 0.0;
+};
+
+LogSummary read_log(const std::string& path) {
+  LogSummary s;
+  cyclelog::LogReader reader(path);
+  s.spot_count = reader.header().spot_count;
+  s.delta_th = reader.header().delta_th;
+  s.period_s = reader.header().period_s;
+  for (;;) {
+    const auto item = reader.next();
+    if (item == cyclelog::LogReader::Item::kEnd) break;
+    if (item == cyclelog::LogReader::Item::kRecord) s.records.push_back(reader.record());
+    if (item == cyclelog::LogReader::Item::kEvent) ++s.events;
+  }
+  s.truncated = reader.truncated();
+  return s;
+}
+
+TEST_F(DaemonRuntimeTest, StartsCommandsSteadilyAndRecordsItsCycles) {
+  DaemonThread d(options());
+  ASSERT_TRUE(d.wait_ready()) << "the daemon did not become ready";
+  EXPECT_EQ(d.daemon().status().state, supervisor::DaemonState::running);
+  ASSERT_NE(d.daemon().bound_port(), 0);
+  EXPECT_NE(d.daemon().status().link.state, "commanding") << "commanding before any controller";
+  if (const std::string report = d.daemon().realtime_report(); !report.empty()) {
+    std::cout << "note: real-time set-up degraded:\n" << report << '\n';
+  }
+
+  StallMonitor stalls;
+  ControllerThread controller(controller_for(d.daemon().bound_port(), q0_));
+  ASSERT_TRUE(wait_for([&] { return commanding(d.daemon()); }, 3s)) << d.daemon().status().link.state;
+
+  const auto s0 = d.daemon().status();
+  const std::int64_t t0 = monotonic_ns();
+  std::this_thread::sleep_for(3s);
+  const auto s1 = d.daemon().status();
+  const std::int64_t t1 = monotonic_ns();
+  const sim::ControllerStats stats = controller.stop();
+  const double worst_stall_ms = stalls.stop();
+
+  EXPECT_EQ(s1.link.state, "commanding");
+  EXPECT_EQ(s1.link.fault, "none");
+  EXPECT_GE(control_cycles(s1), control_cycles(s0));
+  ASSERT_EQ(d.stop(), 0);
+
+  // The controller's view: the daemon answered (nearly) every state before the next one.
+  ASSERT_GT(stats.commands, 0u);
+  const double on_time = static_cast<double>(stats.commands_on_time) / static_cast<double>(stats.cycles);
+  std::cout << "controller: " << stats.cycles << " cycles, " << stats.commands << " commands, "
+            << stats.commands_on_time << " on time (" << on_time * 100 << " %), rtt mean "
+            << stats.rtt_mean_us << " us max " << stats.rtt_max_us << " us; host stalled up to "
+            << worst_stall_ms << " ms\n";
+  EXPECT_EQ(stats.speed_violations, 0u);
+  EXPECT_EQ(stats.sessions, 1u);
+
+  // The recorder's view: one record per control cycle, ~250 per second, nearly all on fresh states.
+  const LogSummary log = read_log(d.daemon().log_path());
+  EXPECT_FALSE(log.truncated);
+  EXPECT_EQ(log.spot_count, 20);
+  EXPECT_DOUBLE_EQ(log.delta_th, 11.5);
+  EXPECT_DOUBLE_EQ(log.period_s, 0.004);
+  ASSERT_FALSE(log.records.empty());
+  const double a = static_cast<double>(t0) * 1e-9, b = static_cast<double>(t1) * 1e-9;
+  std::size_t in_window = 0, fresh = 0;
+  for (std::size_t i = 0; i < log.records.size(); ++i) {
+    const auto& r = log.records[i];
+    if (i > 0) EXPECT_GT(r.cycle, log.records[i - 1].cycle);
+    if (i > 0) EXPECT_GE(r.t_s, log.records[i - 1].t_s);
+    if (r.t_s >= a && r.t_s < b) {
+      ++in_window;
+      if (r.robot_fresh) ++fresh;
+      EXPECT_EQ(r.counts.size(), 20u);
+    }
+  }
+  const double rate = static_cast<double>(in_window) / (b - a);
+  const double fresh_share =
+      static_cast<double>(fresh) / static_cast<double>(std::max<std::size_t>(1, in_window));
+  std::cout << "daemon: " << rate << " control cycles/s, " << fresh_share * 100 << " % on fresh states, "
+            << log.records.size() << " records, " << log.events << " events\n";
+  if (worst_stall_ms >= kInconclusiveStallMs) {
+    GTEST_SKIP() << "the host stalled " << worst_stall_ms << " ms: timing inconclusive";
+  }
+  EXPECT_GT(on_time, 0.9);
+  EXPECT_NEAR(rate, 250.0, 12.5);
+  EXPECT_GT(fresh_share, 0.9);
+}
+
+TEST_F(DaemonRuntimeTest, ReloadAppliesAValidFileAndRejectsATypoWhileCommanding) {
+  const std::string config = dir_.file("cellguard.yaml");
+  std::string text = absolute_config_text();
+  write_text(config, text);
+  DaemonThread d(options(config));
+  ASSERT_TRUE(d.wait_ready());
+  ControllerThread controller(controller_for(d.daemon().bound_port(), q0_));
+  ASSERT_TRUE(wait_for([&] { return commanding(d.daemon()); }, 3s));
+  const std::string hash0 = d.daemon().status().config_hash;
+  ASSERT_FALSE(hash0.empty());
+
+  // Valid: a new release threshold.
+  ASSERT_TRUE(replace_once(text, "delta_th: 11.5", "delta_th: 12.0"));
+  write_text(config, text);
+  const supervisor::ReloadOutcome applied = d.daemon().reload();
+  ASSERT_TRUE(applied.is_applied()) << applied.reason;
+  EXPECT_TRUE(std::any_of(applied.changes.begin(), applied.changes.end(), [](const std::string& c) {
+    return c.find("controller.delta_th") != std::string::npos;
+  })) << "changes do not name controller.delta_th";
+  const std::string hash1 = d.daemon().status().config_hash;
+  EXPECT_NE(hash1, hash0);
+
+  // Invalid: a misspelt key, through the control socket as `cellguard reload` sends it.
+  std::string typo = text;
+  ASSERT_TRUE(replace_once(typo, "epsilon: 0.15", "epsilonn: 0.15"));
+  write_text(config, typo);
+  const int line = line_of(typo, "epsilonn:");
+  const supervisor::ReloadOutcome rejected = supervisor::request_reload(d.daemon().socket_path(), 30s);
+  EXPECT_FALSE(rejected.is_applied());
+  EXPECT_NE(rejected.reason.find(config + ":" + std::to_string(line) + ":"), std::string::npos)
+      << rejected.reason;
+  EXPECT_NE(rejected.reason.find("epsilonn"), std::string::npos) << rejected.reason;
+  EXPECT_EQ(d.daemon().status().config_hash, hash1) << "a rejected file replaced the running configuration";
+
+  // The daemon kept commanding through both.
+  const std::uint64_t cycles = control_cycles(d.daemon().status());
+  std::this_thread::sleep_for(1200ms);
+  const auto after = d.daemon().status();
+  EXPECT_EQ(after.link.state, "commanding");
+  EXPECT_GT(control_cycles(after), cycles);
+  const sim::ControllerStats stats = controller.stop();
+  EXPECT_EQ(stats.sessions, 1u);
+  EXPECT_EQ(d.stop(), 0);
+}
+
+TEST_F(DaemonRuntimeTest, SilenceTimesTheLinkOutAndANewSessionRearms) {
+  DaemonThread d(options());
+  ASSERT_TRUE(d.wait_ready());
+  sim::ControllerConfig c = controller_for(d.daemon().bound_port(), q0_);
+  c.faults.silence_at_s = 1.0;
+  c.faults.silence_s = 0.3;
+  c.faults.restart_at_s = 2.0;
+  StallMonitor stalls;
+  ControllerThread controller(c);
+  ASSERT_TRUE(wait_for([&] { return commanding(d.daemon()); }, 3s));
+
+  bool timed_out = false;
+  ASSERT_TRUE(wait_for(
+      [&] {
+        const auto s = d.daemon().status();
+        timed_out = s.link.fault == "comm timeout";
+        return timed_out;
+      },
+      3s))
+      << "no comm timeout during the silence";
+  EXPECT_NE(d.daemon().status().link.state, "commanding");
+  // The same session's states after the silence do not re-arm; the new session (at 2 s) does.
+  EXPECT_TRUE(wait_for([&] { return commanding(d.daemon()); }, 3s)) << "a new session did not re-arm";
+  EXPECT_EQ(d.daemon().status().link.fault, "none");
+  std::this_thread::sleep_for(300ms);
+  const sim::ControllerStats stats = controller.stop();
+  const double worst_stall_ms = stalls.stop();
+  EXPECT_EQ(stats.sessions, 2u);
+  EXPECT_EQ(stats.accepts, 2u);
+  EXPECT_EQ(d.stop(), 0);
+  std::cout << "controller: " << stats.commands << " commands, " << stats.states_lost
+            << " states lost; host stalled up to " << worst_stall_ms << " ms\n";
+
+  // While the link was faulted the control output held the robot: every command the daemon recorded
+  // between the comm timeout and the new session is a hold or answers nothing fresh.
+  const LogSummary log = read_log(d.daemon().log_path());
+  EXPECT_FALSE(log.truncated);
+  std::size_t stale = 0;
+  for (const auto& r : log.records) stale += r.robot_fresh ? 0 : 1;
+  EXPECT_GE(stale, 50u) << "the 0.3 s silence should leave about 75 cycles on the own deadline";
+}
+
+TEST_F(DaemonRuntimeTest, FivePercentLossKeepsCommanding) {
+  DaemonThread d(options());
+  ASSERT_TRUE(d.wait_ready());
+  sim::ControllerConfig c = controller_for(d.daemon().bound_port(), q0_);
+  c.faults.loss = 0.05;
+  c.seed = 7;
+  StallMonitor stalls;
+  ControllerThread controller(c);
+  ASSERT_TRUE(wait_for([&] { return commanding(d.daemon()); }, 3s));
+  bool left = false;
+  const auto end = std::chrono::steady_clock::now() + 2s;
+  while (std::chrono::steady_clock::now() < end) {
+    const auto s = d.daemon().status();
+    if (s.link.state != "commanding") left = true;
+    std::this_thread::sleep_for(10ms);
+  }
+  const sim::ControllerStats stats = controller.stop();
+  const double worst_stall_ms = stalls.stop();
+  const auto s = d.daemon().status();
+  EXPECT_EQ(d.stop(), 0);
+  EXPECT_GT(stats.states_lost, 0u);
+  std::cout << "controller: " << stats.states_lost << " of " << stats.cycles << " states lost, "
+            << stats.commands << " commands; daemon missed " << s.link.missed_periods
+            << " periods; host stalled up to " << worst_stall_ms << " ms\n";
+  if (worst_stall_ms >= kInconclusiveStallMs) {
+    GTEST_SKIP() << "the host stalled " << worst_stall_ms << " ms: run inconclusive";
+  }
+  EXPECT_FALSE(left) << "5 % loss (single losses) made the link leave commanding: " << s.link.fault;
+  EXPECT_EQ(stats.sessions, 1u);
+  EXPECT_GT(s.link.missed_periods, 0u);
+}
+
+TEST_F(DaemonRuntimeTest, StalledSensorThreadStopsTheRobotWithinTwoSensorPeriods) {
+  DaemonThread d(options());
+  ASSERT_TRUE(d.wait_ready());
+  StallMonitor stalls;
+  ControllerThread controller(controller_for(d.daemon().bound_port(), q0_));
+  ASSERT_TRUE(wait_for([&] { return commanding(d.daemon()); }, 3s));
+  std::this_thread::sleep_for(500ms);
+
+  const std::int64_t stalled_ns = monotonic_ns();
+  d.daemon().stall_sensor(true);
+  EXPECT_TRUE(wait_for([&] { return d.daemon().status().override_reason == "sensor_stale"; }, 2s))
+      << d.daemon().status().override_reason;
+  EXPECT_EQ(d.daemon().status().danger_level, "stop");
+  std::this_thread::sleep_for(200ms);
+  d.daemon().stall_sensor(false);
+  std::this_thread::sleep_for(200ms);
+  controller.stop();
+  const double worst_stall_ms = stalls.stop();
+  EXPECT_EQ(d.stop(), 0);
+
+  // From the records: the last frame before the stall, and the first stop for a stale frame after it.
+  const LogSummary log = read_log(d.daemon().log_path());
+  const double stall_s = static_cast<double>(stalled_ns) * 1e-9;
+  const cyclelog::CycleRecord* first_stop = nullptr;
+  double last_scan_s = -1.0;
+  for (const auto& r : log.records) {
+    if (r.t_s < stall_s - 0.1) continue;
+    const bool stale_stop =
+        r.override_reason == static_cast<std::uint8_t>(control::OverrideReason::kSensorStale);
+    if (!stale_stop && first_stop == nullptr) last_scan_s = std::max(last_scan_s, r.scan_time_s);
+    if (stale_stop && first_stop == nullptr) first_stop = &r;
+  }
+  ASSERT_NE(first_stop, nullptr) << "no record stops for a stale sensor frame";
+  EXPECT_EQ(first_stop->level, static_cast<std::uint8_t>(control::DangerLevel::kStop));
+  EXPECT_GT(first_stop->sensor_age_s, 0.008);
+  // The stop is decided by the first cycle that sees the frame older than 2 sensor periods: the cycle
+  // before it still saw a frame of at most 8 ms (plus the time it woke late).
+  const auto at = std::find_if(log.records.begin(), log.records.end(),
+                               [&](const cyclelog::CycleRecord& r) { return &r == first_stop; });
+  ASSERT_NE(at, log.records.begin());
+  const cyclelog::CycleRecord& before = *(at - 1);
+  const double reaction_s = first_stop->t_s - stall_s;
+  std::cout << "stall -> first sensor_stale stop: " << reaction_s * 1e3 << " ms (frame age "
+            << first_stop->sensor_age_s * 1e3 << " ms; the cycle before saw " << before.sensor_age_s * 1e3
+            << " ms); host stalled up to " << worst_stall_ms << " ms\n";
+  if (worst_stall_ms >= kInconclusiveStallMs) {
+    GTEST_SKIP() << "the host stalled " << worst_stall_ms << " ms: timing inconclusive";
+  }
+  EXPECT_LE(before.sensor_age_s, 0.008 + 1e-6);
+  // Two sensor periods from the last frame, plus one control period until a cycle runs, plus slack.
+  EXPECT_LT(reaction_s, 0.008 + 0.004 + 0.004);
+  EXPECT_LT(first_stop->sensor_age_s, 0.008 + 0.004 + 0.002);
+}
+
+}  // namespace
+}  // namespace cellguard::daemon_test

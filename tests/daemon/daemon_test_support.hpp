@@ -1,0 +1,229 @@
+#pragma once
+
+// Shared by the daemon integration tests: a temporary folder, configuration copies, the daemon and the
+// simulated controller on their own threads, a host stall monitor, and polling with a guard timeout.
+#include <gtest/gtest.h>
+#include <pthread.h>
+#include <sched.h>
+#include <stdlib.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include "daemon/config/controller_config.hpp"
+#include "daemon/runtime/daemon.hpp"
+#include "tools/sim_controller/simulated_controller.hpp"
+#include "tools/simulation/start_pose.hpp"
+
+namespace cellguard::daemon_test {
+
+inline std::string source_path(const std::string& relative) {
+  return std::string(CELLGUARD_SOURCE_DIR) + "/" + relative;
+}
+inline const std::string kConfig = source_path("config/cellguard.yaml");
+inline const std::string kScenario = source_path("config/scenarios/pick-and-place.yaml");
+
+// A fresh folder under /tmp (short: a socket path has at most 107 bytes), removed at the end.
+class TempDir {
+ public:
+  TempDir() {
+    char pattern[] = "/tmp/cg-dt-XXXXXX";
+    const char* made = ::mkdtemp(pattern);
+    path_ = made != nullptr ? made : "";
+  }
+  ~TempDir() {
+    std::error_code ignored;
+    std::filesystem::remove_all(path_, ignored);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::string& path() const { return path_; }
+  std::string file(const std::string& name) const { return path_ + "/" + name; }
+
+ private:
+  std::string path_;
+};
+
+inline std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+inline void write_text(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::trunc);
+  out << text;
+}
+
+// The repository's configuration, with its relative file names made absolute so that the copy can live in
+// a temporary folder.
+inline std::string absolute_config_text() {
+  const std::string text = read_text(kConfig);
+  static const std::regex relative(R"(^(\s*(urdf|spots|scenario):\s+)([^/\s#][^\s#]*))",
+                                   std::regex::multiline);
+  return std::regex_replace(text, relative, "$1" + source_path("config/") + "$3");
+}
+
+// Replaces the first occurrence of `from` (which must exist) in `text`.
+inline bool replace_once(std::string& text, const std::string& from, const std::string& to) {
+  const std::size_t at = text.find(from);
+  if (at == std::string::npos) return false;
+  text.replace(at, from.size(), to);
+  return true;
+}
+
+// The 1-based line of the first occurrence of `needle`.
+inline int line_of(const std::string& text, const std::string& needle) {
+  const std::size_t at = text.find(needle);
+  if (at == std::string::npos) return 0;
+  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
+}
+
+// Polls `done` every 5 ms until it holds or `limit` passes (a guard against hanging, not a timing
+// assertion). Returns whether it held.
+inline bool wait_for(const std::function<bool()>& done, std::chrono::milliseconds limit) {
+  const auto end = std::chrono::steady_clock::now() + limit;
+  while (!done()) {
+    if (std::chrono::steady_clock::now() >= end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return true;
+}
+
+inline std::int64_t monotonic_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return std::int64_t{ts.tv_sec} * 1'000'000'000 + ts.tv_nsec;
+}
+
+inline bool try_realtime() noexcept {
+  sched_param p{};
+  p.sched_priority = 10;
+  return pthread_setschedparam(pthread_self(), SCHED_FIFO, &p) == 0;
+}
+
+// A thread sleeping in 1 ms steps records how late it woke: when the host (a shared VM) stalls, even the
+// SCHED_FIFO threads stop, and a timing figure says nothing about the daemon.
+class StallMonitor {
+ public:
+  StallMonitor()
+      : thread_([this] {
+          try_realtime();
+          std::int64_t next = monotonic_ns();
+          while (!done_.load()) {
+            next += 1'000'000;
+            timespec ts{static_cast<time_t>(next / 1'000'000'000), static_cast<long>(next % 1'000'000'000)};
+            clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+            const std::int64_t late = monotonic_ns() - next;
+            if (late > worst_ns_.load()) worst_ns_.store(late);
+            if (late > 1'000'000) next = monotonic_ns();
+          }
+        }) {}
+  StallMonitor(const StallMonitor&) = delete;
+  StallMonitor& operator=(const StallMonitor&) = delete;
+  ~StallMonitor() { stop(); }
+
+  // The longest stall so far, in ms.
+  double worst_ms() const { return static_cast<double>(worst_ns_.load()) * 1e-6; }
+  double stop() {
+    done_ = true;
+    if (thread_.joinable()) thread_.join();
+    return worst_ms();
+  }
+
+ private:
+  std::atomic<bool> done_{false};
+  std::atomic<std::int64_t> worst_ns_{0};
+  std::thread thread_;
+};
+
+// A stall this long (3 periods) times the link out by itself: timing checks of such a run are skipped.
+constexpr double kInconclusiveStallMs = 12.0;
+
+// The task's start pose, so that the controller's approach is short and reachable.
+inline orca::JointVector start_pose(const std::string& config = kConfig,
+                                    const std::string& scenario = kScenario) {
+  const control::ControllerConfig c = config::load_controller_config(config, scenario);
+  const sim::StartPoseResult pose = sim::solve_start_pose(c, sim::default_seed());
+  orca::JointVector q{};
+  for (int i = 0; i < control::kNumJoints; ++i) q[static_cast<std::size_t>(i)] = pose.q[i];
+  return q;
+}
+
+// runtime::Daemon with run() on its own thread.
+class DaemonThread {
+ public:
+  explicit DaemonThread(const runtime::DaemonOptions& options)
+      : daemon_(std::make_unique<runtime::Daemon>(options)),
+        thread_([this] { exit_code_ = daemon_->run(); }) {}
+  ~DaemonThread() { stop(); }
+  DaemonThread(const DaemonThread&) = delete;
+  DaemonThread& operator=(const DaemonThread&) = delete;
+
+  runtime::Daemon& daemon() { return *daemon_; }
+  bool wait_ready(std::chrono::milliseconds limit = std::chrono::seconds(20)) {
+    return wait_for([this] { return daemon_->ready(); }, limit);
+  }
+  // Ends run() as SIGTERM does; returns its exit code.
+  int stop() {
+    if (thread_.joinable()) {
+      daemon_->request_stop();
+      thread_.join();
+    }
+    return exit_code_;
+  }
+
+ private:
+  std::unique_ptr<runtime::Daemon> daemon_;
+  int exit_code_ = -1;
+  std::thread thread_;
+};
+
+// The simulated IRC5 on its own thread (SCHED_FIFO where allowed, as a real controller would be).
+class ControllerThread {
+ public:
+  explicit ControllerThread(const sim::ControllerConfig& config)
+      : controller_(std::make_unique<sim::SimulatedController>(config)), thread_([this] {
+          try_realtime();
+          stats_ = controller_->run();
+        }) {}
+  ~ControllerThread() { stop(); }
+  ControllerThread(const ControllerThread&) = delete;
+  ControllerThread& operator=(const ControllerThread&) = delete;
+
+  const sim::ControllerStats& stop() {
+    if (thread_.joinable()) {
+      controller_->stop();
+      thread_.join();
+    }
+    return stats_;
+  }
+
+ private:
+  std::unique_ptr<sim::SimulatedController> controller_;
+  sim::ControllerStats stats_;
+  std::thread thread_;
+};
+
+inline sim::ControllerConfig controller_for(std::uint16_t daemon_port, const orca::JointVector& q0,
+                                            double duration_s = 60.0) {
+  sim::ControllerConfig c;
+  c.daemon = udp::Address{udp::kLoopback, daemon_port};
+  c.duration_s = duration_s;
+  c.q0 = q0;
+  return c;
+}
+
+}  // namespace cellguard::daemon_test
