@@ -83,10 +83,11 @@ daemon:
 controller:
   period: 0.004                # s, control period (250 Hz, the EGM rate)
   # Evasion (14)-(16): diagonal virtual mass and damping, one number for all joints or a list of six.
-  mass: 0.05
-  damping: 1.0
+  mass: [2.0, 2.0, 2.0, 0.2, 0.2, 0.2]      # M/D = 0.1 s: a first-order response per joint
+  damping: [20.0, 20.0, 20.0, 2.0, 2.0, 2.0]
   # Task release on CDF_n (19)(21): the orientation is released between delta_th_f (1 -/+ epsilon_f), the
   # position between delta_th (1 -/+ epsilon); delta_th_f (1 + epsilon_f) must not exceed delta_th (1 - epsilon).
+  cdf_release: 0.3            # s: CDF_n falls no faster than exp(-t / 0.3 s); rises count at once
   delta_th: 11.5
   epsilon: 0.15
   delta_th_f: 7.5

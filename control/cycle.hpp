@@ -67,10 +67,11 @@ struct CycleOutput {
   bool hold = false;                         // command "hold the last reference" (robot state stale)
 
   // Danger and release.
-  double cdf_n = 0.0;
-  int cdf_n_spot = -1;  // spot index attaining cdf_n, -1: no detection
-  double m = 1.0;       // eq. (19)
-  double f = 1.0;       // eq. (21)
+  double cdf_n = 0.0;           // eq. (19) as the release uses it: held on its way down (cdf_release_s)
+  double cdf_n_measured = 0.0;  // this cycle's L-infinity norm over the detected points
+  int cdf_n_spot = -1;          // spot index attaining cdf_n, -1: no detection
+  double m = 1.0;               // eq. (19)
+  double f = 1.0;               // eq. (21)
   DangerLevel level = DangerLevel::kLow;
   std::array<Vector3, kNumFrames> link_vector{};  // eq. (8), per frame (link)
   int detected_points = 0;

@@ -11,6 +11,11 @@
 namespace cellguard::control {
 namespace {
 
+// When the recovery phase hands back to the task's trajectory (see step 6).
+constexpr double kRecoveryPositionTolerance = 1e-3;     // m
+constexpr double kRecoveryOrientationTolerance = 1e-2;  // rad
+constexpr double kRecoveryOvertimeS = 5.0;              // s after the move's own duration
+
 struct OverrideCause {
   OverrideReason reason = OverrideReason::kNone;
   int spot = -1;
@@ -157,9 +162,19 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
   const JointVector qd_evasion =
       admittance_step(state.qd_evasion, output.sigma, params.mass, params.damping, period);
 
-  // 5. (first half) Task release factors (19)(21).
-  const double m = release_factor(detection_.cdf_n, params.delta_th, params.epsilon);
-  const double f = release_factor(detection_.cdf_n, params.delta_th_f, params.epsilon_f);
+  // 5. (first half) Task release factors (19)(21), on CDF_n with a fast attack and a slow release: a rise
+  // counts at once, a fall only as fast as the hold decays. A point flickering at the edge of the range,
+  // or a person stepping from one spot's beam into the gap next to it, does not give the task back for a
+  // cycle and take it away again.
+  const double decay = params.cdf_release_s > 0.0 ? std::exp(-period / params.cdf_release_s) : 0.0;
+  const double held_cdf = std::isfinite(detection_.cdf_n)
+                              ? std::max(detection_.cdf_n, state.cdf_n_held * decay)
+                              : detection_.cdf_n;
+  state.cdf_n_held = std::isfinite(held_cdf) ? held_cdf : state.cdf_n_held;
+  output.cdf_n_measured = detection_.cdf_n;
+  output.cdf_n = held_cdf;
+  const double m = release_factor(held_cdf, params.delta_th, params.epsilon);
+  const double f = release_factor(held_cdf, params.delta_th_f, params.epsilon_f);
   output.m = m;
   output.f = f;
 
@@ -248,19 +263,39 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
         state.recovery_planned = true;
       }
       reference = state.recovery_move.sample(state.recovery_time_s);
-      const bool arrived = state.recovery_time_s >= state.recovery_move.duration();
+      // The recovery ends when the commanded pose is back on x_d,s (paper Sec. IV-C), not merely when the
+      // move's time is up: the CLIK lags the move by about v / K_H. The orientation counts only while its
+      // task is active (f = 1), and a move that cannot be completed ends after kRecoveryOvertimeS.
+      const bool move_done = state.recovery_time_s >= state.recovery_move.duration();
+      const bool position_back =
+          (reference.pose.position - commanded.position).norm() <= kRecoveryPositionTolerance;
+      const bool orientation_back =
+          f < 1.0 || orientation_error(reference.pose.orientation, commanded.orientation).norm() <=
+                         kRecoveryOrientationTolerance;
+      const bool overtime = state.recovery_time_s >= state.recovery_move.duration() + kRecoveryOvertimeS;
+      const bool arrived = move_done && ((position_back && orientation_back) || overtime);
       state.recovery_time_s += period;
       if (arrived) {
         // The task restarts where it was suspended from the next cycle on.
         state.phase = TaskPhase::kRunning;
         state.recovery_planned = false;
+        state.task_rate = 0.0;
       }
       break;
     }
-    case TaskPhase::kRunning:
+    case TaskPhase::kRunning: {
+      // After a recovery the task may restart in the middle of a move: its clock speeds up from 0 to 1
+      // within the task's own acceleration limits instead of asking for the path speed at once.
+      const MotionLimits& task_limits = config.task.spec().limits;
+      const double ramp_s = std::max(task_limits.linear_speed / task_limits.linear_accel,
+                                     task_limits.angular_speed / task_limits.angular_accel);
+      state.task_rate = ramp_s > 0.0 ? std::min(1.0, state.task_rate + period / ramp_s) : 1.0;
       reference = config.task.sample(state.task_time_s);
-      state.task_time_s += period;
+      reference.linear_velocity *= state.task_rate;
+      reference.angular_velocity *= state.task_rate;
+      state.task_time_s += period * state.task_rate;
       break;
+    }
     case TaskPhase::kSuspended:
     case TaskPhase::kStopped:
       reference.pose = state.held_reference;  // x_d = x_d,s, xd_dot = 0

@@ -20,11 +20,15 @@ using TaskRows = std::array<bool, 6>;
 struct ControllerParams {
   double period_s = 0.004;  // control period (250 Hz)
 
-  // Evasion (14)-(16): diagonal virtual mass and damping per joint.
-  JointVector mass = JointVector::Constant(0.05);
-  JointVector damping = JointVector::Constant(1.0);
+  // Evasion (14)-(16): diagonal virtual mass and damping per joint. M/D = 0.1 s; at CDF 7.5-13.6 the
+  // evasion reaches 0.1-0.8 rad/s and moves the TCP 0.06-0.5 m in a second, inside the IRB 140's limits
+  // (the wrist joints carry lighter links: a tenth of the mass and damping).
+  JointVector mass = (JointVector() << 2.0, 2.0, 2.0, 0.2, 0.2, 0.2).finished();
+  JointVector damping = (JointVector() << 20.0, 20.0, 20.0, 2.0, 2.0, 2.0).finished();
 
   // Task release (19)(21), thresholds on CDF_n with the paper's unit constants.
+  // CDF_n falls no faster than exp(-t / cdf_release_s) (rises count at once); 0: the raw CDF_n.
+  double cdf_release_s = 0.3;
   double delta_th = 11.5;
   double epsilon = 0.15;
   double delta_th_f = 7.5;
@@ -69,6 +73,7 @@ struct ControllerState {
   JointVector qd_evasion = JointVector::Zero();  // admittance filter state (16)
   TaskPhase phase = TaskPhase::kApproach;
   double task_time_s = 0.0;
+  double task_rate = 0.0;   // how fast the task clock runs (0..1): ramps up when the task restarts
   TaskPose suspended_at;    // x_d,s
   TaskPose held_reference;  // the reference held while suspended (x_d,s when suspended while running)
   PoseMove recovery_move;
@@ -76,6 +81,7 @@ struct ControllerState {
   bool recovery_planned = false;  // recovery_move leads from the current x_d,r to x_d,s
   OverrideReason stop_reason = OverrideReason::kNone;
   int stop_spot = -1;
+  double cdf_n_held = 0.0;           // CDF_n after the release hold (see ControllerParams::cdf_release_s)
   double stop_clear_since_s = -1.0;  // time the stop's causes were last seen clear, -1: not clear
 };
 

@@ -1,7 +1,9 @@
 # Example spot table: 20 Sharp GP2Y0A02YK0F spots on an ABB IRB 140, in the link frames of
 # config/robots/irb140.urdf. xyz: spot position on the link's surface (m); direction: measuring axis
 # (the spot frame's z). channel: DAQ analog input. calibration: 'nominal' or a table file (relative to
-# this file).
+# this file). The simulated cell's sensors follow the nominal curve, so every spot here uses it; on the
+# real cell, point each spot at its own table (e.g. calibration: ../calibration/spot-07.yaml, made by
+# `cellguard calibrate`).
 format: cellguard-spots/1
 spots:
   - {id: 1, link: link_1, xyz: [0.02, 0.13, 0.12], direction: [0, 1, 0], channel: 0, calibration: nominal}
@@ -10,7 +12,7 @@ spots:
   - {id: 4, link: link_2, xyz: [-0.08, 0, 0.12], direction: [-1, 0, 0], channel: 3, calibration: nominal}
   - {id: 5, link: link_2, xyz: [0, 0.08, 0.12], direction: [0, 1, 0], channel: 4, calibration: nominal}
   - {id: 6, link: link_2, xyz: [0, -0.08, 0.12], direction: [0, -1, 0], channel: 5, calibration: nominal}
-  - {id: 7, link: link_2, xyz: [0.08, 0, 0.26], direction: [1, 0, 0], channel: 6, calibration: ../calibration/spot-07.yaml}
+  - {id: 7, link: link_2, xyz: [0.08, 0, 0.26], direction: [1, 0, 0], channel: 6, calibration: nominal}
   - {id: 8, link: link_2, xyz: [-0.08, 0, 0.26], direction: [-1, 0, 0], channel: 7, calibration: nominal}
   - {id: 9, link: link_2, xyz: [0, 0.08, 0.26], direction: [0, 1, 0], channel: 8, calibration: nominal}
   - {id: 10, link: link_2, xyz: [0, -0.08, 0.26], direction: [0, -1, 0], channel: 9, calibration: nominal}

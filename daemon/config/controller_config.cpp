@@ -81,6 +81,7 @@ control::ControllerParams read_controller_params(const YamlNode& c) {
   c.expect_keys({"period",
                  "mass",
                  "damping",
+                 "cdf_release",
                  "delta_th",
                  "epsilon",
                  "delta_th_f",
@@ -105,6 +106,7 @@ control::ControllerParams read_controller_params(const YamlNode& c) {
   if (c.has("mass")) p.mass = read_per_joint_positive(c["mass"]);
   if (c.has("damping")) p.damping = read_per_joint_positive(c["damping"]);
 
+  if (c.has("cdf_release")) p.cdf_release_s = c["cdf_release"].as_double_in(0.0, 10.0);
   if (c.has("delta_th")) p.delta_th = read_positive(c["delta_th"]);
   if (c.has("epsilon")) p.epsilon = read_open_unit(c["epsilon"]);
   if (c.has("delta_th_f")) p.delta_th_f = read_positive(c["delta_th_f"]);

@@ -330,6 +330,8 @@ void Daemon::Impl::start_threads(std::vector<rt::RealtimeThread>& threads, std::
                             }
                             if (!sensor_loop->cycle()) break;
                           }
+                          // The final figures (as SensorLoop::run publishes them).
+                          sensor_recorder.publish(rt::system_monotonic_clock().now_ns());
                         }) &&
                   start("cg-control", t.control, [this] { control_loop->run(stop_control); }) &&
                   start("cg-link", t.link, [this] { link_loop->run(stop_link); });

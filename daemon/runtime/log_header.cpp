@@ -38,9 +38,10 @@ std::unique_ptr<cyclelog::LogHeader> make_log_header(const control::ControllerCo
                                                      const LogHeaderSources& sources) {
   auto header = std::make_unique<cyclelog::LogHeader>();
   header->source = static_cast<std::uint8_t>(sources.source);
-  header->start_unix_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                              std::chrono::system_clock::now().time_since_epoch())
-                              .count();
+  header->start_unix_ns = sources.wall_clock ? std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                                   std::chrono::system_clock::now().time_since_epoch())
+                                                   .count()
+                                             : 0;
   header->start_time_s = sources.start_time_s;
   header->period_s = config.params.period_s;
   const auto& spots = config.cell.spots.spots;

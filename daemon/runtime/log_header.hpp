@@ -18,6 +18,9 @@ struct LogHeaderSources {
   std::string scenario_path;  // empty for the real cell
   std::uint64_t seed = 0;
   double start_time_s = 0.0;
+  // Stamp the header with the wall clock. Off for offline simulation, whose logs must be bit-identical
+  // for the same inputs (start_unix_ns is then 0).
+  bool wall_clock = true;
 };
 
 // Reads the files (set-up time; throws std::runtime_error naming a file that cannot be read or is too large

@@ -56,7 +56,7 @@ TEST(CellConfig, LoadsTheDefaultConfiguration) {
   EXPECT_EQ(config.cell.robot.name, "abb_irb140");
   EXPECT_EQ(config.cell.spots.spots.size(), 20u);
   EXPECT_EQ(config.cell.wire.segments.size(), 6u);
-  EXPECT_EQ(config.cell.obstacles.size(), 3u);
+  EXPECT_EQ(config.cell.obstacles.size(), 5u);  // floor, two tables, the screw box and its support
   EXPECT_DOUBLE_EQ(config.cell.detection.d_min, 0.20);
   EXPECT_DOUBLE_EQ(config.cell.detection.gains.static_gain, 1.0);
   EXPECT_TRUE(config.cell.robot.tool_to_tcp.translation().isApprox(control::Vector3(0, 0, 0.1)));
@@ -66,8 +66,8 @@ TEST(CellConfig, LoadsTheDefaultConfiguration) {
     EXPECT_LE(s.frame, 6);
     EXPECT_NEAR(s.frame_to_spot.linear().determinant(), 1.0, 1e-12);
   }
-  EXPECT_FALSE(config.cell.spots.spots[6].calibration.empty());  // spot 7 has its own table
-  EXPECT_TRUE(config.cell.spots.spots[0].calibration.empty());
+  // The simulated cell's sensors follow the nominal curve: no spot has a table of its own.
+  for (const control::Spot& s : config.cell.spots.spots) EXPECT_TRUE(s.calibration.empty()) << s.id;
 }
 
 TEST(CellConfig, ExampleSpotsSitOnTheSurfaceAndLookOutwards) {

@@ -25,6 +25,7 @@ TEST(ControllerConfig, ShippedSectionHoldsTheDefaults) {
   EXPECT_EQ(loaded.period_s, defaults.period_s);
   EXPECT_EQ(loaded.mass, defaults.mass);
   EXPECT_EQ(loaded.damping, defaults.damping);
+  EXPECT_EQ(loaded.cdf_release_s, defaults.cdf_release_s);
   EXPECT_EQ(loaded.delta_th, defaults.delta_th);
   EXPECT_EQ(loaded.epsilon, defaults.epsilon);
   EXPECT_EQ(loaded.delta_th_f, defaults.delta_th_f);

@@ -71,7 +71,14 @@ TEST(SafetyController, ApproachesTheTaskAndThenRunsIt) {
 TEST(SafetyController, RunningAdvancesTheTaskClockByThePeriod) {
   Loop loop = moving_loop(0.1);
   ASSERT_EQ(loop.output.phase, TaskPhase::kRunning);
-  const double before = loop.output.task_time_s;
+  // The task clock starts slowly (within the task's acceleration limits), then runs at the period.
+  double before = loop.output.task_time_s;
+  loop.step();
+  const double first_advance = loop.output.task_time_s - before;
+  EXPECT_GT(first_advance, 0.0);
+  EXPECT_LT(first_advance, loop.config.params.period_s);
+  for (int k = 0; k < 250; ++k) loop.step();  // 1 s: past the ramp (0.5 s at 0.25 m/s, 0.5 m/s^2)
+  before = loop.output.task_time_s;
   loop.step();
   EXPECT_DOUBLE_EQ(loop.output.task_time_s, before + loop.config.params.period_s);
   // The commanded tool follows the path closely.
@@ -143,8 +150,10 @@ TEST(SafetyController, HighDangerReleasesBothTasksAndRecoveryReturnsToTheSuspend
   }
   EXPECT_TRUE(recovered);
   ASSERT_TRUE(resumed);
+  // The task restarts where it stopped, its clock ramping up from rest.
   loop.step();
-  EXPECT_DOUBLE_EQ(loop.output.task_time_s, frozen + params.period_s);
+  EXPECT_GT(loop.output.task_time_s, frozen);
+  EXPECT_LT(loop.output.task_time_s, frozen + params.period_s);
 }
 
 TEST(SafetyController, RecoveryAfterAMediumReleaseReturnsTheOrientationAtABoundedRate) {

@@ -41,14 +41,18 @@ TEST(DaemonAllocationTest, RealTimeThreadsDoNotAllocateInSteadyOperation) {
   o.install_signal_handlers = false;
   DaemonThread d(o);
   ASSERT_TRUE(d.wait_ready());
+  StallMonitor stalls;
   ControllerThread controller(controller_for(d.daemon().bound_port(), start_pose()));
-  ASSERT_TRUE(wait_for([&] { return d.daemon().status().link.state == "commanding"; }, 3s));
+  CG_ASSERT_COMMANDING(d.daemon(), stalls, 3s);
   std::this_thread::sleep_for(1s);
 
   ThreadAllocationCounter::arm({"cg-sensor", "cg-link", "cg-control"});
-  // The supervisor keeps working meanwhile (status over the socket, as `cellguard status` asks).
+  // The supervisor keeps working meanwhile: status as `cellguard status` asks for it, and a reload, whose
+  // new configuration snapshot the control thread picks up at a cycle boundary without allocating.
+  bool reloaded = false;
   for (int i = 0; i < 20; ++i) {
     (void)d.daemon().status();
+    if (i == 5) reloaded = d.daemon().reload().is_applied();
     std::this_thread::sleep_for(100ms);
   }
   ThreadAllocationCounter::disarm();
@@ -58,7 +62,14 @@ TEST(DaemonAllocationTest, RealTimeThreadsDoNotAllocateInSteadyOperation) {
   EXPECT_EQ(d.stop(), 0);
 
   std::cout << "allocations in 2 s of steady operation: " << summary << '\n';
-  EXPECT_EQ(status.link.state, "commanding") << "the run was not steady: " << status.link.fault;
+  // A host stall may time the link out (the fault paths must not allocate either); on a steady host the
+  // run stays commanding.
+  if (status.link.state != "commanding") {
+    std::cout << "note: the link left commanding (" << status.link.fault << "); host stalled up to "
+              << stalls.worst_ms() << " ms\n";
+    if (stalls.worst_ms() < kInconclusiveStallMs) ADD_FAILURE() << "left commanding on a steady host";
+  }
+  EXPECT_TRUE(reloaded);
   EXPECT_EQ(ThreadAllocationCounter::count("cg-sensor"), 0) << summary;
   EXPECT_EQ(ThreadAllocationCounter::count("cg-link"), 0) << summary;
   EXPECT_EQ(ThreadAllocationCounter::count("cg-control"), 0) << summary;

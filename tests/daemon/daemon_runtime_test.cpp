@@ -79,7 +79,7 @@ TEST_F(DaemonRuntimeTest, StartsCommandsSteadilyAndRecordsItsCycles) {
 
   StallMonitor stalls;
   ControllerThread controller(controller_for(d.daemon().bound_port(), q0_));
-  ASSERT_TRUE(wait_for([&] { return commanding(d.daemon()); }, 3s)) << d.daemon().status().link.state;
+  CG_ASSERT_COMMANDING(d.daemon(), stalls, 3s);
 
   const auto s0 = d.daemon().status();
   const std::int64_t t0 = monotonic_ns();
@@ -89,8 +89,6 @@ TEST_F(DaemonRuntimeTest, StartsCommandsSteadilyAndRecordsItsCycles) {
   const sim::ControllerStats stats = controller.stop();
   const double worst_stall_ms = stalls.stop();
 
-  EXPECT_EQ(s1.link.state, "commanding");
-  EXPECT_EQ(s1.link.fault, "none");
   EXPECT_GE(control_cycles(s1), control_cycles(s0));
   ASSERT_EQ(d.stop(), 0);
 
@@ -115,8 +113,10 @@ TEST_F(DaemonRuntimeTest, StartsCommandsSteadilyAndRecordsItsCycles) {
   std::size_t in_window = 0, fresh = 0;
   for (std::size_t i = 0; i < log.records.size(); ++i) {
     const auto& r = log.records[i];
-    if (i > 0) EXPECT_GT(r.cycle, log.records[i - 1].cycle);
-    if (i > 0) EXPECT_GE(r.t_s, log.records[i - 1].t_s);
+    if (i > 0) {
+      EXPECT_GT(r.cycle, log.records[i - 1].cycle);
+      EXPECT_GE(r.t_s, log.records[i - 1].t_s);
+    }
     if (r.t_s >= a && r.t_s < b) {
       ++in_window;
       if (r.robot_fresh) ++fresh;
@@ -128,9 +128,13 @@ TEST_F(DaemonRuntimeTest, StartsCommandsSteadilyAndRecordsItsCycles) {
       static_cast<double>(fresh) / static_cast<double>(std::max<std::size_t>(1, in_window));
   std::cout << "daemon: " << rate << " control cycles/s, " << fresh_share * 100 << " % on fresh states, "
             << log.records.size() << " records, " << log.events << " events\n";
-  if (worst_stall_ms >= kInconclusiveStallMs) {
+  const bool steady =
+      s1.link.state == "commanding" && on_time > 0.9 && std::abs(rate - 250.0) <= 12.5 && fresh_share > 0.9;
+  if (!steady && worst_stall_ms >= kInconclusiveStallMs) {
     GTEST_SKIP() << "the host stalled " << worst_stall_ms << " ms: timing inconclusive";
   }
+  EXPECT_EQ(s1.link.state, "commanding");
+  EXPECT_EQ(s1.link.fault, "none");
   EXPECT_GT(on_time, 0.9);
   EXPECT_NEAR(rate, 250.0, 12.5);
   EXPECT_GT(fresh_share, 0.9);
@@ -142,8 +146,9 @@ TEST_F(DaemonRuntimeTest, ReloadAppliesAValidFileAndRejectsATypoWhileCommanding)
   write_text(config, text);
   DaemonThread d(options(config));
   ASSERT_TRUE(d.wait_ready());
+  StallMonitor stalls;
   ControllerThread controller(controller_for(d.daemon().bound_port(), q0_));
-  ASSERT_TRUE(wait_for([&] { return commanding(d.daemon()); }, 3s));
+  CG_ASSERT_COMMANDING(d.daemon(), stalls, 3s);
   const std::string hash0 = d.daemon().status().config_hash;
   ASSERT_FALSE(hash0.empty());
 
@@ -174,6 +179,7 @@ TEST_F(DaemonRuntimeTest, ReloadAppliesAValidFileAndRejectsATypoWhileCommanding)
   const std::uint64_t cycles = control_cycles(d.daemon().status());
   std::this_thread::sleep_for(1200ms);
   const auto after = d.daemon().status();
+  if (after.link.state != "commanding") CG_SKIP_IF_HOST_STALLED(stalls, "left commanding");
   EXPECT_EQ(after.link.state, "commanding");
   EXPECT_GT(control_cycles(after), cycles);
   const sim::ControllerStats stats = controller.stop();
@@ -190,7 +196,7 @@ TEST_F(DaemonRuntimeTest, SilenceTimesTheLinkOutAndANewSessionRearms) {
   c.faults.restart_at_s = 2.0;
   StallMonitor stalls;
   ControllerThread controller(c);
-  ASSERT_TRUE(wait_for([&] { return commanding(d.daemon()); }, 3s));
+  CG_ASSERT_COMMANDING(d.daemon(), stalls, 3s);
 
   bool timed_out = false;
   ASSERT_TRUE(wait_for(
@@ -231,7 +237,7 @@ TEST_F(DaemonRuntimeTest, FivePercentLossKeepsCommanding) {
   c.seed = 7;
   StallMonitor stalls;
   ControllerThread controller(c);
-  ASSERT_TRUE(wait_for([&] { return commanding(d.daemon()); }, 3s));
+  CG_ASSERT_COMMANDING(d.daemon(), stalls, 3s);
   bool left = false;
   const auto end = std::chrono::steady_clock::now() + 2s;
   while (std::chrono::steady_clock::now() < end) {
@@ -247,7 +253,7 @@ TEST_F(DaemonRuntimeTest, FivePercentLossKeepsCommanding) {
   std::cout << "controller: " << stats.states_lost << " of " << stats.cycles << " states lost, "
             << stats.commands << " commands; daemon missed " << s.link.missed_periods
             << " periods; host stalled up to " << worst_stall_ms << " ms\n";
-  if (worst_stall_ms >= kInconclusiveStallMs) {
+  if (left && worst_stall_ms >= kInconclusiveStallMs) {
     GTEST_SKIP() << "the host stalled " << worst_stall_ms << " ms: run inconclusive";
   }
   EXPECT_FALSE(left) << "5 % loss (single losses) made the link leave commanding: " << s.link.fault;
@@ -260,7 +266,7 @@ TEST_F(DaemonRuntimeTest, StalledSensorThreadStopsTheRobotWithinTwoSensorPeriods
   ASSERT_TRUE(d.wait_ready());
   StallMonitor stalls;
   ControllerThread controller(controller_for(d.daemon().bound_port(), q0_));
-  ASSERT_TRUE(wait_for([&] { return commanding(d.daemon()); }, 3s));
+  CG_ASSERT_COMMANDING(d.daemon(), stalls, 3s);
   std::this_thread::sleep_for(500ms);
 
   const std::int64_t stalled_ns = monotonic_ns();
@@ -300,12 +306,16 @@ TEST_F(DaemonRuntimeTest, StalledSensorThreadStopsTheRobotWithinTwoSensorPeriods
   std::cout << "stall -> first sensor_stale stop: " << reaction_s * 1e3 << " ms (frame age "
             << first_stop->sensor_age_s * 1e3 << " ms; the cycle before saw " << before.sensor_age_s * 1e3
             << " ms); host stalled up to " << worst_stall_ms << " ms\n";
-  if (worst_stall_ms >= kInconclusiveStallMs) {
+  // The stop is decided by the first control cycle after the frame is 8 ms old. The sensor thread may be
+  // inside a scan when the stall begins (one more frame, up to a sensor period later); then two sensor
+  // periods, plus one control period until a cycle runs, plus slack.
+  EXPECT_LE(before.sensor_age_s, 0.008 + 1e-6);
+  const bool in_time =
+      reaction_s < 0.004 + 0.008 + 0.004 + 0.004 && first_stop->sensor_age_s < 0.008 + 0.004 + 0.002;
+  if (!in_time && worst_stall_ms >= kInconclusiveStallMs) {
     GTEST_SKIP() << "the host stalled " << worst_stall_ms << " ms: timing inconclusive";
   }
-  EXPECT_LE(before.sensor_age_s, 0.008 + 1e-6);
-  // Two sensor periods from the last frame, plus one control period until a cycle runs, plus slack.
-  EXPECT_LT(reaction_s, 0.008 + 0.004 + 0.004);
+  EXPECT_LT(reaction_s, 0.004 + 0.008 + 0.004 + 0.004);
   EXPECT_LT(first_stop->sensor_age_s, 0.008 + 0.004 + 0.002);
 }
 

@@ -152,6 +152,20 @@ class StallMonitor {
 // A stall this long (3 periods) times the link out by itself: timing checks of such a run are skipped.
 constexpr double kInconclusiveStallMs = 12.0;
 
+// Skips (reported as skipped) when the host stalled long enough to explain what the test saw.
+#define CG_SKIP_IF_HOST_STALLED(stalls, what)                                                        \
+  if ((stalls).worst_ms() >= ::cellguard::daemon_test::kInconclusiveStallMs) {                       \
+    GTEST_SKIP() << what << "; the host stalled " << (stalls).worst_ms() << " ms: run inconclusive"; \
+  }
+
+// Waits for the link to command; a host stall that timed the session out skips the test.
+#define CG_ASSERT_COMMANDING(daemon, stalls, limit)                                                       \
+  if (!::cellguard::daemon_test::wait_for([&] { return (daemon).status().link.state == "commanding"; },   \
+                                          limit)) {                                                       \
+    CG_SKIP_IF_HOST_STALLED(stalls, "not commanding (" << (daemon).status().link.fault << ")");           \
+    FAIL() << "not commanding: " << (daemon).status().link.state << ", " << (daemon).status().link.fault; \
+  }
+
 // The task's start pose, so that the controller's approach is short and reachable.
 inline orca::JointVector start_pose(const std::string& config = kConfig,
                                     const std::string& scenario = kScenario) {

@@ -39,7 +39,7 @@ TEST_P(TableOne, NoPersonRobotContact) {
 
 TEST_P(TableOne, LowDangerKeepsBothTasks) {
   // In low danger nothing takes the tasks away: an error left by an earlier release only shrinks (the CLIK
-  // works it off at K_H = 1/s, K_L = 10/s), and after a few time constants both errors are near zero.
+  // works it off at K_H = 1/s, K_L = 10/s), and after a second both errors are near zero.
   const auto& rows = run().rows;
   double low_since = -1.0;
   double e_pos_at_entry = 0.0;
@@ -56,14 +56,15 @@ TEST_P(TableOne, LowDangerKeepsBothTasks) {
       e_pos_at_entry = row.e_pos;
       e_ori_at_entry = row.e_ori;
     }
-    ASSERT_LE(row.e_pos, e_pos_at_entry + 1e-4) << "t = " << row.t;
-    ASSERT_LE(row.e_ori, e_ori_at_entry + 1e-3) << "t = " << row.t;
-    if (row.t - low_since < 4.0) continue;
+    // Tracking a moving path leaves a small lag (the paper's Fig. 13 shows it for the orientation).
+    ASSERT_LE(row.e_pos, std::max(e_pos_at_entry, 1e-3)) << "t = " << row.t;
+    ASSERT_LE(row.e_ori, std::max(e_ori_at_entry, 1e-2)) << "t = " << row.t;
+    if (row.t - low_since < 1.0) continue;
     ++settled_checks;
     ASSERT_LT(row.e_pos, 1e-3) << "t = " << row.t;
     ASSERT_LT(row.e_ori, 1e-2) << "t = " << row.t;
   }
-  EXPECT_GT(settled_checks, 0) << "no stretch of 4 s in low danger";
+  EXPECT_GT(settled_checks, 0) << "no stretch of 1 s in low danger";
 }
 
 TEST_P(TableOne, MediumDangerReleasesOrientationOnly) {

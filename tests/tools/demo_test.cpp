@@ -28,7 +28,7 @@ namespace fs = std::filesystem;
 // A generous bound on a whole demo run, so that a hang fails the test instead of blocking ctest.
 constexpr auto kRunLimit = std::chrono::seconds(60);
 
-struct Run {
+struct DemoRun {
   int exit_code = -1;
   std::string out;
   std::string err;
@@ -36,12 +36,12 @@ struct Run {
 
 // Runs `cellguard ARGS...`, collecting stdout and stderr apart. on_stderr sees stderr as it grows and may
 // return a signal to send to the process (once), 0 for none.
-Run run_cellguard(const std::vector<std::string>& args,
-                  const std::function<int(const std::string&)>& on_stderr = nullptr) {
+DemoRun run_cellguard(const std::vector<std::string>& args,
+                      const std::function<int(const std::string&)>& on_stderr = nullptr) {
   const std::string exe = std::string(CELLGUARD_BINARY_DIR) + "/bin/cellguard";
   std::array<int, 2> out_pipe{};
   std::array<int, 2> err_pipe{};
-  Run run;
+  DemoRun run;
   if (::pipe(out_pipe.data()) != 0 || ::pipe(err_pipe.data()) != 0) return run;
   const pid_t pid = ::fork();
   if (pid == 0) {
@@ -133,7 +133,7 @@ std::string read_file(const std::string& path) {
 
 TEST(DemoCommand, RunsTheCellAndSummarisesItsLog) {
   TempDir dir;
-  const Run run =
+  const DemoRun run =
       run_cellguard({"demo", "--scenario", "fixed-pose", "--duration", "4", "--out-dir", dir.str()});
   ASSERT_EQ(run.exit_code, 0) << run.out << run.err;
 
@@ -192,7 +192,7 @@ TEST(DemoCommand, RunsTheCellAndSummarisesItsLog) {
 TEST(DemoCommand, CtrlCStopsTheCellAndStillSummarises) {
   TempDir dir;
   // SIGINT once the first progress line shows that the cell runs.
-  const Run run = run_cellguard(
+  const DemoRun run = run_cellguard(
       {"demo", "--scenario", "fixed-pose", "--duration", "30", "--out-dir", dir.str(), "--no-plot"},
       [](const std::string& err) { return err.find("demo    1.0/") != std::string::npos ? SIGINT : 0; });
   EXPECT_EQ(run.exit_code, 130) << run.out << run.err;
@@ -208,7 +208,7 @@ TEST(DemoCommand, CtrlCStopsTheCellAndStillSummarises) {
 
 TEST(DemoCommand, UnknownScenarioNamesTheScenariosThereAre) {
   TempDir dir;
-  const Run run = run_cellguard({"demo", "--scenario", "no-such-scenario", "--out-dir", dir.str()});
+  const DemoRun run = run_cellguard({"demo", "--scenario", "no-such-scenario", "--out-dir", dir.str()});
   EXPECT_EQ(run.exit_code, 2);
   EXPECT_NE(run.err.find("no-such-scenario"), std::string::npos) << run.err;
   EXPECT_NE(run.err.find("pick-and-place"), std::string::npos) << run.err;
@@ -218,7 +218,7 @@ TEST(DemoCommand, UnknownScenarioNamesTheScenariosThereAre) {
 }
 
 TEST(DemoCommand, RefusesANegativeDuration) {
-  const Run run = run_cellguard({"demo", "--duration", "-1"});
+  const DemoRun run = run_cellguard({"demo", "--duration", "-1"});
   EXPECT_EQ(run.exit_code, 2) << run.err;
   EXPECT_NE(run.err.find("--duration"), std::string::npos) << run.err;
 }

@@ -20,6 +20,7 @@
 #include "drivers/cyclelog/log_writer.hpp"
 #include "drivers/sensing/reading.hpp"
 #include "tests/cyclelog/synthetic_log.hpp"
+#include "tools/cli/plot_command.hpp"
 
 namespace cellguard::tools {
 namespace {
@@ -279,6 +280,39 @@ TEST(PlotCommand, ForeignFileIsBadInput) {
   const CommandResult r = run("plot " + text + " --out " + dir.file("x.png"));
   EXPECT_EQ(r.exit_code, 2) << r.out;
   EXPECT_NE(r.out.find("not a cellguard log"), std::string::npos) << r.out;
+}
+
+TEST(PlotThresholds, FromTheHeaderThenTheConfigurationThenTheDefaults) {
+  auto header = std::make_unique<cyclelog::LogHeader>(cyclelog::testing::synthetic_header());
+  header->delta_th = 13.0;
+  ReleaseThresholds t = release_thresholds(*header);
+  EXPECT_EQ(t.delta_th, 13.0);
+  EXPECT_EQ(t.epsilon_f, header->epsilon_f);
+  EXPECT_FALSE(t.defaulted);
+
+  header->delta_th = std::nan("");
+  header->config_text.assign("robot:\n  urdf: x.urdf\ncontroller:\n  delta_th: 20\n  epsilon_f: 0.3\n");
+  t = release_thresholds(*header);
+  EXPECT_EQ(t.delta_th, 20.0);
+  EXPECT_EQ(t.epsilon_f, 0.3);
+  EXPECT_EQ(t.epsilon, 0.15);  // the controller's default for a key the section leaves out
+  EXPECT_EQ(t.delta_th_f, 7.5);
+  EXPECT_FALSE(t.defaulted);
+  EXPECT_EQ(t.origin, "the recorded configuration");
+
+  header->config_text.assign("robot:\n  urdf: x.urdf\n");
+  t = release_thresholds(*header);
+  EXPECT_EQ(t.delta_th, 11.5);
+  EXPECT_FALSE(t.defaulted);
+
+  header->config_text.assign("controller: [unbalanced");
+  t = release_thresholds(*header);
+  EXPECT_TRUE(t.defaulted);
+  EXPECT_EQ(t.delta_th, 11.5);
+  EXPECT_EQ(t.epsilon, 0.15);
+  EXPECT_EQ(t.delta_th_f, 7.5);
+  EXPECT_EQ(t.epsilon_f, 0.25);
+  EXPECT_NE(t.origin.find("defaults"), std::string::npos);
 }
 
 }  // namespace

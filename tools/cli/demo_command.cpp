@@ -57,6 +57,7 @@ constexpr std::size_t kMaxSocketPath = 100;  // sockaddr_un::sun_path holds 108 
 constexpr int kMaxRotatedLogs = 100;         // PATH.1 .. PATH.n of the recorder's rotation
 constexpr auto kStartTimeout = std::chrono::seconds(10);
 constexpr auto kPollInterval = std::chrono::milliseconds(100);
+constexpr double kMaxCycleGap_s = 1.0;        // a longer gap between two records is a stopped clock, not time
 constexpr double kControllerMargin_s = 60.0;  // the demo stops the controller itself, after the daemon
 
 struct DemoOptions {
@@ -186,6 +187,9 @@ LogFigures read_log(const std::string& log_path) {
   figures.files = rotated_logs(log_path);
   figures.files.push_back(log_path);
   bool robot_seen = false;
+  bool scan_seen = false;
+  bool has_time = false;
+  double previous_t_s = 0.0;
   bool has_previous = false;
   std::int64_t previous_cycle = 0;
   for (const std::string& file : figures.files) {
@@ -209,12 +213,19 @@ LogFigures read_log(const std::string& log_path) {
           continue;
         }
         sim::CycleFigures cycle;
-        cycle.period_s = figures.period_s;
+        // The time since the previous cycle, not the nominal period: a late robot state makes the control
+        // loop run a deadline cycle and then the fresh one, so cycles outnumber periods on a loaded host.
+        cycle.period_s = has_time ? std::clamp(r.t_s - previous_t_s, 0.0, kMaxCycleGap_s) : figures.period_s;
+        has_time = true;
+        previous_t_s = r.t_s;
         cycle.level = static_cast<control::DangerLevel>(r.level);
         cycle.phase = static_cast<control::TaskPhase>(r.phase);
         cycle.e_pos_m = position_error_norm(r);
         cycle.e_ori_rad = orientation_error_norm(r);
-        cycle.min_separation_m = r.min_separation_m;
+        // The simulated cell has its truth from its first real scan on; before it (placeholder scans, all
+        // codes 0, while the cell waits for a joint state) the recorded separation means nothing.
+        scan_seen = scan_seen || std::any_of(r.counts.begin(), r.counts.end(), [](auto c) { return c != 0; });
+        cycle.min_separation_m = scan_seen ? r.min_separation_m : NAN;
         if (std::isnan(cycle.min_separation_m)) {
           // A cycle without a sensor frame has no truth to add; counted, not allowed to hide the rest.
           ++figures.unknown_separation;
@@ -536,9 +547,11 @@ int run_demo(const DemoOptions& options) {
     }
     if (threads.daemon_finished) {
       threads.stop();
+      const std::string realtime = daemon->realtime_report();
       fail("the daemon stopped while starting" +
            (threads.daemon_error.empty() ? " (exit code " + std::to_string(threads.daemon_exit) + ")"
-                                         : ": " + threads.daemon_error));
+                                         : ": " + threads.daemon_error) +
+           (realtime.empty() ? std::string() : ":\n" + realtime));
     }
     if (Clock::now() > ready_by) {
       threads.stop();
@@ -576,10 +589,13 @@ int run_demo(const DemoOptions& options) {
       break;
     }
     if (threads.daemon_finished) {
-      report.stopped_by = threads.daemon_error.empty()
+      // A clean stop that nobody asked for: the daemon's own signal handling took SIGINT or SIGTERM.
+      interrupted = threads.daemon_exit == 0 && threads.daemon_error.empty();
+      report.stopped_by = interrupted ? std::string("a stop signal (interrupted)")
+                          : threads.daemon_error.empty()
                               ? "the daemon stopped (exit code " + std::to_string(threads.daemon_exit) + ")"
                               : "the daemon failed: " + threads.daemon_error;
-      interrupted = threads.daemon_exit == 0 && threads.daemon_error.empty();  // it took the signal itself
+      if (interrupted && !options.quiet) std::cerr << "\ncellguard demo: stop signal: stopping the cell\n";
       break;
     }
     if (threads.controller_finished) {

@@ -68,6 +68,7 @@ int run_simulate(const SimulateOptions& options) {
   sources.config_path = options.config_path;
   sources.scenario_path = options.scenario_path;
   sources.seed = options.seed;
+  sources.wall_clock = false;  // same inputs, same log, bit for bit
   const auto header = runtime::make_log_header(config, sources);
 
   std::vector<std::uint8_t> buffer(std::max<std::size_t>(cyclelog::LogWriter::min_buffer_bytes(), 1 << 20));

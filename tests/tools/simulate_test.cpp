@@ -1,0 +1,105 @@
+// `cellguard simulate` through the executable: the same inputs give the same log, bit for bit; another
+// seed gives another run; the log exports with the required columns; bad input is one clear line.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <string>
+
+#include "tests/support/run_command.hpp"
+
+namespace cellguard::tools {
+namespace {
+
+namespace fs = std::filesystem;
+using cellguard::testing::CommandResult;
+
+CommandResult cellguard(const std::string& args) {
+  return cellguard::testing::run_program("cellguard", args);
+}
+
+std::string read_file(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+class SimulateCommand : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("cellguard-simulate-" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string scenario(const char* name) const {
+    return std::string(CELLGUARD_SOURCE_DIR) + "/config/scenarios/" + name + ".yaml";
+  }
+  CommandResult simulate(const std::string& out, const std::string& extra = "") const {
+    return cellguard("simulate --quiet --scenario " + scenario("pick-and-place") + " --duration 12 --out " +
+                     (dir_ / out).string() + " " + extra);
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(SimulateCommand, SameInputsGiveTheSameLogBitForBit) {
+  const CommandResult a = simulate("a.log");
+  ASSERT_EQ(a.exit_code, 0) << a.out;
+  const CommandResult b = simulate("b.log");
+  ASSERT_EQ(b.exit_code, 0) << b.out;
+  const std::string log_a = read_file(dir_ / "a.log");
+  EXPECT_GT(log_a.size(), 100000u);
+  EXPECT_TRUE(log_a == read_file(dir_ / "b.log"));
+
+  const CommandResult other = simulate("c.log", "--seed 7");
+  ASSERT_EQ(other.exit_code, 0) << other.out;
+  EXPECT_FALSE(log_a == read_file(dir_ / "c.log")) << "the seed does not reach the sensor noise";
+}
+
+TEST_F(SimulateCommand, PrintsTheSummaryAndTheSpeed) {
+  const CommandResult r = simulate("run.log");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("3000 cycles, 12.00 s"), std::string::npos) << r.out;
+  for (const char* level : {"low", "medium", "high", "stop"}) EXPECT_NE(r.out.find(level), std::string::npos);
+  EXPECT_NE(r.out.find("minimum separation"), std::string::npos);
+  EXPECT_NE(r.out.find("x real time"), std::string::npos);
+}
+
+TEST_F(SimulateCommand, TheLogExportsOneRowPerCycle) {
+  ASSERT_EQ(simulate("run.log").exit_code, 0);
+  const std::string csv = (dir_ / "run.csv").string();
+  const CommandResult r = cellguard("export " + (dir_ / "run.log").string() + " --csv " + csv);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  std::ifstream in(csv);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header.rfind("t,level,cdf_n,m,f,e_pos,e_ori,q1,", 0), 0u) << header;
+  EXPECT_NE(header.find(",d20,"), std::string::npos) << header;
+  EXPECT_NE(header.find(",min_sep,override"), std::string::npos) << header;
+  int rows = 0;
+  for (std::string line; std::getline(in, line);) ++rows;
+  EXPECT_EQ(rows, 3000);
+}
+
+TEST_F(SimulateCommand, MissingScenarioIsOneLineAndExitTwo) {
+  const CommandResult r = cellguard("simulate --scenario " + (dir_ / "nope.yaml").string() + " --out " +
+                                    (dir_ / "x.log").string());
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("nope.yaml"), std::string::npos) << r.out;
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+}
+
+TEST_F(SimulateCommand, UnwritableLogExitsOne) {
+  const CommandResult r = cellguard("simulate --quiet --scenario " + scenario("fixed-pose") +
+                                    " --duration 1 --out /nonexistent-folder/x.log");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("/nonexistent-folder/x.log"), std::string::npos) << r.out;
+}
+
+}  // namespace
+}  // namespace cellguard::tools
