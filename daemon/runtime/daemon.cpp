@@ -247,6 +247,7 @@ void Daemon::Impl::open_devices() {
         simcell::add_fixtures(scenario, config.cell.obstacles);
         simdaq::SimulatedDaqConfig sim;
         sim.period_ns = static_cast<std::int64_t>(std::llround(daemon_config.daq.sample_period * 1e9));
+        sim.seed = options.simulation_seed;
         joint_state = std::make_unique<LinkJointState>(robot);
         auto simulated_source = std::make_unique<simdaq::SimulatedScanSource>(
             std::move(scenario), config.cell.spots, config.cell.robot, *joint_state, sim);
@@ -277,6 +278,7 @@ void Daemon::Impl::open_devices() {
   sources.source = simulated != nullptr ? cyclelog::LogSource::kSimulate : cyclelog::LogSource::kDaemon;
   sources.config_path = options.config_path;
   sources.scenario_path = simulated != nullptr ? daemon_config.daq.scenario : std::string();
+  sources.seed = simulated != nullptr ? options.simulation_seed : 0;
   sources.start_time_s = static_cast<double>(rt::system_monotonic_clock().now_ns()) * 1e-9;
   const auto header = make_log_header(config, sources);
   RecorderOptions recorder_options;

@@ -4,6 +4,9 @@
 // Construction loads and validates the whole configuration and opens the devices and sockets (errors name
 // file, line and key, or the device); run() starts the real-time threads, serves the control socket and
 // the signals on the calling (main) thread until SIGTERM/SIGINT or request_stop(), and shuts down cleanly.
+// The constructor blocks SIGTERM, SIGINT and SIGHUP in the calling thread (so that every thread started
+// later inherits the mask) and run() takes them from a signalfd; in-process users stop it with
+// request_stop() or by sending the process one of those signals.
 #include <atomic>
 #include <memory>
 #include <string>
@@ -23,11 +26,11 @@ struct DaemonOptions {
   daq::ScanSource* scan_source = nullptr;
   // Overrides of the configuration, for tests and the demo (empty / 0: as configured).
   std::string socket_path;
-  std::string scenario_path;  // the simulated cell's scenario and the task (daemon.daq.scenario)
-  std::string log_path;                 // the log file itself (default: a new file in the recorder folder)
-  std::uint16_t bind_port = 0;          // 0: as configured; the bound port is bound_port()
-  bool bind_any_port = false;           // bind port 0 (the kernel picks; see bound_port())
-  bool install_signal_handlers = true;  // false: in-process use, stop with request_stop()
+  std::string scenario_path;          // the simulated cell's scenario and the task (daemon.daq.scenario)
+  std::uint64_t simulation_seed = 1;  // the simulated DAQ's sensor noise and update phases
+  std::string log_path;               // the log file itself (default: a new file in the recorder folder)
+  std::uint16_t bind_port = 0;        // 0: as configured; the bound port is bound_port()
+  bool bind_any_port = false;         // bind port 0 (the kernel picks; see bound_port())
 };
 
 class Daemon {

@@ -40,7 +40,9 @@ bool SensorLoop::cycle() noexcept {
       static_cast<std::uint32_t>(std::min<std::size_t>(scan_.channel_count, sample_.counts.size()));
   std::copy_n(scan_.counts.begin(), sample_.count, sample_.counts.begin());
   sample_.scan_time_ns = scan_.timestamp_ns;
-  sample_.min_separation_m = simulated_ != nullptr ? simulated_->cell().true_min_separation() : std::nan("");
+  // The simulator's truth belongs to real scans only: a placeholder (no joint state yet) has no scene.
+  sample_.min_separation_m =
+      simulated_ != nullptr && scan_.valid ? simulated_->cell().true_min_separation() : std::nan("");
   out_.publish(sample_, scan_.timestamp_ns);
 
   const std::int64_t done_ns = clock.now_ns();

@@ -38,7 +38,6 @@ TEST(DaemonAllocationTest, RealTimeThreadsDoNotAllocateInSteadyOperation) {
   o.socket_path = dir.file("cg.sock");
   o.log_path = dir.file("run.log");
   o.bind_any_port = true;
-  o.install_signal_handlers = false;
   DaemonThread d(o);
   ASSERT_TRUE(d.wait_ready());
   StallMonitor stalls;

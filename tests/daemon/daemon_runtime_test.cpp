@@ -25,7 +25,6 @@ class DaemonRuntimeTest : public ::testing::Test {
     o.socket_path = dir_.file("cg.sock");
     o.log_path = dir_.file("run.log");
     o.bind_any_port = true;
-    o.install_signal_handlers = false;
     return o;
   }
 

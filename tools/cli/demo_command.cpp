@@ -513,7 +513,7 @@ int run_demo(const DemoOptions& options) {
   daemon_options.socket_path = socket.path();
   daemon_options.log_path = log_path;
   daemon_options.bind_any_port = true;  // next to a cellguardd on the default port
-  daemon_options.install_signal_handlers = false;
+  daemon_options.simulation_seed = options.seed;
   std::unique_ptr<runtime::Daemon> daemon;
   try {
     daemon = std::make_unique<runtime::Daemon>(daemon_options);
@@ -671,7 +671,10 @@ void add_demo_command(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   command->add_option("--out-dir", options->out_dir, "folder for the log, the plot and the summary")
       ->capture_default_str();
-  command->add_option("--seed", options->seed, "seed of the simulated controller's fault injection")
+  command
+      ->add_option(
+          "--seed", options->seed,
+          "seed of the simulated sensors (noise, update phases) and the controller's fault injection")
       ->capture_default_str();
   command->add_flag("--quiet", options->quiet, "no progress on stderr");
   command->add_flag("--no-plot", options->no_plot, "do not draw the plot (needs gnuplot)");
