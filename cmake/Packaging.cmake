@@ -1,7 +1,7 @@
 # The Debian package (cpack -G DEB, or `cmake --build <build> --target package`). Build it from a tree
 # configured with -DCMAKE_INSTALL_PREFIX=/usr: the package installs to the configured prefix, because the
 # unit and the executables name the installed paths (see Install.cmake).
-set(CELLGUARD_PACKAGE_MAINTAINER "cellguard maintainers <maintainers@users.noreply.cellguard.example>"
+set(CELLGUARD_PACKAGE_MAINTAINER "cellguard maintainers <cellguard@localhost>"
     CACHE STRING "Maintainer field of the Debian package")
 
 set(CPACK_GENERATOR DEB)
