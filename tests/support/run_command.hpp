@@ -15,8 +15,11 @@ struct CommandResult {
   std::string out;
 };
 
-inline CommandResult run_program(const std::string& program, const std::string& args) {
-  const std::string command = std::string(CELLGUARD_BINARY_DIR) + "/bin/" + program + " " + args + " 2>&1";
+// `environment` (e.g. "PATH=/nowhere") is put in front of the command line.
+inline CommandResult run_program(const std::string& program, const std::string& args,
+                                 const std::string& environment = "") {
+  const std::string command =
+      environment + " " + std::string(CELLGUARD_BINARY_DIR) + "/bin/" + program + " " + args + " 2>&1";
   CommandResult r;
   FILE* pipe = popen(command.c_str(), "r");
   if (pipe == nullptr) return r;

@@ -10,26 +10,14 @@
 #include "control/danger_field.hpp"
 #include "control/kinematics.hpp"
 #include "daemon/config/cell_config.hpp"
+#include "tests/support/run_command.hpp"
 
 namespace cellguard::tools {
 namespace {
 
-struct CommandResult {
-  int exit_code = -1;
-  std::string out;
-};
+using cellguard::testing::CommandResult;
 
-CommandResult run(const std::string& args) {
-  const std::string command = std::string(CELLGUARD_BINARY_DIR) + "/bin/cellguard " + args + " 2>&1";
-  CommandResult r;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buffer{};
-  while (std::size_t n = std::fread(buffer.data(), 1, buffer.size(), pipe)) r.out.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+CommandResult run(const std::string& args) { return cellguard::testing::run_program("cellguard", args); }
 
 const std::string kConfig = std::string(CELLGUARD_SOURCE_DIR) + "/config/cellguard.yaml";
 

@@ -20,6 +20,7 @@
 #include "drivers/cyclelog/log_writer.hpp"
 #include "drivers/sensing/reading.hpp"
 #include "tests/cyclelog/synthetic_log.hpp"
+#include "tests/support/run_command.hpp"
 #include "tools/cli/plot_command.hpp"
 
 namespace cellguard::tools {
@@ -28,22 +29,10 @@ namespace {
 namespace fs = std::filesystem;
 using cyclelog::LogSource;
 
-struct CommandResult {
-  int exit_code = -1;
-  std::string out;  // stdout and stderr
-};
+using cellguard::testing::CommandResult;
 
 CommandResult run(const std::string& args, const std::string& environment = "") {
-  const std::string command =
-      environment + " " + std::string(CELLGUARD_BINARY_DIR) + "/bin/cellguard " + args + " 2>&1";
-  CommandResult r;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buffer{};
-  while (std::size_t n = std::fread(buffer.data(), 1, buffer.size(), pipe)) r.out.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return cellguard::testing::run_program("cellguard", args, environment);
 }
 
 class TempDir {
