@@ -5,7 +5,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <memory>
@@ -87,19 +86,6 @@ int run_simulate(const SimulateOptions& options) {
   for (std::uint64_t i = 0; i < cycles; ++i) {
     const sim::CycleTrace& trace = loop.step();
     summary.add(figures_of(trace, period));
-    if (std::getenv("CELLGUARD_SIM_TRACE") && i % 250 == 0)
-      std::fprintf(stderr,
-                   "t=%.2f level=%s reason=%s spot=%d phase=%s cdf=%.2f m=%.2f f=%.2f epos=%.4f eori=%.4f\n",
-                   trace.time_s, control::to_string(trace.output->level),
-                   control::to_string(trace.output->override_reason), trace.output->override_spot,
-                   control::to_string(trace.output->phase), trace.output->cdf_n, trace.output->m,
-                   trace.output->f, trace.output->e_pos.norm(), trace.output->e_ori.norm());
-    if (std::getenv("CELLGUARD_SIM_TRACE") && i % 250 == 0) {
-      for (std::size_t k = 0; k < trace.cell->count; ++k)
-        if (std::isfinite(trace.cell->true_distance_m[k]))
-          std::fprintf(stderr, "   spot#%zu d=%.3f hit=%d fate=%d\n", k, trace.cell->true_distance_m[k],
-                       static_cast<int>(trace.cell->hit[k]), static_cast<int>(trace.output->fate[k]));
-    }
 
     cyclelog::RawInputs raw;
     raw.cycle = static_cast<std::int64_t>(trace.cycle);
