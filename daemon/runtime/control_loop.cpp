@@ -32,7 +32,7 @@ ControlLoop::ControlLoop(ControlLoopIo io, rt::MonotonicClock& clock, std::int64
 
 void ControlLoop::cycle() noexcept {
   if (deadline_ns_ == 0) deadline_ns_ = clock_.now_ns() + period_ns_;
-  const bool woken = io_.state_ready.wait_until_ns(deadline_ns_);
+  const bool woken = io_.state_ready.wait_until(deadline_ns_) == rt::WakeSignal::Wait::kSignalled;
   const std::int64_t woke_ns = clock_.now_ns();
   bool fresh = false;
   if (woken && io_.robot.try_read(robot_) && robot_.sequence != last_robot_sequence_) {

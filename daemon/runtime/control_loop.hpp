@@ -11,8 +11,8 @@
 #include "daemon/handoff/snapshot.hpp"
 #include "daemon/handoff/spsc_ring.hpp"
 #include "daemon/rt/thread_stats.hpp"
+#include "daemon/rt/wake_signal.hpp"
 #include "daemon/runtime/handoff_types.hpp"
-#include "daemon/runtime/wake_event.hpp"
 #include "drivers/cyclelog/log_samples.hpp"
 
 namespace cellguard::rt {
@@ -23,10 +23,10 @@ namespace cellguard::runtime {
 
 struct ControlLoopIo {
   handoff::LatestValue<RobotSample>& robot;
-  WakeEvent& state_ready;
+  rt::WakeSignal& state_ready;
   handoff::LatestValue<SensorSample>& sensor;
   handoff::LatestValue<CommandSample>& command;
-  WakeEvent& command_ready;
+  rt::WakeSignal& command_ready;
   handoff::SnapshotExchange<control::ControllerConfig>& config;
   handoff::SpscRing<cyclelog::CycleRecord>& records;
   handoff::SpscRing<cyclelog::LogEvent>& events;

@@ -23,13 +23,13 @@
 #include "daemon/rt/monotonic_clock.hpp"
 #include "daemon/rt/realtime_setup.hpp"
 #include "daemon/rt/thread_stats.hpp"
+#include "daemon/rt/wake_signal.hpp"
 #include "daemon/runtime/control_loop.hpp"
 #include "daemon/runtime/handoff_types.hpp"
 #include "daemon/runtime/link_loop.hpp"
 #include "daemon/runtime/log_header.hpp"
 #include "daemon/runtime/recorder.hpp"
 #include "daemon/runtime/sensor_loop.hpp"
-#include "daemon/runtime/wake_event.hpp"
 #include "daemon/supervisor/control_protocol.hpp"
 #include "daemon/supervisor/control_server.hpp"
 #include "daemon/supervisor/reload.hpp"
@@ -153,8 +153,8 @@ struct Daemon::Impl {
   handoff::LatestValue<CommandSample> command;
   handoff::LatestValue<ControlStatus> control_status;
   handoff::LatestValue<LinkStatusSample> link_status;
-  WakeEvent state_ready;
-  WakeEvent command_ready;
+  rt::WakeSignal state_ready;
+  rt::WakeSignal command_ready;
   std::unique_ptr<handoff::SpscRing<cyclelog::CycleRecord>> records;
   std::unique_ptr<handoff::SpscRing<cyclelog::LogEvent>> events;
   std::atomic<std::uint64_t> heartbeat{0};

@@ -36,13 +36,13 @@ void LinkLoop::send_definitions(std::int64_t now_us) noexcept {
 void LinkLoop::answer_state(std::int64_t now_ns) noexcept {
   const orca::RobotState& state = link_.latest_state();
   // Answers to earlier cycles (run on the control thread's own deadline) are not answers to this state.
-  io_.command_ready.drain();
+  (void)io_.command_ready.try_consume();
   io_.robot.publish(RobotSample{state, link_.session_id(), now_ns}, now_ns);
   io_.state_ready.post();
 
   if (link_.state() == orca::LinkState::monitoring) link_.start_commanding();
   bool answered = false;
-  if (io_.command_ready.wait_until_ns(now_ns + kAnswerWaitNs)) {
+  if (io_.command_ready.wait_until(now_ns + kAnswerWaitNs) == rt::WakeSignal::Wait::kSignalled) {
     handoff::Sample<CommandSample> answer;
     if (io_.command.try_read(answer) && answer.value.answers_seq == state.seq &&
         answer.value.session_id == link_.session_id()) {

@@ -9,8 +9,8 @@
 
 #include "daemon/handoff/latest_value.hpp"
 #include "daemon/rt/thread_stats.hpp"
+#include "daemon/rt/wake_signal.hpp"
 #include "daemon/runtime/handoff_types.hpp"
-#include "daemon/runtime/wake_event.hpp"
 #include "drivers/orca/daemon_codec.hpp"
 #include "drivers/orca/link.hpp"
 #include "drivers/udp/udp_socket.hpp"
@@ -19,9 +19,9 @@ namespace cellguard::runtime {
 
 struct LinkLoopIo {
   handoff::LatestValue<RobotSample>& robot;        // out: fresh states
-  WakeEvent& state_ready;                          // out: posted with every fresh state
+  rt::WakeSignal& state_ready;                     // out: posted with every fresh state
   handoff::LatestValue<CommandSample>& command;    // in: the control thread's answer
-  WakeEvent& command_ready;                        // in: posted with every answer
+  rt::WakeSignal& command_ready;                   // in: posted with every answer
   handoff::LatestValue<LinkStatusSample>& status;  // out: for the supervisor
   rt::ThreadStatsRecorder& stats;
 };
