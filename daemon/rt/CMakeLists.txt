@@ -4,12 +4,11 @@ include("${CMAKE_SOURCE_DIR}/cmake/RealtimePlatform.cmake")
 
 add_library(cellguard_rt STATIC
   latency_histogram.cpp
-  monotonic_clock.cpp
   periodic_pacer.cpp
   realtime_setup.cpp
   thread_stats.cpp
   wake_signal.cpp
 )
 target_include_directories(cellguard_rt PUBLIC "${CMAKE_SOURCE_DIR}")
-target_link_libraries(cellguard_rt PUBLIC cellguard_handoff cellguard_rt_platform Threads::Threads
+target_link_libraries(cellguard_rt PUBLIC cellguard_handoff cellguard_daq cellguard_rt_platform Threads::Threads
                                    PRIVATE cellguard_flags)

@@ -10,14 +10,11 @@
 #include "daemon/handoff/latest_value.hpp"
 #include "daemon/handoff/snapshot.hpp"
 #include "daemon/handoff/spsc_ring.hpp"
+#include "daemon/rt/monotonic_clock.hpp"
 #include "daemon/rt/thread_stats.hpp"
 #include "daemon/rt/wake_signal.hpp"
 #include "daemon/runtime/handoff_types.hpp"
 #include "drivers/cyclelog/log_samples.hpp"
-
-namespace cellguard::rt {
-class MonotonicClock;
-}
 
 namespace cellguard::runtime {
 

@@ -7,7 +7,9 @@ namespace cellguard::daq {
 
 namespace {
 constexpr std::int64_t kNsPerSecond = 1'000'000'000;
-}
+// Constant-initialised: no guard variable (and no lock) on first use from a real-time thread.
+constinit SystemMonotonicClock g_system_clock;
+}  // namespace
 
 std::int64_t SystemMonotonicClock::now_ns() noexcept {
   timespec ts{};
@@ -24,9 +26,6 @@ void SystemMonotonicClock::sleep_until_ns(std::int64_t deadline_ns) noexcept {
   }
 }
 
-MonotonicClock& system_monotonic_clock() noexcept {
-  static SystemMonotonicClock clock;
-  return clock;
-}
+MonotonicClock& system_monotonic_clock() noexcept { return g_system_clock; }
 
 }  // namespace cellguard::daq
