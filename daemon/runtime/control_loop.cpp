@@ -6,22 +6,11 @@
 
 #include "daemon/rt/monotonic_clock.hpp"
 #include "drivers/cyclelog/cycle_record_fill.hpp"
+#include "drivers/orca/joint_conversion.hpp"
 #include "drivers/sensing/spot_distances.hpp"
 
 namespace cellguard::runtime {
 namespace {
-
-control::JointVector to_vector(const orca::JointVector& v) noexcept {
-  control::JointVector out;
-  for (int i = 0; i < control::kNumJoints; ++i) out[i] = v[static_cast<std::size_t>(i)];
-  return out;
-}
-
-orca::JointVector to_array(const control::JointVector& v) noexcept {
-  orca::JointVector out{};
-  for (int i = 0; i < control::kNumJoints; ++i) out[static_cast<std::size_t>(i)] = v[i];
-  return out;
-}
 
 constexpr double kNsToS = 1e-9;
 
@@ -58,12 +47,12 @@ void ControlLoop::compute(std::int64_t release_ns, std::int64_t woke_ns, bool fr
     const RobotSample& robot = robot_.value;
     if (!has_robot_state_ || robot.session_id != session_id_) {
       // A new session: start bumpless from where the robot is.
-      control::SafetyController::reset(state_, to_vector(robot.state.q));
+      control::SafetyController::reset(state_, orca::to_control(robot.state.q));
       session_id_ = robot.session_id;
       has_robot_state_ = true;
     }
-    input_.q = to_vector(robot.state.q);
-    input_.qd = to_vector(robot.state.qd);
+    input_.q = orca::to_control(robot.state.q);
+    input_.qd = orca::to_control(robot.state.qd);
   } else {
     ++stale_cycles_;
     io_.stats.add_missed_messages();
@@ -94,8 +83,8 @@ void ControlLoop::compute(std::int64_t release_ns, std::int64_t woke_ns, bool fr
   }
 
   CommandSample command;
-  command.q_ref = to_array(output_.q_ref);
-  command.qd_ref = to_array(output_.qd_ref);
+  command.q_ref = orca::to_wire(output_.q_ref);
+  command.qd_ref = orca::to_wire(output_.qd_ref);
   command.hold = output_.hold || !has_robot_state_;
   command.answers_seq = robot_.value.state.seq;
   command.session_id = session_id_;

@@ -39,6 +39,7 @@
 #include "daemon/supervisor/watchdog.hpp"
 #include "drivers/daq/comedi_scan_source.hpp"
 #include "drivers/daq/comedilib_api.hpp"
+#include "drivers/orca/joint_conversion.hpp"
 #include "drivers/orca/link_quality.hpp"
 #include "drivers/simcell/scenario_yaml.hpp"
 #include "drivers/simdaq/joint_state_provider.hpp"
@@ -57,10 +58,8 @@ class LinkJointState final : public simdaq::JointStateProvider {
   bool latest(simdaq::JointState& out) const noexcept override {
     handoff::Sample<RobotSample> sample;
     if (!robot_.try_read(sample) || !sample.valid()) return false;
-    for (int i = 0; i < control::kNumJoints; ++i) {
-      out.q[i] = sample.value.state.q[static_cast<std::size_t>(i)];
-      out.qd[i] = sample.value.state.qd[static_cast<std::size_t>(i)];
-    }
+    out.q = orca::to_control(sample.value.state.q);
+    out.qd = orca::to_control(sample.value.state.qd);
     out.timestamp_ns = sample.timestamp_ns;
     return true;
   }

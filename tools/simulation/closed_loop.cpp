@@ -1,26 +1,12 @@
 #include "tools/simulation/closed_loop.hpp"
 
 #include "daemon/config/sensing_setup.hpp"
+#include "drivers/orca/joint_conversion.hpp"
 #include "drivers/sensing/spot_distances.hpp"
 #include "drivers/sensing/spot_processor.hpp"
 #include "tools/simulation/start_pose.hpp"
 
 namespace cellguard::sim {
-namespace {
-
-orca::JointVector to_array(const control::JointVector& v) {
-  orca::JointVector out{};
-  for (int i = 0; i < control::kNumJoints; ++i) out[static_cast<std::size_t>(i)] = v[i];
-  return out;
-}
-
-control::JointVector to_vector(const orca::JointVector& v) {
-  control::JointVector out;
-  for (int i = 0; i < control::kNumJoints; ++i) out[i] = v[static_cast<std::size_t>(i)];
-  return out;
-}
-
-}  // namespace
 
 ClosedLoop::ClosedLoop(const control::ControllerConfig& config, const simcell::Scenario& scenario,
                        const ClosedLoopOptions& options)
@@ -35,7 +21,7 @@ ClosedLoop::ClosedLoop(const control::ControllerConfig& config, const simcell::S
             servo.period_s = config.params.period_s;
             return servo;
           }(),
-          to_array(q_start_)) {
+          orca::to_wire(q_start_)) {
   control::SafetyController::reset(state_, q_start_);
   warm_up_sensing();
   trace_.cell = &cell_.last();
@@ -62,8 +48,8 @@ const CycleTrace& ClosedLoop::step() noexcept {
 
   // The robot as the controller reports it at the start of the cycle.
   input_.time_s = t;
-  input_.q = to_vector(servo_.q());
-  input_.qd = to_vector(servo_.qd());
+  input_.q = orca::to_control(servo_.q());
+  input_.qd = orca::to_control(servo_.qd());
   input_.robot_state_fresh = true;
   input_.robot_state_age_s = 0.0;
 
@@ -80,7 +66,7 @@ const CycleTrace& ClosedLoop::step() noexcept {
   controller_.step(config_, input_, state_, output_);
 
   // The command reaches the servo (a hold repeats the kept reference).
-  servo_.step(to_array(output_.q_ref));
+  servo_.step(orca::to_wire(output_.q_ref));
 
   trace_.cycle = cycle_;
   trace_.time_s = t;
