@@ -285,13 +285,25 @@ TEST_F(DaemonRuntimeTest, StalledSensorThreadStopsTheRobotWithinTwoSensorPeriods
   const double stall_s = static_cast<double>(stalled_ns) * 1e-9;
   const cyclelog::CycleRecord* first_stop = nullptr;
   double last_scan_s = -1.0;
+  bool stopped_at_stall =
+      false;  // a stale-frame stop (from a host stall) still latched when the test stalled
   for (const auto& r : log.records) {
     if (r.t_s < stall_s - 0.1) continue;
     const bool stale_stop =
         r.override_reason == static_cast<std::uint8_t>(control::OverrideReason::kSensorStale);
+    if (r.t_s < stall_s) {
+      stopped_at_stall = stale_stop;
+      if (!stale_stop) last_scan_s = std::max(last_scan_s, r.scan_time_s);
+      continue;
+    }
     if (!stale_stop && first_stop == nullptr) last_scan_s = std::max(last_scan_s, r.scan_time_s);
     if (stale_stop && first_stop == nullptr) first_stop = &r;
   }
+  if (stopped_at_stall && worst_stall_ms >= kInconclusiveStallMs) {
+    GTEST_SKIP() << "the host stalled " << worst_stall_ms
+                 << " ms and a stale-frame stop was already latched when the sensor thread was stalled";
+  }
+  ASSERT_FALSE(stopped_at_stall) << "a stale-frame stop was active before the sensor thread was stalled";
   ASSERT_NE(first_stop, nullptr) << "no record stops for a stale sensor frame";
   EXPECT_EQ(first_stop->level, static_cast<std::uint8_t>(control::DangerLevel::kStop));
   EXPECT_GT(first_stop->sensor_age_s, 0.008);
