@@ -77,3 +77,8 @@ daemon:
     ring_capacity: 16384
   watchdog:
     enabled: true
+
+# Safety controller: the built-in defaults (the paper's Sec. VI) but for the task-release thresholds, which
+# are derived for this project's danger field (docs/controller.md); config/cellguard.yaml lists every key.
+controller:
+  thresholds: thresholds/derived.yaml   # paper's values: thresholds/paper.yaml

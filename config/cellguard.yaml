@@ -88,10 +88,8 @@ controller:
   # Task release on CDF_n (19)(21): the orientation is released between delta_th_f (1 -/+ epsilon_f), the
   # position between delta_th (1 -/+ epsilon); delta_th_f (1 + epsilon_f) must not exceed delta_th (1 - epsilon).
   cdf_release: 0.3            # s: CDF_n falls no faster than exp(-t / 0.3 s); rises count at once
-  delta_th: 11.5
-  epsilon: 0.15
-  delta_th_f: 7.5
-  epsilon_f: 0.25
+  thresholds: thresholds/derived.yaml   # delta_th, epsilon, delta_th_f, epsilon_f, derived from reference
+                                        # situations on this field (docs/controller.md); paper: thresholds/paper.yaml
   # Prioritised CLIK (20)(22): rows of the tool Jacobian by name (x y z rx ry rz) and their gains (1/s).
   high_rows: [x, y, z]         # tool position
   low_rows: [rx, ry, rz]       # tool orientation

@@ -1,5 +1,6 @@
 # The math layer: pure, deterministic, allocation-free after set-up. Depends on Eigen and urdfdom only.
 add_library(cellguard_control STATIC
+  beam_model.cpp
   cycle.cpp
   damped_pseudoinverse.cpp
   danger_field.cpp
@@ -9,6 +10,7 @@ add_library(cellguard_control STATIC
   kinematics.cpp
   point_filters.cpp
   prioritized_clik.cpp
+  ray_cast.cpp
   reference_limiter.cpp
   robot_model.cpp
   safety_controller.cpp

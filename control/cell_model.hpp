@@ -1,7 +1,9 @@
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
+#include "control/beam_model.hpp"
 #include "control/danger_field.hpp"
 #include "control/point_filters.hpp"
 #include "control/robot_model.hpp"
@@ -11,10 +13,30 @@
 // Everything the control layer knows about the cell, built once from the configuration.
 namespace cellguard::control {
 
+// How readings are told from the cell (detection.mode).
+enum class DetectionMode : std::uint8_t {
+  kModel,  // the cell model's expected range along each beam (default)
+  kPaper,  // the paper's point filter: the reconstructed point against hulls and capsules
+};
+
 struct DetectionParams {
-  // Readings below this distance, and readings in the sensor's fold-back zone, always count as a detection
-  // at d_min: they are never filtered as known obstacle or self-detection (paper, Sec. II-B).
+  // Readings below this distance, and readings in the sensor's fold-back zone, count as a detection at
+  // d_min unless the cell model expects the robot or a fixture there (paper, Sec. II-B).
   double d_min = 0.20;
+  // Beyond this nothing counts as detected (the paper used 20-80 cm); the sensing layer reports "nothing in
+  // range" there.
+  double max_range = 0.80;
+  DetectionMode mode = DetectionMode::kModel;
+  // Model mode: a reading is explained by the expected range when it lies within
+  // k_sigma * sqrt(sigma_reading^2 + model_sigma^2) of it (docs/sensing.md, "The cell model").
+  double k_sigma = 3.0;
+  double model_sigma = 0.01;  // m: the model's own uncertainty (spot poses, fixture positions, envelopes)
+  BeamParams beam;
+  // The uncertainty of a reading (sensing::SensingConfig): voltage noise through the calibration's slope
+  // and the calibration's relative error.
+  double range_noise_v = 0.005;
+  double calibration_error = 0.02;
+  // Paper mode: the point filter.
   double self_margin = 0.03;         // m added to the robot's capsules for self-detection
   double obstacle_tolerance = 0.01;  // m around known obstacles' hulls
   DangerFieldGains gains;

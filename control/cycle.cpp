@@ -12,6 +12,8 @@ const char* to_string(DangerLevel level) noexcept {
       return "high";
     case DangerLevel::kStop:
       return "stop";
+    case DangerLevel::kWaiting:
+      return "waiting";
   }
   return "unknown";
 }
@@ -32,6 +34,8 @@ const char* to_string(OverrideReason reason) noexcept {
       return "deadline_overrun";
     case OverrideReason::kInvalidInput:
       return "invalid_input";
+    case OverrideReason::kSensingNotReady:
+      return "sensing_not_ready";
   }
   return "unknown";
 }
@@ -48,6 +52,8 @@ const char* to_string(TaskPhase phase) noexcept {
       return "recovering";
     case TaskPhase::kStopped:
       return "stopped";
+    case TaskPhase::kWaiting:
+      return "waiting";
   }
   return "unknown";
 }

@@ -12,10 +12,11 @@ namespace cellguard::control {
 
 // The paper's Table I, plus the protective stop of the safety overrides.
 enum class DangerLevel : std::uint8_t {
-  kLow,     // m = 1, f = 1: both tasks kept
-  kMedium,  // m = 1, f < 1: orientation (low priority) released
-  kHigh,    // m < 1: position task released too
-  kStop,    // protective stop (an override is active)
+  kLow,      // m = 1, f = 1: both tasks kept
+  kMedium,   // m = 1, f < 1: orientation (low priority) released
+  kHigh,     // m < 1: position task released too
+  kStop,     // protective stop (an override is active)
+  kWaiting,  // start-up: the sensing is not ready yet; nothing moves (not a protective stop)
 };
 
 // Why a protective stop (or a hold) is active. kNone: the controller runs normally.
@@ -27,6 +28,7 @@ enum class OverrideReason : std::uint8_t {
   kRobotStale,       // no fresh robot state: the last reference is held
   kDeadlineOverrun,  // too many control deadline overruns in a row
   kInvalidInput,     // non-finite joint values, or a spot count that does not match the configuration
+  kSensingNotReady,  // start-up: the sensing has not yet delivered enough valid frames; nothing moves
 };
 
 // Where the task's reference generator is (paper Sec. IV-C).
@@ -36,6 +38,7 @@ enum class TaskPhase : std::uint8_t {
   kSuspended,   // m < 1: trajectory generation frozen at x_d,s
   kRecovering,  // smooth return from x_d,r to x_d,s before the trajectory restarts
   kStopped,     // protective stop
+  kWaiting,     // start-up: holding the start pose until the sensing is ready (not a latched stop)
 };
 
 const char* to_string(DangerLevel level) noexcept;
@@ -67,7 +70,7 @@ struct CycleOutput {
   bool hold = false;                         // command "hold the last reference" (robot state stale)
 
   // Danger and release.
-  double cdf_n = 0.0;           // eq. (19) as the release uses it: held on its way down (cdf_release_s)
+  double cdf_n = 0.0;  // eq. (19) as the release uses it: held on its way down (cdf_release_s, hysteresis)
   double cdf_n_measured = 0.0;  // this cycle's L-infinity norm over the detected points
   int cdf_n_spot = -1;          // spot index attaining cdf_n, -1: no detection
   double m = 1.0;               // eq. (19)
@@ -76,6 +79,7 @@ struct CycleOutput {
   std::array<Vector3, kNumFrames> link_vector{};  // eq. (8), per frame (link)
   int detected_points = 0;
   std::array<PointFate, kMaxSpots> fate{};
+  int occluded_spots = 0;  // spots whose beam the robot itself blocks (coverage lost this cycle)
 
   // Evasion.
   JointVector sigma = JointVector::Zero();       // eq. (15), virtual joint torques

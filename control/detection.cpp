@@ -1,68 +1,155 @@
 #include "control/detection.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace cellguard::control {
+namespace {
+
+ReadingVerdict counted(double distance, bool forced) noexcept {
+  return {PointFate::kCounted, distance, forced};
+}
+
+PointFate fate_of(BeamTarget target) noexcept {
+  switch (target) {
+    case BeamTarget::kRobot:
+      return PointFate::kSelf;
+    case BeamTarget::kObstacle:
+      return PointFate::kKnownObstacle;
+    case BeamTarget::kNothing:
+      break;
+  }
+  return PointFate::kCounted;
+}
+
+// A distance at or beyond d_min against the expected beam.
+ReadingVerdict classify_distance(const ExpectedBeam& beam, double distance, double margin) noexcept {
+  if (distance < beam.nearest_m - margin) return counted(distance, false);  // in front of the cell: a person
+  if (distance <= beam.farthest_m + margin) return {fate_of(beam.target_near(distance)), distance, false};
+  // Farther than anything the model expects. Behind the robot's own body the beam cannot see: that
+  // reading is an alias (fold-back of a link close by). Behind a fixture it is unexplained: a person.
+  if (beam.nearest_target == BeamTarget::kRobot) return {PointFate::kOccluded, distance, false};
+  return counted(distance, false);
+}
+
+// The paper's point filter (detection.mode: paper): the reconstructed point against the known obstacles'
+// hulls and the robot's capsules; readings below d_min, fold-back and jumps always count at d_min.
+ReadingVerdict paper_verdict(const CellModel& cell, const KinematicsData& data, const Spot& spot,
+                             const SpotDistance& reading) noexcept {
+  const DetectionParams& params = cell.detection;
+  if (reading.kind == ReadingKind::kMinimumRange || reading.kind == ReadingKind::kImplausibleJump) {
+    return counted(params.d_min, true);
+  }
+  if (reading.distance < params.d_min) return counted(params.d_min, true);
+  const Vector3 position = reconstruct_point(data, spot, reading.distance);
+  const bool on_obstacle = std::any_of(cell.obstacles.begin(), cell.obstacles.end(), [&](const auto& o) {
+    return contains(o, position, params.obstacle_tolerance);
+  });
+  if (on_obstacle) return {PointFate::kKnownObstacle, reading.distance, false};
+  if (on_robot(cell.robot, data, position, params.self_margin))
+    return {PointFate::kSelf, reading.distance, false};
+  return counted(reading.distance, false);
+}
+
+bool is_usable_distance(double distance) noexcept { return std::isfinite(distance) && distance >= 0.0; }
+
+}  // namespace
+
+double explained_margin(const DetectionParams& params, double sigma) noexcept {
+  const double s = std::isfinite(sigma) && sigma > 0.0 ? sigma : 0.0;
+  return params.k_sigma * std::sqrt(s * s + params.model_sigma * params.model_sigma);
+}
+
+ReadingVerdict classify_reading(const DetectionParams& params, const SpotDistance& reading,
+                                const ExpectedBeam& beam, PointFate steady_fate) noexcept {
+  const double margin = explained_margin(params, reading.sigma);
+  // The model expects the robot or a fixture within the minimum range: whatever the sensor reads is that
+  // blocker (a fold-back alias reads like 0.3-0.6 m). Nothing behind it can be seen this cycle.
+  const bool blocked = beam.nearest_m <= params.d_min + margin;
+  const PointFate blocker =
+      beam.nearest_target == BeamTarget::kRobot ? PointFate::kOccluded : PointFate::kKnownObstacle;
+  switch (reading.kind) {
+    case ReadingKind::kFault:
+      return {PointFate::kFault, 0.0, false};
+    case ReadingKind::kNothingInRange:
+      return {PointFate::kNoReading, 0.0, false};
+    case ReadingKind::kMinimumRange:
+      return blocked ? ReadingVerdict{blocker, params.d_min, false} : counted(params.d_min, true);
+    case ReadingKind::kValid:
+      if (!is_usable_distance(reading.distance)) return {PointFate::kFault, 0.0, false};
+      if (blocked) return {blocker, reading.distance, false};
+      if (reading.distance < params.d_min) return counted(params.d_min, true);
+      return classify_distance(beam, reading.distance, margin);
+    case ReadingKind::kImplausibleJump: {
+      if (blocked) return {blocker, params.d_min, false};
+      // A jump the model explains on both sides (from a reading of the cell to a reading of the cell, e.g.
+      // a beam sliding off a table edge onto the floor) is the cell's own edge. Any other may be a body
+      // that came inside the fold-back zone: it counts at d_min.
+      if (is_usable_distance(reading.distance) && reading.distance >= params.d_min &&
+          steady_fate != PointFate::kCounted) {
+        // A jump to beyond the range ("nothing in range") is explained when a ray of the beam expects
+        // nothing within the range either, e.g. a link of the robot that moved out of the beam.
+        if (reading.distance > params.max_range) {
+          if (beam.farthest_m > params.max_range - margin) return {PointFate::kNoReading, 0.0, false};
+        } else {
+          const ReadingVerdict verdict = classify_distance(beam, reading.distance, margin);
+          if (verdict.fate != PointFate::kCounted) return verdict;
+        }
+      }
+      return counted(params.d_min, true);
+    }
+  }
+  return {PointFate::kFault, 0.0, false};  // an unknown kind is never "no obstacle"
+}
 
 void evaluate_detections(const CellModel& cell, const KinematicsData& data, const WireSegments& segments,
-                         std::span<const SpotDistance> readings, DetectionResult& out) {
+                         std::span<const SpotDistance> readings, SpotMemory& memory, DetectionResult& out) {
   const DetectionParams& params = cell.detection;
   out.count = 0;
   out.cdf_n = 0.0;
   out.cdf_n_spot = -1;
   out.faults = 0;
+  out.occluded = 0;
+  out.forced_spot = -1;
+  out.expected_m.fill(kNoHit);
   for (Vector3& v : out.link_vector) v.setZero();
 
   const int n = std::min<int>(static_cast<int>(readings.size()), static_cast<int>(cell.spots.spots.size()));
   for (int i = 0; i < n; ++i) {
     const Spot& spot = cell.spots.spots[i];
     const SpotDistance& reading = readings[i];
-    double distance = 0.0;
-    bool forced = false;
-    switch (reading.kind) {
-      case ReadingKind::kFault:
-        out.fate[i] = PointFate::kFault;
-        ++out.faults;
-        continue;
-      case ReadingKind::kNothingInRange:
-        out.fate[i] = PointFate::kNoReading;
-        continue;
-      case ReadingKind::kMinimumRange:
-        distance = params.d_min;
-        forced = true;
-        break;
-      case ReadingKind::kValid:
-        // A NaN distance is not "far": treat it as a fault.
-        if (!(reading.distance >= 0.0)) {
-          out.fate[i] = PointFate::kFault;
-          ++out.faults;
-          continue;
-        }
-        forced = reading.distance < params.d_min;
-        distance = forced ? params.d_min : reading.distance;
-        break;
+    ReadingVerdict verdict;
+    if (params.mode == DetectionMode::kPaper) {
+      verdict = reading.kind == ReadingKind::kFault ? ReadingVerdict{PointFate::kFault, 0.0, false}
+                : reading.kind == ReadingKind::kNothingInRange
+                    ? ReadingVerdict{PointFate::kNoReading, 0.0, false}
+                : reading.kind == ReadingKind::kValid && !is_usable_distance(reading.distance)
+                    ? ReadingVerdict{PointFate::kFault, 0.0, false}
+                    : paper_verdict(cell, data, spot, reading);
+    } else {
+      const ExpectedBeam beam = expect_beam(cell.robot, cell.obstacles, data, spot, params.beam);
+      out.expected_m[i] = beam.nearest_m;
+      verdict = classify_reading(params, reading, beam, memory.steady_fate[i]);
     }
-    const Vector3 position = reconstruct_point(data, spot, distance);
-    if (!forced) {
-      const bool on_obstacle = std::any_of(cell.obstacles.begin(), cell.obstacles.end(), [&](const auto& o) {
-        return contains(o, position, params.obstacle_tolerance);
-      });
-      if (on_obstacle) {
-        out.fate[i] = PointFate::kKnownObstacle;
-        continue;
-      }
-      if (on_robot(cell.robot, data, position, params.self_margin)) {
-        out.fate[i] = PointFate::kSelf;
-        continue;
-      }
+    if (reading.kind != ReadingKind::kImplausibleJump) {
+      // A fault leaves nothing known about the spot: what follows it counts as after a person.
+      memory.steady_fate[i] = verdict.fate == PointFate::kFault ? PointFate::kCounted : verdict.fate;
     }
-    out.fate[i] = PointFate::kCounted;
+    out.fate[i] = verdict.fate;
+    if (verdict.fate == PointFate::kFault) {
+      ++out.faults;
+      continue;
+    }
+    if (verdict.fate == PointFate::kOccluded) ++out.occluded;
+    if (verdict.fate != PointFate::kCounted) continue;
+
     DetectedPoint& p = out.point[out.count++];
     p.spot = i;
     p.frame = spot.frame;
-    p.position = position;
-    p.forced = forced;
-    p.field = danger_field(segments.view(), position, params.gains);
+    p.position = reconstruct_point(data, spot, verdict.distance);
+    p.forced = verdict.forced;
+    if (verdict.forced && out.forced_spot < 0) out.forced_spot = i;
+    p.field = danger_field(segments.view(), p.position, params.gains);
     out.link_vector[spot.frame] += p.field.vector;
     const double magnitude = p.field.vector.norm();
     if (magnitude > out.cdf_n) {
@@ -75,6 +162,12 @@ void evaluate_detections(const CellModel& cell, const KinematicsData& data, cons
     out.fate[i] = PointFate::kFault;
     ++out.faults;
   }
+}
+
+void evaluate_detections(const CellModel& cell, const KinematicsData& data, const WireSegments& segments,
+                         std::span<const SpotDistance> readings, DetectionResult& out) {
+  SpotMemory memory;
+  evaluate_detections(cell, data, segments, readings, memory, out);
 }
 
 }  // namespace cellguard::control

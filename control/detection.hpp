@@ -4,30 +4,52 @@
 #include <cstdint>
 #include <span>
 
+#include "control/beam_model.hpp"
 #include "control/cell_model.hpp"
 
 // Steps 2-3 of the control cycle (DESIGN.md section 4): from spot readings to detected points, the danger
 // field at each of them, the per-link sums of eq. (8) and CDF_n of eq. (19).
 namespace cellguard::control {
 
+// Codes are part of the log format (cycle_record.spot_kind): never renumber, only add.
 enum class ReadingKind : std::uint8_t {
   kValid,           // a distance in range
   kNothingInRange,  // beyond the sensor's maximum: no obstacle seen by this spot
   kMinimumRange,    // too close to measure (fold-back zone): counts as a detection at d_min
   kFault,           // not usable; handled by the safety override, never read as "nothing in range"
+  // A near-to-far step faster than a person moves (a fold-back or a fault, or a beam sliding off an edge):
+  // counts as a detection at d_min unless the cell model explains it. `distance` is the measured one.
+  kImplausibleJump,
 };
 
 struct SpotDistance {
   ReadingKind kind = ReadingKind::kFault;
-  double distance = 0.0;  // m, meaningful for kValid
+  double distance = 0.0;  // m, meaningful for kValid and kImplausibleJump
+  double sigma = 0.0;     // m, one standard deviation of `distance` (sensor noise and calibration)
 };
 
+// Codes are part of the log format (cycle_record.fate): never renumber, only add.
 enum class PointFate : std::uint8_t {
-  kCounted,        // enters the danger field
-  kKnownObstacle,  // inside a known obstacle's hull
-  kSelf,           // on the robot itself
+  kCounted,        // a person (an intruder): enters the danger field
+  kKnownObstacle,  // the cell: a known obstacle explains the reading
+  kSelf,           // the robot itself explains the reading
   kNoReading,      // nothing in range
   kFault,          // faulty reading (no point)
+  kOccluded,       // the robot itself blocks the beam before the reading: no coverage this cycle
+};
+
+// What the detection remembers of each spot between cycles (part of the controller's state).
+struct SpotMemory {
+  // The fate of the spot's last reading that was not a latched jump. A jump from a reading the cell
+  // explained to one it explains is the cell's own edge, not a fold-back. Unknown counts as a person.
+  std::array<PointFate, kMaxSpots> steady_fate = filled(PointFate::kCounted);
+
+ private:
+  static constexpr std::array<PointFate, kMaxSpots> filled(PointFate fate) {
+    std::array<PointFate, kMaxSpots> a{};
+    a.fill(fate);
+    return a;
+  }
 };
 
 struct DetectedPoint {
@@ -46,10 +68,32 @@ struct DetectionResult {
   double cdf_n = 0.0;                             // eq. (19): max over points of |CDF vector|
   int cdf_n_spot = -1;                            // spot index attaining cdf_n (-1: none)
   int faults = 0;
+  int occluded = 0;      // spots whose beam the robot itself blocks this cycle (coverage lost)
+  int forced_spot = -1;  // first spot counted at d_min (minimum range, fold-back, unexplained jump), -1: none
+  std::array<double, kMaxSpots> expected_m{};  // model mode: nearest expected range per spot (kNoHit: none)
 };
 
-// Allocation-free. `readings` has one entry per spot of the cell's table.
+// Allocation-free. `readings` has one entry per spot of the cell's table; `memory` is carried from cycle to
+// cycle (a fresh SpotMemory for the first).
+void evaluate_detections(const CellModel& cell, const KinematicsData& data, const WireSegments& segments,
+                         std::span<const SpotDistance> readings, SpotMemory& memory, DetectionResult& out);
+
+// The same without memory: every jump is unexplained.
 void evaluate_detections(const CellModel& cell, const KinematicsData& data, const WireSegments& segments,
                          std::span<const SpotDistance> readings, DetectionResult& out);
+
+// The margin, in metres, by which a reading of `distance` with standard deviation `sigma` may differ from
+// the model's expected range and still be explained by it.
+double explained_margin(const DetectionParams& params, double sigma) noexcept;
+
+// The fate of one reading against the expected beam (model mode), and the distance at which a counted
+// reading enters the field (d_min for forced ones). `steady_fate` is the spot's SpotMemory entry.
+struct ReadingVerdict {
+  PointFate fate = PointFate::kFault;
+  double distance = 0.0;
+  bool forced = false;  // counted at d_min: below d_min, fold-back or unexplained jump
+};
+ReadingVerdict classify_reading(const DetectionParams& params, const SpotDistance& reading,
+                                const ExpectedBeam& beam, PointFate steady_fate) noexcept;
 
 }  // namespace cellguard::control

@@ -56,4 +56,19 @@ JointVector admittance_step(const JointVector& qd0, const JointVector& sigma, co
   return next;
 }
 
+JointVector bound_evasion(const JointVector& qd_evasion, const JointVector& q, const JointVector& anchor,
+                          const EvasionBounds& bounds) noexcept {
+  JointVector bounded = qd_evasion;
+  for (int j = 0; j < kNumJoints; ++j) {
+    const double rate = qd_evasion[j];
+    const double offset = q[j] - anchor[j];
+    const bool outwards = rate * offset > 0.0;
+    const bool at_offset = outwards && std::abs(offset) >= bounds.max_offset[j];
+    const bool at_upper = rate > 0.0 && q[j] >= bounds.upper[j] - bounds.margin;
+    const bool at_lower = rate < 0.0 && q[j] <= bounds.lower[j] + bounds.margin;
+    if (at_offset || at_upper || at_lower) bounded[j] = 0.0;
+  }
+  return bounded;
+}
+
 }  // namespace cellguard::control

@@ -25,4 +25,18 @@ JointVector virtual_torques(const KinematicsData& data, const WireModel& wire, c
 JointVector admittance_step(const JointVector& qd0, const JointVector& sigma, const JointVector& mass,
                             const JointVector& damping, double period_s) noexcept;
 
+// Where evasion may take the arm: a joint's evasive rate is cut to zero where it would drive the joint
+// within `margin` of its position limits, or farther than `max_offset` from the configuration the task had
+// when it was last fully held (`anchor`). Moving back is always allowed. The bound keeps evasion from
+// folding the arm until its own spots see its links inside the minimum range.
+struct EvasionBounds {
+  JointVector lower = JointVector::Constant(-1.0);  // rad, position limits
+  JointVector upper = JointVector::Constant(1.0);
+  double margin = 0.1;                                  // rad kept from the limits
+  JointVector max_offset = JointVector::Constant(0.6);  // rad from the anchor
+};
+
+JointVector bound_evasion(const JointVector& qd_evasion, const JointVector& q, const JointVector& anchor,
+                          const EvasionBounds& bounds) noexcept;
+
 }  // namespace cellguard::control

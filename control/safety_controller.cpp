@@ -27,6 +27,7 @@ bool reading_is_fault(const SpotDistance& reading) noexcept {
       return !(std::isfinite(reading.distance) && reading.distance >= 0.0);
     case ReadingKind::kNothingInRange:
     case ReadingKind::kMinimumRange:
+    case ReadingKind::kImplausibleJump:
       return false;
     case ReadingKind::kFault:
       return true;
@@ -34,9 +35,20 @@ bool reading_is_fault(const SpotDistance& reading) noexcept {
   return true;  // an unknown kind is never "no obstacle"
 }
 
-// The causes of a protective stop, most fundamental first. Called every cycle.
-OverrideCause find_override(const ControllerConfig& config, const CycleInput& input,
-                            bool joints_finite) noexcept {
+// Nothing that reads as a fault, and a frame young enough: what start-up waits for.
+bool sensing_usable(const ControllerConfig& config, const CycleInput& input) noexcept {
+  const int configured = static_cast<int>(config.cell.spots.spots.size());
+  if (input.spot_count != configured || configured > kMaxSpots) return false;
+  if (!(input.sensor_age_s <= config.params.sensor_stale_s)) return false;
+  for (int i = 0; i < configured; ++i) {
+    if (reading_is_fault(input.spots[i])) return false;
+  }
+  return true;
+}
+
+// The causes of a protective stop, most fundamental first. Called every cycle, after the detection.
+OverrideCause find_override(const ControllerConfig& config, const CycleInput& input, bool joints_finite,
+                            const DetectionResult& detection) noexcept {
   const ControllerParams& params = config.params;
   const int configured = static_cast<int>(config.cell.spots.spots.size());
   if (!joints_finite || !std::isfinite(input.time_s) || input.spot_count != configured ||
@@ -47,9 +59,9 @@ OverrideCause find_override(const ControllerConfig& config, const CycleInput& in
   for (int i = 0; i < configured; ++i) {
     if (reading_is_fault(input.spots[i])) return {OverrideReason::kSpotFault, i};
   }
-  for (int i = 0; i < configured; ++i) {
-    if (input.spots[i].kind == ReadingKind::kMinimumRange) return {OverrideReason::kMinimumRange, i};
-  }
+  // A reading inside the minimum range, in the fold-back zone or an unexplained jump that the detection
+  // counted at d_min (the cell model may explain one: then it is the robot or a fixture, not a person).
+  if (detection.forced_spot >= 0) return {OverrideReason::kMinimumRange, detection.forced_spot};
   if (input.consecutive_overruns >= std::max(1, params.max_consecutive_overruns)) {
     return {OverrideReason::kDeadlineOverrun, -1};
   }
@@ -61,6 +73,8 @@ void clear_detection(int spots, DetectionResult& detection) noexcept {
   detection.cdf_n = 0.0;
   detection.cdf_n_spot = -1;
   detection.faults = spots;
+  detection.occluded = 0;
+  detection.forced_spot = -1;
   for (Vector3& v : detection.link_vector) v.setZero();
   detection.fate.fill(PointFate::kFault);
 }
@@ -86,6 +100,7 @@ TaskPose current_reference(const ControllerState& state, const TaskTrajectory& t
     case TaskPhase::kSuspended:
       return state.held_reference;
     case TaskPhase::kStopped:
+    case TaskPhase::kWaiting:
       return commanded;
   }
   return commanded;
@@ -111,7 +126,8 @@ void SafetyController::reset(ControllerState& state, const JointVector& q_measur
   state = ControllerState{};
   state.initialised = true;
   state.q_ref = q_measured;
-  state.phase = TaskPhase::kApproach;
+  state.q_task = q_measured;
+  state.phase = TaskPhase::kWaiting;
 }
 
 void SafetyController::step(const ControllerConfig& config, const CycleInput& input, ControllerState& state,
@@ -146,7 +162,8 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
   if (readings_usable) {
     evaluate_detections(
         cell, measured_, segments_,
-        std::span<const SpotDistance>(input.spots.data(), static_cast<std::size_t>(configured)), detection_);
+        std::span<const SpotDistance>(input.spots.data(), static_cast<std::size_t>(configured)),
+        state.spot_memory, detection_);
   } else {
     clear_detection(std::min(configured, kMaxSpots), detection_);
   }
@@ -155,21 +172,34 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
   output.link_vector = detection_.link_vector;
   output.detected_points = detection_.count;
   output.fate = detection_.fate;
+  output.occluded_spots = detection_.occluded;
 
   // 4. Evasion: virtual torques (14)(15) at the measured state, admittance filter (16).
   output.sigma = readings_usable ? virtual_torques(measured_, cell.wire, segments_, detection_.link_vector)
                                  : JointVector::Zero();
+  const ReferenceLimits limits = make_reference_limits(cell.robot, params.velocity_scale,
+                                                       params.position_margin, params.max_acceleration);
+  EvasionBounds bounds;
+  bounds.lower = limits.lower;
+  bounds.upper = limits.upper;
+  bounds.margin = params.evasion_joint_margin;
+  bounds.max_offset = params.evasion_max_offset;
   const JointVector qd_evasion =
-      admittance_step(state.qd_evasion, output.sigma, params.mass, params.damping, period);
+      bound_evasion(admittance_step(state.qd_evasion, output.sigma, params.mass, params.damping, period),
+                    state.q_ref, state.q_task, bounds);
 
   // 5. (first half) Task release factors (19)(21), on CDF_n with a fast attack and a slow release: a rise
   // counts at once, a fall only as fast as the hold decays. A point flickering at the edge of the range,
   // or a person stepping from one spot's beam into the gap next to it, does not give the task back for a
   // cycle and take it away again.
   const double decay = params.cdf_release_s > 0.0 ? std::exp(-period / params.cdf_release_s) : 0.0;
-  const double held_cdf = std::isfinite(detection_.cdf_n)
-                              ? std::max(detection_.cdf_n, state.cdf_n_held * decay)
-                              : detection_.cdf_n;
+  // Hysteresis as a backlash: the held value stays until the measured one has fallen the hysteresis
+  // fraction below it, so a level is left only that far below its boundary; entering one never waits.
+  const double measured = detection_.cdf_n;
+  const double backlash =
+      std::min(state.cdf_n_held, measured * (1.0 + std::max(0.0, params.level_hysteresis)));
+  const double held_cdf =
+      std::isfinite(measured) ? std::max({measured, backlash, state.cdf_n_held * decay}) : measured;
   state.cdf_n_held = std::isfinite(held_cdf) ? held_cdf : state.cdf_n_held;
   output.cdf_n_measured = detection_.cdf_n;
   output.cdf_n = held_cdf;
@@ -182,12 +212,28 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
   update_kinematics(cell.robot, state.q_ref, state.qd_ref, commanded_);
   const TaskPose commanded = tcp_pose(commanded_);
   output.x_pos = commanded.position;
-  const ReferenceLimits limits = make_reference_limits(cell.robot, params.velocity_scale,
-                                                       params.position_margin, params.max_acceleration);
 
   // 8. (decided here, before a command is formed) Safety overrides: a cause latches the protective stop;
   // it is released once every cause has stayed clear for stop_clear_s, through the recovery phase.
-  const OverrideCause cause = find_override(config, input, joints_finite);
+  const OverrideCause cause = find_override(config, input, joints_finite, detection_);
+  // Start-up: until the sensing has delivered ready_frames usable frames in a row the controller waits at
+  // the start pose. Not a latched stop: the approach starts as soon as the sensing is ready.
+  if (!state.sensing_ready) {
+    state.ready_cycles = sensing_usable(config, input) ? state.ready_cycles + 1 : 0;
+    state.sensing_ready = state.ready_cycles >= std::max(1, params.ready_frames);
+    if (state.sensing_ready) state.phase = TaskPhase::kApproach;
+  }
+  if (!state.sensing_ready) {
+    output.hold = true;
+    output.q_ref = state.q_ref;
+    output.qd_ref.setZero();
+    output.override_reason = OverrideReason::kSensingNotReady;
+    output.override_spot = cause.spot;
+    output.level = DangerLevel::kWaiting;
+    output.phase = TaskPhase::kWaiting;
+    output.task_time_s = state.task_time_s;
+    return;
+  }
   if (cause.reason != OverrideReason::kNone) {
     if (state.phase != TaskPhase::kStopped) {
       state.suspended_at = config.task.sample(state.task_time_s).pose;  // x_d,s: the task clock is frozen
@@ -298,6 +344,7 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
     }
     case TaskPhase::kSuspended:
     case TaskPhase::kStopped:
+    case TaskPhase::kWaiting:
       reference.pose = state.held_reference;  // x_d = x_d,s, xd_dot = 0
       break;
   }
@@ -320,6 +367,8 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
   state.q_ref = limited.q;
   state.qd_ref = limited.qd;
   state.qd_evasion = qd_evasion;
+  // The evasion bound is measured from where the task had the arm while it was fully held.
+  if (m == 1.0 && f == 1.0) state.q_task = limited.q;
 
   output.q_ref = limited.q;
   output.qd_ref = limited.qd;

@@ -26,13 +26,23 @@ struct ControllerParams {
   JointVector mass = (JointVector() << 2.0, 2.0, 2.0, 0.2, 0.2, 0.2).finished();
   JointVector damping = (JointVector() << 20.0, 20.0, 20.0, 2.0, 2.0, 2.0).finished();
 
-  // Task release (19)(21), thresholds on CDF_n with the paper's unit constants.
+  // Where evasion may take the arm (see EvasionBounds): margin from the joint limits, and the largest
+  // offset of each joint from the configuration the task had when it was last fully held.
+  double evasion_joint_margin = 0.1;                            // rad
+  JointVector evasion_max_offset = JointVector::Constant(0.6);  // rad
+
+  // Task release (19)(21), thresholds on CDF_n (docs/controller.md derives them for this field's scale).
   // CDF_n falls no faster than exp(-t / cdf_release_s) (rises count at once); 0: the raw CDF_n.
   double cdf_release_s = 0.3;
-  double delta_th = 11.5;
-  double epsilon = 0.15;
-  double delta_th_f = 7.5;
-  double epsilon_f = 0.25;
+  // Leaving a level needs hysteresis: on its way down CDF_n stays at its value until the measured one is
+  // this fraction below it (a backlash), so that a level is left only once CDF_n has fallen that far below
+  // the level's boundary. Rises count at once. 0: no hysteresis.
+  double level_hysteresis = 0.1;
+  // Defaults: config/thresholds/derived.yaml (the paper's values, on its field's scale: paper.yaml).
+  double delta_th = 11.81;
+  double epsilon = 0.096;
+  double delta_th_f = 8.475;
+  double epsilon_f = 0.109;
 
   // Prioritised CLIK (20)(22).
   TaskRows high_rows{true, true, true, false, false, false};  // tool position
@@ -49,6 +59,9 @@ struct ControllerParams {
   JointVector max_acceleration = JointVector::Constant(10.0);
   double velocity_scale = 1.0;    // fraction of the URDF velocity limits the reference may use
   double position_margin = 0.01;  // rad kept from the URDF position limits
+
+  // Start-up: nothing moves before this many cycles in a row with a fresh, fault-free sensor frame.
+  int ready_frames = 5;
 
   // Safety overrides.
   double sensor_stale_s = 0.008;  // 2 sensor periods
@@ -83,6 +96,10 @@ struct ControllerState {
   int stop_spot = -1;
   double cdf_n_held = 0.0;           // CDF_n after the release hold (see ControllerParams::cdf_release_s)
   double stop_clear_since_s = -1.0;  // time the stop's causes were last seen clear, -1: not clear
+  int ready_cycles = 0;              // start-up: cycles in a row with usable sensing (see ready_frames)
+  bool sensing_ready = false;        // start-up done; a later "not ready" is a fault like any other
+  JointVector q_task = JointVector::Zero();  // the anchor of the evasion bound (see EvasionBounds)
+  SpotMemory spot_memory;                    // the detection's per-spot memory
 };
 
 // The work buffers of the model/data split: sized once, overwritten every cycle, no meaning across
@@ -92,7 +109,7 @@ class SafetyController {
  public:
   SafetyController() = default;
 
-  // Starts bumpless at the measured pose: q_ref = q, at rest, phase kApproach.
+  // Starts bumpless at the measured pose: q_ref = q, at rest, phase kWaiting until the sensing is ready.
   static void reset(ControllerState& state, const JointVector& q_measured) noexcept;
 
   // One control cycle. Does not allocate, throw or touch anything outside its arguments and buffers.

@@ -1,6 +1,7 @@
 #include "daemon/config/controller_config.hpp"
 
 #include <array>
+#include <filesystem>
 #include <string>
 
 #include "daemon/config/cell_config.hpp"
@@ -64,6 +65,31 @@ YamlNode key_or_section(const YamlNode& section, const std::string& key) {
   return section.has(key) ? section[key] : section;
 }
 
+// The four keys of the task release (19)(21); inline in `controller:` or in the file `controller.thresholds`.
+constexpr std::array<const char*, 4> kThresholdKeys{"delta_th", "epsilon", "delta_th_f", "epsilon_f"};
+
+// `controller.thresholds: FILE`, relative to the file that names it (like robot.urdf and spots).
+YamlNode load_thresholds_file(const YamlNode& c) {
+  const YamlNode key = c["thresholds"];
+  for (const char* name : kThresholdKeys) {
+    if (c.has(name)) {
+      c[name].fail("is also given by controller.thresholds (" + key.as_string() +
+                   "); give the task-release thresholds either inline or in the file, not both");
+    }
+  }
+  std::filesystem::path path(key.as_string());
+  if (path.is_relative()) path = std::filesystem::path(c.file()).parent_path() / path;
+  path = path.lexically_normal();
+  if (!std::filesystem::is_regular_file(path)) key.fail("file '" + path.string() + "' not found");
+  const YamlNode root = YamlNode::load_file(path.string());
+  if (!root.is_map())
+    root.fail("the thresholds file must be a map of delta_th, epsilon, delta_th_f, epsilon_f");
+  root.expect_keys({"delta_th", "epsilon", "delta_th_f", "epsilon_f"});
+  // All four: a file that left one at the built-in (paper) default would not be the derivation it names.
+  for (const char* name : kThresholdKeys) (void)root[name];
+  return root;
+}
+
 void check_not_shorter_than_period(const YamlNode& section, const char* key, double value, double period) {
   if (value >= period) return;
   const std::string limit = "must be >= the period (" + std::to_string(period) + " s)";
@@ -82,6 +108,7 @@ control::ControllerParams read_controller_params(const YamlNode& c) {
                  "mass",
                  "damping",
                  "cdf_release",
+                 "thresholds",
                  "delta_th",
                  "epsilon",
                  "delta_th_f",
@@ -107,16 +134,18 @@ control::ControllerParams read_controller_params(const YamlNode& c) {
   if (c.has("damping")) p.damping = read_per_joint_positive(c["damping"]);
 
   if (c.has("cdf_release")) p.cdf_release_s = c["cdf_release"].as_double_in(0.0, 10.0);
-  if (c.has("delta_th")) p.delta_th = read_positive(c["delta_th"]);
-  if (c.has("epsilon")) p.epsilon = read_open_unit(c["epsilon"]);
-  if (c.has("delta_th_f")) p.delta_th_f = read_positive(c["delta_th_f"]);
-  if (c.has("epsilon_f")) p.epsilon_f = read_open_unit(c["epsilon_f"]);
+  // The thresholds come from the section itself or from the thresholds file; errors name that file.
+  const YamlNode t = c.has("thresholds") ? load_thresholds_file(c) : c;
+  if (t.has("delta_th")) p.delta_th = read_positive(t["delta_th"]);
+  if (t.has("epsilon")) p.epsilon = read_open_unit(t["epsilon"]);
+  if (t.has("delta_th_f")) p.delta_th_f = read_positive(t["delta_th_f"]);
+  if (t.has("epsilon_f")) p.epsilon_f = read_open_unit(t["epsilon_f"]);
   // Table I: m < 1 with f > 0 would release the position task while the orientation task is still held,
   // and "m < 1, f = 1" is the impossible case. So f must have reached 0 before m starts to fall.
   const double f_zero_at = p.delta_th_f * (1.0 + p.epsilon_f);
   const double m_falls_at = p.delta_th * (1.0 - p.epsilon);
   if (f_zero_at > m_falls_at) {
-    key_or_section(c, c.has("delta_th_f") ? "delta_th_f" : "delta_th")
+    key_or_section(t, t.has("delta_th_f") ? "delta_th_f" : "delta_th")
         .fail(
             "the orientation release must end before the position release begins: delta_th_f * (1 + "
             "epsilon_f) = " +

@@ -10,7 +10,9 @@
 // cell model + parameters + the scenario's task. Errors are ConfigError("file:line: controller.key: why").
 namespace cellguard::config {
 
-// The `controller:` map. Keys left out keep their ControllerParams defaults.
+// The `controller:` map. Keys left out keep their ControllerParams defaults. The task-release thresholds
+// (delta_th, epsilon, delta_th_f, epsilon_f) are either inline or all four in the file named by
+// `thresholds:` (relative to the file of the map, e.g. config/thresholds/derived.yaml), never both.
 control::ControllerParams read_controller_params(const YamlNode& controller);
 
 // The `controller:` section of a cell configuration file; all defaults when the file has none.

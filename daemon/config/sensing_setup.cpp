@@ -10,6 +10,9 @@ sensing::SensingConfig make_sensing_config(const control::CellModel& cell) {
   sensing::SensingConfig config;
   config.spot_count = cell.spots.spots.size();
   config.min_range_m = cell.detection.d_min;
+  config.max_range_m = cell.detection.max_range;
+  config.range_noise_v = cell.detection.range_noise_v;
+  config.calibration_error = cell.detection.calibration_error;
   return config;
 }
 

@@ -1,6 +1,7 @@
 #include "drivers/cyclelog/log_codes.hpp"
 
 #include "control/cycle.hpp"
+#include "control/detection.hpp"
 #include "drivers/cyclelog/log_samples.hpp"
 #include "drivers/sensing/reading.hpp"
 
@@ -9,22 +10,44 @@ namespace {
 
 std::string unknown(long code) { return "code " + std::to_string(code); }
 
+// A template so that it builds with and without PointFate::kOccluded (a point the robot's own links hide),
+// which reads as "self" where it exists.
+template <class Fate>
+std::string fate_name_of(std::uint8_t code) {
+  if constexpr (requires { Fate::kOccluded; }) {
+    if (code == static_cast<std::uint8_t>(Fate::kOccluded)) return "self";
+  }
+  switch (static_cast<Fate>(code)) {
+    case Fate::kCounted:
+      return "person";
+    case Fate::kKnownObstacle:
+      return "cell";
+    case Fate::kSelf:
+      return "self";
+    case Fate::kNoReading:
+      return "none";
+    case Fate::kFault:
+    default:
+      return "fault";
+  }
+}
+
 }  // namespace
 
 // The control enums are named by control::to_string, so that logs, status and messages agree.
 std::string level_name(std::uint8_t code) {
-  if (code > static_cast<std::uint8_t>(control::DangerLevel::kStop)) return unknown(code);
+  if (code > static_cast<std::uint8_t>(control::DangerLevel::kWaiting)) return unknown(code);
   return control::to_string(static_cast<control::DangerLevel>(code));
 }
 
 std::string override_name(std::uint8_t code) {
   if (code == static_cast<std::uint8_t>(control::OverrideReason::kNone)) return "";
-  if (code > static_cast<std::uint8_t>(control::OverrideReason::kInvalidInput)) return unknown(code);
+  if (code > static_cast<std::uint8_t>(control::OverrideReason::kSensingNotReady)) return unknown(code);
   return control::to_string(static_cast<control::OverrideReason>(code));
 }
 
 std::string phase_name(std::uint8_t code) {
-  if (code > static_cast<std::uint8_t>(control::TaskPhase::kStopped)) return unknown(code);
+  if (code > static_cast<std::uint8_t>(control::TaskPhase::kWaiting)) return unknown(code);
   return control::to_string(static_cast<control::TaskPhase>(code));
 }
 
@@ -64,6 +87,8 @@ std::string event_kind_name(std::int32_t code) {
   }
   return unknown(code);
 }
+
+std::string fate_name(std::uint8_t code) { return fate_name_of<control::PointFate>(code); }
 
 std::string source_name(std::uint8_t code) {
   switch (static_cast<LogSource>(code)) {

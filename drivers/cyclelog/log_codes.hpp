@@ -13,5 +13,9 @@ std::string phase_name(std::uint8_t code);        // control::TaskPhase
 std::string spot_status_name(std::uint8_t code);  // sensing::SpotStatus
 std::string event_kind_name(std::int32_t code);   // EventKind
 std::string source_name(std::uint8_t code);       // LogSource: simulate, daemon
+// control::PointFate: person (counted), cell (known obstacle), self (on the robot, or occluded by it),
+// none (nothing in range), fault. An unknown code reads as "fault", not "code N": the export's fate
+// columns keep to these five values, and a point of unknown fate was not counted.
+std::string fate_name(std::uint8_t code);
 
 }  // namespace cellguard::cyclelog

@@ -4,6 +4,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 
 #include "drivers/sensing/spot_count.hpp"
 
@@ -40,6 +41,11 @@ struct SpotReading {
   SpotStatus status = SpotStatus::kFault;
   SpotReason reason = SpotReason::kNotReady;
   bool fresh = false;  // a new sensor value appeared in this scan
+  // The distance the calibration gives for the voltage, whatever the status (min_range_m in the fold-back
+  // zone; for kImplausibleJump the far value the jump went to), and its standard deviation from the
+  // voltage noise through the table's slope and the calibration's relative error. NaN for kFault.
+  double measured_m = std::numeric_limits<double>::quiet_NaN();
+  double sigma_m = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct SensingFrame {

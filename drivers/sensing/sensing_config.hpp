@@ -34,6 +34,13 @@ struct SensingConfig {
   double max_update_period_s = 0.0479;
   double jump_margin_m = 0.05;
   double jump_latch_s = 0.25;
+
+  // The uncertainty of a reading (SpotReading::sigma_m), what the cell model compares readings with: the
+  // voltage noise left after the median of three (the sensor's own noise, about 4 mV, is held with each
+  // measurement and not averaged away; the board adds about 1.5 mV), mapped through the calibration
+  // table's slope, and the calibration's relative error (a spot's fitted table against its true curve).
+  double range_noise_v = 0.005;
+  double calibration_error = 0.02;
 };
 
 }  // namespace cellguard::sensing

@@ -11,19 +11,23 @@
 namespace cellguard::sensing {
 
 // kMinRange keeps its meaning (a detection at d_min) and a fault stays a fault: nothing that is not
-// "nothing in range" can become "no obstacle" here.
+// "nothing in range" can become "no obstacle" here. An implausible jump carries the distance it jumped to,
+// so that the cell model can tell the cell's own edges from a fold-back.
 constexpr control::SpotDistance to_spot_distance(const SpotReading& reading) noexcept {
   switch (reading.status) {
     case SpotStatus::kValid:
-      return {control::ReadingKind::kValid, reading.distance_m};
+      return {control::ReadingKind::kValid, reading.distance_m, reading.sigma_m};
     case SpotStatus::kNothingInRange:
-      return {control::ReadingKind::kNothingInRange, reading.distance_m};
+      return {control::ReadingKind::kNothingInRange, reading.distance_m, reading.sigma_m};
     case SpotStatus::kMinRange:
-      return {control::ReadingKind::kMinimumRange, reading.distance_m};
+      if (reading.reason == SpotReason::kImplausibleJump) {
+        return {control::ReadingKind::kImplausibleJump, reading.measured_m, reading.sigma_m};
+      }
+      return {control::ReadingKind::kMinimumRange, reading.distance_m, reading.sigma_m};
     case SpotStatus::kFault:
       break;
   }
-  return {control::ReadingKind::kFault, 0.0};
+  return {control::ReadingKind::kFault, 0.0, 0.0};
 }
 
 // Fills out[0, frame.spot_count); returns the number written (at most out.size()).

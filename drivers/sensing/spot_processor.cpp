@@ -51,6 +51,9 @@ SpotProcessor::SpotProcessor(const SensingConfig& config, std::span<const Calibr
   require(positive(config.max_update_period_s), "max_update_period_s", "must be > 0");
   require(non_negative(config.jump_margin_m), "jump_margin_m", "must be >= 0");
   require(non_negative(config.jump_latch_s), "jump_latch_s", "must be >= 0");
+  require(non_negative(config.range_noise_v), "range_noise_v", "must be >= 0");
+  require(non_negative(config.calibration_error) && config.calibration_error < 1.0, "calibration_error",
+          "must be in [0, 1)");
 
   saturation_v_ = std::min(config.saturation_v, config.adc.max_v);
   max_step_m_ = config.max_recede_speed_mps * config.max_update_period_s + config.jump_margin_m;
@@ -115,6 +118,18 @@ const SensingFrame& SpotProcessor::process_volts(std::uint64_t scan_number, doub
     }
   }
   return frame_;
+}
+
+double SpotProcessor::range_sigma(const CalibrationTable& table, double volts,
+                                  double distance) const noexcept {
+  // The table's slope by a central difference over +-10 mV (the nodes are a few cm apart: the slope of the
+  // piecewise interpolation is what converts the noise).
+  constexpr double kStepV = 0.01;
+  const double slope =
+      std::abs(table.distance_at(volts - kStepV) - table.distance_at(volts + kStepV)) / (2.0 * kStepV);
+  const double noise = config_.range_noise_v * slope;
+  const double calibration = config_.calibration_error * distance;
+  return std::sqrt(noise * noise + calibration * calibration);
 }
 
 SpotReading SpotProcessor::process_spot(std::size_t spot, double raw_v, double time_s) noexcept {
@@ -183,6 +198,8 @@ SpotReading SpotProcessor::process_spot(std::size_t spot, double raw_v, double t
   }
 
   SpotReading r{distance, v, time_s - s.value_time_s, SpotStatus::kValid, SpotReason::kNone, fresh};
+  r.measured_m = distance;
+  r.sigma_m = range_sigma(cal.table, v, distance);
   if (fold_back) {
     r.status = SpotStatus::kMinRange;
     r.reason = SpotReason::kFoldBack;

@@ -61,6 +61,7 @@ class SpotProcessor {
 
   bool begin_scan(std::uint64_t scan_number, double time_s, std::size_t channels) noexcept;
   SpotReading process_spot(std::size_t spot, double raw_v, double time_s) noexcept;
+  double range_sigma(const CalibrationTable& table, double volts, double distance) const noexcept;
 
   SensingConfig config_;
   double saturation_v_ = 0.0;  // min(saturation_v, adc.max_v)

@@ -9,6 +9,7 @@
 #include <span>
 #include <vector>
 
+#include "control/beam_model.hpp"
 #include "control/kinematics.hpp"
 #include "control/robot_model.hpp"
 #include "control/spot_geometry.hpp"
@@ -21,9 +22,9 @@ namespace cellguard::simcell {
 
 inline constexpr std::size_t kMaxRobotCapsules = 32;
 
-// A spot sitting on (or within this of) a capsule of its own link does not see that capsule: its ray starts
-// on the surface and leaves it, and a convex solid cannot be hit again from there.
-inline constexpr double kHostCapsuleTolerance = 0.02;
+// A spot does not see the capsules of its own link it sits on: the cell model's rule
+// (control::kHostCapsuleTolerance), so that the simulator and the model agree on what is physical.
+using control::kHostCapsuleTolerance;
 
 enum class HitKind : std::uint8_t { kNone, kPerson, kBoard, kObject, kRobot };
 

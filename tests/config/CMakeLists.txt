@@ -1,5 +1,5 @@
 cellguard_add_test(config_test
-  SOURCES cell_config_test.cpp detection_test.cpp
+  SOURCES cell_config_test.cpp detection_test.cpp cell_model_detection_test.cpp
   LIBS cellguard_config)
 
 cellguard_add_test(daemon_config_test

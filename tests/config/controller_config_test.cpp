@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "daemon/config/cell_config.hpp"
@@ -14,6 +16,9 @@ using testing::line_of;
 using testing::write_yaml;
 
 const std::string kCellConfig = std::string(CELLGUARD_SOURCE_DIR) + "/config/cellguard.yaml";
+const std::string kCellPcConfig = std::string(CELLGUARD_SOURCE_DIR) + "/config/cell-pc.yaml";
+const std::string kDerivedThresholds = std::string(CELLGUARD_SOURCE_DIR) + "/config/thresholds/derived.yaml";
+const std::string kPaperThresholds = std::string(CELLGUARD_SOURCE_DIR) + "/config/thresholds/paper.yaml";
 
 control::ControllerParams params_from(const std::string& name, const std::string& body) {
   return load_controller_params(write_yaml(name, "controller:\n" + body));
@@ -26,10 +31,7 @@ TEST(ControllerConfig, ShippedSectionHoldsTheDefaults) {
   EXPECT_EQ(loaded.mass, defaults.mass);
   EXPECT_EQ(loaded.damping, defaults.damping);
   EXPECT_EQ(loaded.cdf_release_s, defaults.cdf_release_s);
-  EXPECT_EQ(loaded.delta_th, defaults.delta_th);
-  EXPECT_EQ(loaded.epsilon, defaults.epsilon);
-  EXPECT_EQ(loaded.delta_th_f, defaults.delta_th_f);
-  EXPECT_EQ(loaded.epsilon_f, defaults.epsilon_f);
+  // The task-release thresholds are the exception: derived for this field (ShippedFilesUseTheDerived...).
   EXPECT_EQ(loaded.high_rows, defaults.high_rows);
   EXPECT_EQ(loaded.low_rows, defaults.low_rows);
   EXPECT_EQ(loaded.k_high, defaults.k_high);
@@ -51,13 +53,159 @@ TEST(ControllerConfig, ShippedSectionHoldsTheDefaults) {
 
 TEST(ControllerConfig, PaperValuesOfSectionSix) {
   const control::ControllerParams p = load_controller_params(kCellConfig);
-  EXPECT_EQ(p.delta_th, 11.5);
-  EXPECT_EQ(p.delta_th_f, 7.5);
-  EXPECT_EQ(p.epsilon, 0.15);
-  EXPECT_EQ(p.epsilon_f, 0.25);
   EXPECT_EQ(p.k_high, 1.0);
   EXPECT_EQ(p.k_low, 10.0);
+  // The paper's thresholds are the preset thresholds/paper.yaml (the built-in defaults are derived.yaml's).
+  const control::ControllerParams paper =
+      params_from("paper.yaml", "  thresholds: " + kPaperThresholds + "\n");
+  EXPECT_EQ(paper.delta_th, 11.5);
+  EXPECT_EQ(paper.delta_th_f, 7.5);
+  EXPECT_EQ(paper.epsilon, 0.15);
+  EXPECT_EQ(paper.epsilon_f, 0.25);
 }
+
+// Both shipped cell configurations take their thresholds from thresholds/derived.yaml.
+TEST(ControllerConfig, ShippedFilesUseTheDerivedThresholds) {
+  const control::ControllerParams derived =
+      params_from("derived.yaml", "  thresholds: " + kDerivedThresholds + "\n");
+  // The built-in defaults are the derived thresholds.
+  EXPECT_EQ(derived.delta_th, control::ControllerParams{}.delta_th);
+  EXPECT_EQ(derived.epsilon, control::ControllerParams{}.epsilon);
+  EXPECT_EQ(derived.delta_th_f, control::ControllerParams{}.delta_th_f);
+  EXPECT_EQ(derived.epsilon_f, control::ControllerParams{}.epsilon_f);
+  for (const std::string& file : {kCellConfig, kCellPcConfig}) {
+    const control::ControllerParams p = load_controller_params(file);
+    EXPECT_EQ(p.delta_th, derived.delta_th) << file;
+    EXPECT_EQ(p.epsilon, derived.epsilon) << file;
+    EXPECT_EQ(p.delta_th_f, derived.delta_th_f) << file;
+    EXPECT_EQ(p.epsilon_f, derived.epsilon_f) << file;
+  }
+  // cell-pc.yaml names nothing else in `controller:`: the same controller as the simulated cell.
+  EXPECT_EQ(load_controller_params(kCellPcConfig).mass, load_controller_params(kCellConfig).mass);
+}
+
+// A cell file in <tmp>/<folder>/cell.yaml and a thresholds file at <tmp>/<folder>/<thresholds_path>.
+struct ThresholdsCase {
+  std::string cell;
+  std::string thresholds;
+};
+
+ThresholdsCase write_thresholds_case(const std::string& folder, const std::string& cell_text,
+                                     const std::string& thresholds_path, const std::string& thresholds_text) {
+  const std::filesystem::path base = std::filesystem::path(::testing::TempDir()) / folder;
+  const std::filesystem::path thresholds = (base / thresholds_path).lexically_normal();
+  std::filesystem::create_directories(thresholds.parent_path());
+  std::filesystem::create_directories(base);
+  std::ofstream(base / "cell.yaml") << cell_text;
+  std::ofstream(thresholds) << thresholds_text;
+  return {(base / "cell.yaml").string(), thresholds.string()};
+}
+
+const std::string kGoodThresholds =
+    "# test values\n"
+    "delta_th: 20.0\n"
+    "epsilon: 0.1\n"
+    "delta_th_f: 12.0\n"
+    "epsilon_f: 0.2\n";
+
+TEST(ControllerConfigThresholds, FileGivesTheFourValues) {
+  const ThresholdsCase c = write_thresholds_case(
+      "thresholds-loads", "controller:\n  k_low: 5.0\n  thresholds: t.yaml\n", "t.yaml", kGoodThresholds);
+  const control::ControllerParams p = load_controller_params(c.cell);
+  EXPECT_EQ(p.delta_th, 20.0);
+  EXPECT_EQ(p.epsilon, 0.1);
+  EXPECT_EQ(p.delta_th_f, 12.0);
+  EXPECT_EQ(p.epsilon_f, 0.2);
+  EXPECT_EQ(p.k_low, 5.0);  // the rest of the section still reads
+}
+
+TEST(ControllerConfigThresholds, RelativePathIsRelativeToTheCellFile) {
+  // Resolved against the cell file's folder, not the working directory.
+  const ThresholdsCase c =
+      write_thresholds_case("thresholds-relative/cells", "controller:\n  thresholds: ../presets/t.yaml\n",
+                            "../presets/t.yaml", kGoodThresholds);
+  const std::filesystem::path cwd = std::filesystem::current_path();
+  std::filesystem::current_path(std::filesystem::path(::testing::TempDir()));
+  control::ControllerParams p;
+  EXPECT_NO_THROW(p = load_controller_params(c.cell));
+  std::filesystem::current_path(cwd);
+  EXPECT_EQ(p.delta_th, 20.0);
+  EXPECT_EQ(p.epsilon_f, 0.2);
+}
+
+TEST(ControllerConfigThresholds, AbsolutePathIsTakenAsIs) {
+  const ThresholdsCase c = write_thresholds_case("thresholds-absolute", "", "t.yaml", kGoodThresholds);
+  const control::ControllerParams p =
+      params_from("thresholds-absolute.yaml", "  thresholds: " + c.thresholds + "\n");
+  EXPECT_EQ(p.delta_th_f, 12.0);
+}
+
+TEST(ControllerConfigThresholds, MissingFileNamesTheKey) {
+  const std::string text = "controller:\n  period: 0.004\n  thresholds: nowhere/t.yaml\n";
+  const std::string file = write_yaml("thresholds-missing.yaml", text);
+  const std::string message = config_error_of([&] { load_controller_params(file); });
+  const std::string where =
+      file + ":" + std::to_string(line_of(text, "thresholds")) + ": controller.thresholds: ";
+  EXPECT_EQ(message.rfind(where, 0), 0u) << message;
+  EXPECT_NE(message.find("nowhere/t.yaml' not found"), std::string::npos) << message;
+}
+
+TEST(ControllerConfigThresholds, InlineKeyWithTheFileIsRefused) {
+  for (const char* key : {"delta_th", "epsilon", "delta_th_f", "epsilon_f"}) {
+    const std::string text =
+        std::string("controller:\n  thresholds: t.yaml\n  k_high: 1.0\n  ") + key + ": 0.2\n";
+    const ThresholdsCase c =
+        write_thresholds_case(std::string("thresholds-conflict-") + key, text, "t.yaml", kGoodThresholds);
+    const std::string message = config_error_of([&] { load_controller_params(c.cell); });
+    const std::string where = c.cell + ":4: controller." + key + ": ";
+    EXPECT_EQ(message.rfind(where, 0), 0u) << message << "\nexpected to start with " << where;
+    EXPECT_NE(message.find("also given by controller.thresholds (t.yaml)"), std::string::npos) << message;
+  }
+}
+
+struct BadThresholds {
+  const char* name;
+  const char* text;    // the thresholds file
+  const char* marker;  // text on the line the error must name
+  const char* key;     // key path the error must name
+  const char* why;
+};
+
+class ControllerThresholdsFileErrors : public ::testing::TestWithParam<BadThresholds> {};
+
+// Errors in the thresholds file name that file, its line and the key.
+TEST_P(ControllerThresholdsFileErrors, NameTheThresholdsFile) {
+  const BadThresholds& b = GetParam();
+  const ThresholdsCase c =
+      write_thresholds_case(std::string("thresholds-bad-") + b.name,
+                            "controller:\n  thresholds: sub/t.yaml\n", "sub/t.yaml", b.text);
+  const std::string message = config_error_of([&] { load_controller_params(c.cell); });
+  const std::string where =
+      c.thresholds + ":" + std::to_string(line_of(b.text, b.marker)) + ": " + b.key + ": ";
+  EXPECT_EQ(message.rfind(where, 0), 0u) << message << "\nexpected to start with " << where;
+  EXPECT_NE(message.find(b.why), std::string::npos) << message;
+}
+
+const BadThresholds kBadThresholds[] = {
+    {"epsilon-one", "delta_th: 20\nepsilon: 1.0\ndelta_th_f: 12\nepsilon_f: 0.2\n", "epsilon:", "epsilon",
+     "(0, 1)"},
+    {"not-a-number", "delta_th: high\nepsilon: 0.1\ndelta_th_f: 12\nepsilon_f: 0.2\n", "high", "delta_th",
+     "not a finite number"},
+    {"negative", "delta_th: 20\nepsilon: 0.1\ndelta_th_f: -12\nepsilon_f: 0.2\n", "delta_th_f", "delta_th_f",
+     "> 0"},
+    {"bands-overlap", "delta_th: 20\nepsilon: 0.1\ndelta_th_f: 16\nepsilon_f: 0.2\n", "delta_th_f",
+     "delta_th_f", "must be <= delta_th * (1 - epsilon)"},
+    {"unknown-key", "delta_th: 20\nepsilon: 0.1\ndelta_th_f: 12\nepsilon_f: 0.2\nk_low: 3\n", "k_low",
+     "k_low", "unknown key"},
+    {"missing-key", "# three only\ndelta_th: 20\nepsilon: 0.1\ndelta_th_f: 12\n", "delta_th:", "epsilon_f",
+     "missing"},
+    {"not-a-map", "- 20\n- 0.1\n", "- 20", "(top level)", "must be a map"},
+};
+
+INSTANTIATE_TEST_SUITE_P(All, ControllerThresholdsFileErrors, ::testing::ValuesIn(kBadThresholds),
+                         [](const ::testing::TestParamInfo<BadThresholds>& param_info) {
+                           return testing::identifier(param_info.param.name);
+                         });
 
 TEST(ControllerConfig, CellConfigStillLoadsWithTheSection) { EXPECT_NO_THROW(load_cell_config(kCellConfig)); }
 
@@ -129,7 +277,7 @@ const BadCase kBadCases[] = {
     {"zero-damping", "  damping: 0\n", "damping", "controller.damping", "> 0"},
     {"epsilon-one", "  epsilon: 1.0\n", "epsilon", "controller.epsilon", "(0, 1)"},
     {"epsilon-f-zero", "  epsilon_f: 0\n", "epsilon_f", "controller.epsilon_f", "(0, 1)"},
-    {"bands-overlap", "  delta_th: 11.5\n  delta_th_f: 9.0\n", "delta_th_f", "controller.delta_th_f",
+    {"bands-overlap", "  delta_th: 11.5\n  delta_th_f: 9.8\n", "delta_th_f", "controller.delta_th_f",
      "must be <= delta_th * (1 - epsilon)"},
     {"bands-overlap-by-epsilon", "  epsilon: 0.3\n  delta_th: 11.5\n", "delta_th:", "controller.delta_th",
      "orientation release must end"},

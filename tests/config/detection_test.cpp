@@ -12,6 +12,9 @@ class Detection : public ::testing::Test {
  protected:
   void SetUp() override {
     config_ = config::load_cell_config(std::string(CELLGUARD_SOURCE_DIR) + "/config/cellguard.yaml");
+    // These are the paper's point filter (detection.mode: paper); cell_model_detection_test.cpp has the
+    // cell model's rules.
+    config_.cell.detection.mode = DetectionMode::kPaper;
     q_ << 0.0, 0.3, -0.2, 0.0, 0.5, 0.0;
     qd_ << 0.4, -0.2, 0.3, 0.0, 0.0, 0.0;
     update_kinematics(cell().robot, q_, qd_, data_);

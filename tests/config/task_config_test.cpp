@@ -65,7 +65,7 @@ TEST_P(ShippedScenario, TaskRoundTrips) {
 TEST_P(ShippedScenario, WholeControllerConfigLoads) {
   const control::ControllerConfig config = load_controller_config(kCellConfig, scenario(GetParam()));
   EXPECT_GE(config.task.spec().count, 1);
-  EXPECT_EQ(config.params.delta_th, control::ControllerParams{}.delta_th);
+  EXPECT_EQ(config.params.delta_th, load_controller_params(kCellConfig).delta_th);  // the cell file's
   EXPECT_FALSE(config.cell.spots.spots.empty());
   EXPECT_EQ(config.task.sample(0.0).pose.position, config.task.spec().waypoints[0].pose.position);
 }

@@ -4,6 +4,7 @@ cellguard_add_test(controller_test
     evasion_test.cpp
     prioritized_clik_test.cpp
     reference_limiter_test.cpp
+    safety_behaviour_test.cpp
     safety_controller_test.cpp
     task_release_test.cpp
   LIBS cellguard_config)
@@ -18,3 +19,8 @@ cellguard_add_test(controller_no_allocation_test
   LIBS cellguard_config cellguard_test_allocation_counter)
 target_compile_definitions(controller_no_allocation_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 target_compile_options(controller_no_allocation_test PRIVATE -UNDEBUG)
+
+# The derivation of config/thresholds/derived.yaml (docs/controller.md); prints the tables of the document.
+cellguard_add_test(threshold_derivation_test
+  SOURCES threshold_derivation_test.cpp
+  LIBS cellguard_config)

@@ -90,8 +90,8 @@ TEST(ControllerNoAllocation, StepInEveryPhaseAndOverride) {
     phases |= 1 << static_cast<int>(out.phase);
   }
   EXPECT_EQ(counter.count(), 0);
-  EXPECT_EQ(levels, 0b1111);
-  EXPECT_EQ(phases & 0b11110, 0b11110);  // running, suspended, recovering, stopped
+  EXPECT_EQ(levels, 0b11111);              // low, medium, high, stop and the start-up wait
+  EXPECT_EQ(phases & 0b111110, 0b111110);  // running, suspended, recovering, stopped, waiting
 }
 
 }  // namespace

@@ -47,10 +47,16 @@ TEST(SafetyController, FirstCycleStartsBumplessAtTheMeasuredPose) {
   loop.q = q;
   const CycleOutput& out = loop.step();
   EXPECT_TRUE(loop.state.initialised);
-  EXPECT_EQ(out.phase, TaskPhase::kApproach);
-  EXPECT_LT((out.q_ref - q).norm(), 0.01);
-  EXPECT_EQ(out.level, DangerLevel::kLow);
-  EXPECT_EQ(out.override_reason, OverrideReason::kNone);
+  // Waiting for the sensing (ready_frames good frames), holding the measured pose.
+  EXPECT_EQ(out.phase, TaskPhase::kWaiting);
+  EXPECT_EQ(out.q_ref, q);
+  EXPECT_EQ(out.level, DangerLevel::kWaiting);
+  EXPECT_EQ(out.override_reason, OverrideReason::kSensingNotReady);
+  for (int k = 1; k < loop.config.params.ready_frames; ++k) loop.step();
+  EXPECT_EQ(loop.output.phase, TaskPhase::kApproach);
+  EXPECT_LT((loop.output.q_ref - q).norm(), 0.01);
+  EXPECT_EQ(loop.output.level, DangerLevel::kLow);
+  EXPECT_EQ(loop.output.override_reason, OverrideReason::kNone);
 }
 
 TEST(SafetyController, ApproachesTheTaskAndThenRunsIt) {
@@ -260,7 +266,7 @@ TEST(SafetyController, OverridesTakePrecedenceOverDanger) {
   ControllerParams params = test_params();
   params.delta_th = 2.0;
   Loop loop = fixed_loop(params);
-  loop.step();
+  for (int k = 0; k <= params.ready_frames; ++k) loop.step();  // past the start-up wait
   CycleInput in = loop.input();
   see(in, kLink3Spot, 0.3);
   in.spots[kLink4Spot] = {ReadingKind::kMinimumRange, 0.0};
@@ -367,7 +373,7 @@ TEST(SafetyController, IsDeterministic) {
     ASSERT_TRUE(bitwise_equal(first[k], second[k])) << "cycle " << k;
     levels_seen |= 1 << static_cast<int>(first[k].level);
   }
-  EXPECT_EQ(levels_seen, 0b1111);  // low, medium, high and stop all occurred
+  EXPECT_EQ(levels_seen, 0b11111);  // low, medium, high, stop and the start-up wait all occurred
 }
 
 }  // namespace

@@ -105,7 +105,8 @@ TEST_F(DaemonRuntimeTest, StartsCommandsSteadilyAndRecordsItsCycles) {
   const LogSummary log = read_log(d.daemon().log_path());
   EXPECT_FALSE(log.truncated);
   EXPECT_EQ(log.spot_count, 20);
-  EXPECT_DOUBLE_EQ(log.delta_th, 11.5);
+  // The header carries the thresholds the controller ran with (config/thresholds/derived.yaml).
+  EXPECT_DOUBLE_EQ(log.delta_th, config::load_controller_params(kConfig).delta_th);
   EXPECT_DOUBLE_EQ(log.period_s, 0.004);
   ASSERT_FALSE(log.records.empty());
   const double a = static_cast<double>(t0) * 1e-9, b = static_cast<double>(t1) * 1e-9;
@@ -151,8 +152,9 @@ TEST_F(DaemonRuntimeTest, ReloadAppliesAValidFileAndRejectsATypoWhileCommanding)
   const std::string hash0 = d.daemon().status().config_hash;
   ASSERT_FALSE(hash0.empty());
 
-  // Valid: a new release threshold.
-  ASSERT_TRUE(replace_once(text, "delta_th: 11.5", "delta_th: 12.0"));
+  // Valid: new release thresholds, inline instead of the shipped thresholds file.
+  ASSERT_TRUE(replace_once(text, "thresholds: " + source_path("config/thresholds/derived.yaml"),
+                           "delta_th: 12.0\n  epsilon: 0.15\n  delta_th_f: 7.5\n  epsilon_f: 0.25"));
   write_text(config, text);
   const supervisor::ReloadOutcome applied = d.daemon().reload();
   ASSERT_TRUE(applied.is_applied()) << applied.reason;

@@ -71,7 +71,7 @@ inline void write_text(const std::string& path, const std::string& text) {
 // a temporary folder.
 inline std::string absolute_config_text() {
   const std::string text = read_text(kConfig);
-  static const std::regex relative(R"(^(\s*(urdf|spots|scenario):\s+)([^/\s#][^\s#]*))",
+  static const std::regex relative(R"(^(\s*(urdf|spots|scenario|thresholds):\s+)([^/\s#][^\s#]*))",
                                    std::regex::multiline);
   return std::regex_replace(text, relative, "$1" + source_path("config/") + "$3");
 }

@@ -147,6 +147,10 @@ TEST(DemoCommand, RunsTheCellAndSummarisesItsLog) {
     EXPECT_NE(run.out.find(level), std::string::npos) << level << "\n" << run.out;
   EXPECT_NE(run.out.find("  minimum separation: "), std::string::npos) << run.out;
   EXPECT_EQ(run.out.find("minimum separation: unknown"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("\n  stops by cause: "), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("\n  task progress: "), std::string::npos) << run.out;
+  EXPECT_EQ(run.out.find("task progress: unknown (no task clock)"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("\n    near      (< 0.25 m): "), std::string::npos) << run.out;
   for (const char* thread : {"\n  sensor ", "\n  link ", "\n  control ", "\n  recorder "})
     EXPECT_NE(run.out.find(thread), std::string::npos) << thread << "\n" << run.out;
 

@@ -1,4 +1,5 @@
-// `cellguard export` and `cellguard plot` through the real executable, on synthetic cycle logs.
+// `cellguard export` and `cellguard plot` through the real executable, on synthetic cycle logs; the plot's
+// data and script through their functions.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -11,12 +12,16 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <memory>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "control/detection.hpp"
 #include "drivers/cyclelog/log_codes.hpp"
+#include "drivers/cyclelog/log_reader.hpp"
 #include "drivers/cyclelog/log_writer.hpp"
 #include "drivers/sensing/reading.hpp"
 #include "tests/cyclelog/synthetic_log.hpp"
@@ -211,7 +216,103 @@ TEST(ExportCommand, HelpNamesTheColumns) {
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_NE(r.out.find("--csv"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("min_sep"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("task_time"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("fate1..fateN"), std::string::npos) << r.out;
+  for (const char* fate : {"person", "cell", "self", "none", "fault"})
+    EXPECT_NE(r.out.find(fate), std::string::npos) << fate << "\n" << r.out;
 }
+
+// The fate code of spot i in cycle k of fated_log(): every code, and one this build does not know.
+std::uint8_t fate_code(std::int64_t k, int i) {
+  constexpr std::array<std::uint8_t, 7> kCodes{0, 1, 2, 3, 4, 0, 200};
+  return kCodes[static_cast<std::size_t>((k + i) % static_cast<std::int64_t>(kCodes.size()))];
+}
+
+// The synthetic records with fates of every kind (the synthetic controller output counts every point).
+void write_fated_log(const std::string& path, std::int64_t records) {
+  std::vector<std::uint8_t> buffer(cyclelog::LogWriter::min_buffer_bytes());
+  cyclelog::LogWriter writer(buffer);
+  ASSERT_EQ(writer.open(path, cyclelog::testing::synthetic_header()), cyclelog::WriteStatus::kOk);
+  for (std::int64_t k = 0; k < records; ++k) {
+    cyclelog::CycleRecord record = cyclelog::testing::synthetic_record(k);
+    for (int i = 0; i < cyclelog::testing::kSpots; ++i)
+      record.fate[static_cast<std::size_t>(i)] = fate_code(k, i);
+    ASSERT_EQ(writer.write(record), cyclelog::WriteStatus::kOk);
+  }
+  ASSERT_EQ(writer.close(), cyclelog::WriteStatus::kOk);
+}
+
+TEST(ExportCommand, TaskTimeFollowsPhaseAndTheFatesComeLast) {
+  TempDir dir;
+  const std::string log = dir.file("run.cglog");
+  cyclelog::testing::write_synthetic_log(log, 3);
+  ASSERT_EQ(run("export " + log + " --csv " + dir.file("run.csv")).exit_code, 0);
+  const Csv csv = read_csv(dir.file("run.csv"));
+  std::vector<std::string> expected = expected_leading_columns(cyclelog::testing::kSpots);
+  for (const char* name : {"override_spot", "cdf_n_spot", "phase", "task_time", "hold", "limited"})
+    expected.emplace_back(name);
+  for (int i = 1; i <= cyclelog::testing::kSpots; ++i) expected.push_back("fate" + std::to_string(i));
+  EXPECT_EQ(csv.columns, expected);
+}
+
+TEST(ExportCommand, TaskTimeIsTheTaskClockReadBackExactly) {
+  TempDir dir;
+  const std::string log = dir.file("run.cglog");
+  cyclelog::testing::write_synthetic_log(log, kRecords);
+  ASSERT_EQ(run("export " + log + " --csv " + dir.file("run.csv") + " --relative-time").exit_code, 0);
+  const Csv csv = read_csv(dir.file("run.csv"));
+  ASSERT_EQ(csv.rows.size(), static_cast<std::size_t>(kRecords));
+  for (int k = 0; k < kRecords; ++k) {
+    const cyclelog::CycleRecord rec = cyclelog::testing::synthetic_record(k);
+    const std::string& cell = csv.rows[static_cast<std::size_t>(k)][csv.column("task_time")];
+    // The task's own clock (0.75 of the cycle clock in the synthetic run), not shifted by --relative-time.
+    EXPECT_EQ(bits(std::strtod(cell.c_str(), nullptr)), bits(rec.task_time_s))
+        << "cycle " << k << ": " << cell;
+  }
+  EXPECT_NE(csv.rows.back()[csv.column("task_time")], csv.rows.back()[csv.column("t")]);
+}
+
+TEST(ExportCommand, FatesAreNamedPerSpotAndUnknownCodesReadFault) {
+  TempDir dir;
+  const std::string log = dir.file("fates.cglog");
+  constexpr int kFatedRecords = 14;
+  ASSERT_NO_FATAL_FAILURE(write_fated_log(log, kFatedRecords));
+  ASSERT_EQ(run("export " + log + " --csv " + dir.file("fates.csv")).exit_code, 0);
+  const Csv csv = read_csv(dir.file("fates.csv"));
+  ASSERT_EQ(csv.rows.size(), static_cast<std::size_t>(kFatedRecords));
+  const std::map<std::uint8_t, std::string> names{{0, "person"}, {1, "cell"},  {2, "self"},
+                                                  {3, "none"},   {4, "fault"}, {200, "fault"}};
+  std::set<std::string> seen;
+  for (int k = 0; k < kFatedRecords; ++k) {
+    const auto& row = csv.rows[static_cast<std::size_t>(k)];
+    ASSERT_EQ(row.size(), csv.columns.size());
+    for (int i = 0; i < cyclelog::testing::kSpots; ++i) {
+      const std::string& cell = row[csv.column("fate" + std::to_string(i + 1))];
+      EXPECT_EQ(cell, names.at(fate_code(k, i))) << "cycle " << k << " spot " << i;
+      seen.insert(cell);
+    }
+  }
+  EXPECT_EQ(seen, (std::set<std::string>{"person", "cell", "self", "none", "fault"}));
+}
+
+TEST(LogCodes, FateNames) {
+  EXPECT_EQ(cyclelog::fate_name(static_cast<std::uint8_t>(control::PointFate::kCounted)), "person");
+  EXPECT_EQ(cyclelog::fate_name(static_cast<std::uint8_t>(control::PointFate::kKnownObstacle)), "cell");
+  EXPECT_EQ(cyclelog::fate_name(static_cast<std::uint8_t>(control::PointFate::kSelf)), "self");
+  EXPECT_EQ(cyclelog::fate_name(static_cast<std::uint8_t>(control::PointFate::kNoReading)), "none");
+  EXPECT_EQ(cyclelog::fate_name(static_cast<std::uint8_t>(control::PointFate::kFault)), "fault");
+  EXPECT_EQ(cyclelog::fate_name(255), "fault");
+}
+
+// A point hidden behind the robot reads as "self" (PointFate::kOccluded, where this build has it).
+template <class Fate>
+void expect_occluded_reads_self() {
+  if constexpr (requires { Fate::kOccluded; }) {
+    EXPECT_EQ(cyclelog::fate_name(static_cast<std::uint8_t>(Fate::kOccluded)), "self");
+  }
+}
+
+TEST(LogCodes, OccludedReadsSelf) { expect_occluded_reads_self<control::PointFate>(); }
 
 TEST(PlotCommand, WritesAPng) {
   if (!gnuplot_installed()) GTEST_SKIP() << "gnuplot is not installed (Debian package gnuplot-nox)";
@@ -247,7 +348,7 @@ TEST(PlotCommand, SaysWhenItFallsBackToDefaultThresholds) {
   }
   const CommandResult r = run("plot " + log + " --out " + dir.file("run.png"));
   ASSERT_EQ(r.exit_code, 0) << r.out;
-  EXPECT_NE(r.out.find("using the defaults delta_th 11.5, epsilon 0.15, delta_th_f 7.5, epsilon_f 0.25"),
+  EXPECT_NE(r.out.find("using the defaults delta_th 11.81, epsilon 0.096, delta_th_f 8.475, epsilon_f 0.109"),
             std::string::npos)
       << r.out;
 }
@@ -271,6 +372,125 @@ TEST(PlotCommand, ForeignFileIsBadInput) {
   EXPECT_NE(r.out.find("not a cellguard log"), std::string::npos) << r.out;
 }
 
+// The plot data of the first `records` synthetic cycles, as write_plot_data writes it, split in cells.
+struct WrittenPlotData {
+  PlotData data;
+  std::vector<std::vector<std::string>> rows;
+  std::string notes;
+};
+
+WrittenPlotData plot_data_of(const std::string& log) {
+  WrittenPlotData written;
+  cyclelog::LogReader reader(log);
+  std::ostringstream data;
+  std::ostringstream notes;
+  written.data = write_plot_data(reader, data, notes, "test");
+  written.notes = notes.str();
+  std::istringstream lines(data.str());
+  for (std::string line; std::getline(lines, line);) written.rows.push_back(split(line, ' '));
+  return written;
+}
+
+TEST(PlotData, SpotsWithoutAReadingAreGapsNotJoinedLines) {
+  TempDir dir;
+  const std::string log = dir.file("run.cglog");
+  cyclelog::testing::write_synthetic_log(log, kRecords);
+  const WrittenPlotData written = plot_data_of(log);
+  EXPECT_EQ(written.notes, "");
+  ASSERT_EQ(written.data.rows, static_cast<std::uint64_t>(kRecords));
+  ASSERT_EQ(written.rows.size(), static_cast<std::size_t>(kRecords));
+  ASSERT_EQ(written.data.spot_shown.size(), static_cast<std::size_t>(cyclelog::testing::kSpots));
+  int gaps = 0;
+  int shown = 0;
+  for (int k = 0; k < kRecords; ++k) {
+    const auto& row = written.rows[static_cast<std::size_t>(k)];
+    ASSERT_EQ(row.size(), static_cast<std::size_t>(4 + cyclelog::testing::kSpots)) << "cycle " << k;
+    const cyclelog::CycleRecord rec = cyclelog::testing::synthetic_record(k);
+    EXPECT_EQ(bits(std::strtod(row[0].c_str(), nullptr)), bits(rec.t_s - 12.5)) << "t from the first record";
+    EXPECT_EQ(bits(std::strtod(row[1].c_str(), nullptr)), bits(rec.cdf_n));
+    for (int i = 0; i < cyclelog::testing::kSpots; ++i) {
+      const std::string& cell = row[static_cast<std::size_t>(4 + i)];
+      const auto status = static_cast<sensing::SpotStatus>(rec.spot_status[static_cast<std::size_t>(i)]);
+      const double d = rec.distance_m[static_cast<std::size_t>(i)];
+      if (status == sensing::SpotStatus::kValid && d <= 0.8) {
+        EXPECT_EQ(bits(std::strtod(cell.c_str(), nullptr)), bits(d)) << "cycle " << k << " spot " << i;
+        ++shown;
+      } else {
+        // Nothing in range or a fault: NaN, which gnuplot takes as invalid and breaks the line at. Never
+        // an empty field: columns are separated by spaces, so an empty one would shift the next ones.
+        EXPECT_EQ(cell, "NaN") << "cycle " << k << " spot " << i;
+        ++gaps;
+      }
+    }
+  }
+  EXPECT_GT(gaps, kRecords) << "the synthetic run has a spot without a reading in every fifth cycle";
+  EXPECT_GT(shown, gaps);
+  for (int i = 0; i < cyclelog::testing::kSpots; ++i)
+    EXPECT_TRUE(written.data.spot_shown[static_cast<std::size_t>(i)]) << "spot " << i;
+  EXPECT_NEAR(written.data.t_end, 0.004 * kRecords, 1e-12);
+  EXPECT_FALSE(written.data.shades.empty());
+}
+
+TEST(PlotData, ASpotThatNeverSawAnythingIsNotShown) {
+  TempDir dir;
+  const std::string log = dir.file("run.cglog");
+  {
+    std::vector<std::uint8_t> buffer(cyclelog::LogWriter::min_buffer_bytes());
+    cyclelog::LogWriter writer(buffer);
+    ASSERT_EQ(writer.open(log, cyclelog::testing::synthetic_header()), cyclelog::WriteStatus::kOk);
+    for (int k = 0; k < 20; ++k) {
+      cyclelog::CycleRecord record = cyclelog::testing::synthetic_record(k);
+      record.spot_status[7] = static_cast<std::uint8_t>(sensing::SpotStatus::kNothingInRange);
+      record.distance_m[9] = 0.95;  // valid, but beyond what panel (a) shows
+      ASSERT_EQ(writer.write(record), cyclelog::WriteStatus::kOk);
+    }
+    ASSERT_EQ(writer.close(), cyclelog::WriteStatus::kOk);
+  }
+  const WrittenPlotData written = plot_data_of(log);
+  ASSERT_EQ(written.rows.size(), 20u);
+  for (const auto& row : written.rows) {
+    EXPECT_EQ(row[4 + 7], "NaN");
+    EXPECT_EQ(row[4 + 9], "NaN");
+  }
+  EXPECT_FALSE(written.data.spot_shown[7]);
+  EXPECT_FALSE(written.data.spot_shown[9]);
+  EXPECT_TRUE(written.data.spot_shown[8]);
+}
+
+TEST(PlotScript, NamesTheShownSpotsByIdAndLeavesNaNInvalid) {
+  auto header = std::make_unique<cyclelog::LogHeader>(cyclelog::testing::synthetic_header());
+  PlotData data;
+  data.rows = 10;
+  data.t_end = 0.04;
+  data.spot_shown.assign(cyclelog::testing::kSpots, false);
+  data.spot_shown[0] = data.spot_shown[4] = data.spot_shown[19] = true;
+  PlotRequest request;
+  request.out_path = "out.png";
+  PlotScriptFiles files;
+  files.data = "/tmp/cycles.dat";
+  files.shades = "/tmp/levels.dat";
+  const std::string script = plot_script(request, *header, data, release_thresholds(*header), files);
+  // Columns 5.. are the spots; the legend names them by the header's ids (100 + index).
+  EXPECT_NE(script.find("using 1:5 with lines"), std::string::npos) << script;
+  EXPECT_NE(script.find("title '100'"), std::string::npos) << script;
+  EXPECT_NE(script.find("using 1:9 with lines"), std::string::npos) << script;
+  EXPECT_NE(script.find("title '104'"), std::string::npos) << script;
+  EXPECT_NE(script.find("using 1:24 with lines"), std::string::npos) << script;
+  EXPECT_NE(script.find("title '119'"), std::string::npos) << script;
+  EXPECT_EQ(script.find("using 1:6 with lines"), std::string::npos) << "spot 2 never saw anything";
+  EXPECT_EQ(script.find("title '101'"), std::string::npos) << script;
+  // Declaring NaN "missing" would make gnuplot join the line across it.
+  EXPECT_EQ(script.find("datafile missing"), std::string::npos) << script;
+
+  EXPECT_EQ(spot_label(*header, 3), "103");
+  header->spot_ids.resize(0);  // a header without ids: numbered from 1
+  EXPECT_EQ(spot_label(*header, 3), "4");
+  const std::string numbered = plot_script(request, *header, data, release_thresholds(*header), files);
+  EXPECT_NE(numbered.find("title '1'"), std::string::npos) << numbered;
+  EXPECT_NE(numbered.find("title '5'"), std::string::npos) << numbered;
+  EXPECT_NE(numbered.find("title '20'"), std::string::npos) << numbered;
+}
+
 TEST(PlotThresholds, FromTheHeaderThenTheConfigurationThenTheDefaults) {
   auto header = std::make_unique<cyclelog::LogHeader>(cyclelog::testing::synthetic_header());
   header->delta_th = 13.0;
@@ -284,23 +504,23 @@ TEST(PlotThresholds, FromTheHeaderThenTheConfigurationThenTheDefaults) {
   t = release_thresholds(*header);
   EXPECT_EQ(t.delta_th, 20.0);
   EXPECT_EQ(t.epsilon_f, 0.3);
-  EXPECT_EQ(t.epsilon, 0.15);  // the controller's default for a key the section leaves out
-  EXPECT_EQ(t.delta_th_f, 7.5);
+  EXPECT_EQ(t.epsilon, 0.096);  // the controller's default for a key the section leaves out
+  EXPECT_EQ(t.delta_th_f, 8.475);
   EXPECT_FALSE(t.defaulted);
   EXPECT_EQ(t.origin, "the recorded configuration");
 
   header->config_text.assign("robot:\n  urdf: x.urdf\n");
   t = release_thresholds(*header);
-  EXPECT_EQ(t.delta_th, 11.5);
+  EXPECT_EQ(t.delta_th, 11.81);
   EXPECT_FALSE(t.defaulted);
 
   header->config_text.assign("controller: [unbalanced");
   t = release_thresholds(*header);
   EXPECT_TRUE(t.defaulted);
-  EXPECT_EQ(t.delta_th, 11.5);
-  EXPECT_EQ(t.epsilon, 0.15);
-  EXPECT_EQ(t.delta_th_f, 7.5);
-  EXPECT_EQ(t.epsilon_f, 0.25);
+  EXPECT_EQ(t.delta_th, 11.81);
+  EXPECT_EQ(t.epsilon, 0.096);
+  EXPECT_EQ(t.delta_th_f, 8.475);
+  EXPECT_EQ(t.epsilon_f, 0.109);
   EXPECT_NE(t.origin.find("defaults"), std::string::npos);
 }
 

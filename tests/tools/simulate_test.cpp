@@ -67,6 +67,11 @@ TEST_F(SimulateCommand, PrintsTheSummaryAndTheSpeed) {
   EXPECT_NE(r.out.find("3000 cycles, 12.00 s"), std::string::npos) << r.out;
   for (const char* level : {"low", "medium", "high", "stop"}) EXPECT_NE(r.out.find(level), std::string::npos);
   EXPECT_NE(r.out.find("minimum separation"), std::string::npos);
+  EXPECT_NE(r.out.find("\n  stops by cause: "), std::string::npos) << r.out;
+  // The simulator's task clock reaches the summary: the pick-and-place task runs within 12 s.
+  EXPECT_NE(r.out.find(" s nominal ("), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\n    near      (< 0.25 m): "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\n    very near (< 0.15 m): "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("x real time"), std::string::npos);
 }
 

@@ -220,6 +220,7 @@ LogFigures read_log(const std::string& log_path) {
         previous_t_s = r.t_s;
         cycle.level = static_cast<control::DangerLevel>(r.level);
         cycle.phase = static_cast<control::TaskPhase>(r.phase);
+        cycle.task_time_s = r.task_time_s;
         cycle.e_pos_m = position_error_norm(r);
         cycle.e_ori_rad = orientation_error_norm(r);
         // The simulated cell has its truth from its first real scan on; before it (placeholder scans, all

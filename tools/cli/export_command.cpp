@@ -40,7 +40,10 @@ void write_header_row(std::ostream& out, int spots) {
   for (int j = 1; j <= 6; ++j) out << ",q" << j;
   for (int j = 1; j <= 6; ++j) out << ",qd" << j;
   for (int i = 1; i <= spots; ++i) out << ",d" << i;
-  out << ",min_sep,override,override_spot,cdf_n_spot,phase,hold,limited\n";
+  out << ",min_sep,override,override_spot,cdf_n_spot,phase,task_time,hold,limited";
+  // The fates go last so that the columns of earlier versions keep their positions up to `phase`.
+  for (int i = 1; i <= spots; ++i) out << ",fate" << i;
+  out << '\n';
 }
 
 void write_row(std::ostream& out, const cyclelog::CycleRecord& r, int spots, bool simulated, double t0) {
@@ -60,8 +63,15 @@ void write_row(std::ostream& out, const cyclelog::CycleRecord& r, int spots, boo
   if (r.override_spot >= 0) out << r.override_spot;
   out << ',';
   if (r.cdf_n_spot >= 0) out << r.cdf_n_spot;
-  out << ',' << cyclelog::phase_name(r.phase) << ',' << (r.hold ? 1 : 0) << ',' << (r.limited ? 1 : 0)
-      << '\n';
+  out << ',' << cyclelog::phase_name(r.phase) << ',' << format_double(r.task_time_s) << ','
+      << (r.hold ? 1 : 0) << ',' << (r.limited ? 1 : 0);
+  for (int i = 0; i < spots; ++i) {
+    out << ',';
+    // Empty when the record has no fate for the spot (fewer entries than the header's spots).
+    if (static_cast<std::size_t>(i) < r.fate.size())
+      out << cyclelog::fate_name(r.fate[static_cast<std::size_t>(i)]);
+  }
+  out << '\n';
 }
 
 void run_export(const ExportOptions& options) {
@@ -165,8 +175,10 @@ void add_export_command(CLI::App& app) {
       "(|orientation error|, rad), q1..q6 (rad) and qd1..qd6 (rad/s) as commanded, d1..dN (filtered spot\n"
       "distances, m; empty when nothing is in range or the spot is faulty), min_sep (the simulator's true\n"
       "separation, m; empty for real logs), override (empty or the reason), then override_spot, cdf_n_spot,\n"
-      "phase, hold, limited. Numbers are printed so that they read back exactly. A truncated log exports\n"
-      "its whole records and warns.");
+      "phase, task_time (the task trajectory's own clock, s: it advances only while the task runs),\n"
+      "hold, limited, and last fate1..fateN (what became of each spot's reading: person, cell, self, none\n"
+      "or fault). Numbers are printed so that they read back exactly. A truncated log exports its whole\n"
+      "records and warns.");
   command->callback([options] { run_export(*options); });
 }
 

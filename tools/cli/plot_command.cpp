@@ -29,17 +29,11 @@ namespace cellguard::tools {
 namespace {
 
 constexpr double kMaxPlottedDistance = 0.8;  // m: farther readings are left out of panel (a)
+constexpr double kDistanceAxisTop = 1.0;     // m: panel (a)'s axis, with room for the legend above 0.8
 
 [[noreturn]] void refuse(const std::string& message, PlotFailure failure) {
   throw PlotError(failure, message);
 }
-
-// A stretch of cycles at one danger level above low.
-struct Shade {
-  double from = 0.0;
-  double to = 0.0;
-  std::uint8_t level = 0;
-};
 
 std::string find_gnuplot() {
   const char* path = std::getenv("PATH");
@@ -88,6 +82,11 @@ std::uint32_t shade_colour(std::uint8_t level) {
   }
 }
 
+// Ten well-separated colours (matplotlib's tab10); spots past the tenth shown repeat them dashed, so that
+// each legend entry names one curve.
+constexpr std::array<const char*, 10> kSpotColours{"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
+                                                   "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
+
 class TemporaryDirectory {
  public:
   TemporaryDirectory() {
@@ -113,6 +112,117 @@ class TemporaryDirectory {
 PlotError::PlotError(PlotFailure failure, const std::string& message)
     : std::runtime_error(message), failure_(failure) {}
 
+PlotData write_plot_data(cyclelog::LogReader& reader, std::ostream& data, std::ostream& notes,
+                         const std::string& who) {
+  PlotData result;
+  const int spots = std::clamp(reader.header().spot_count, 0, static_cast<int>(cyclelog::kMaxSpots));
+  result.spot_shown.assign(static_cast<std::size_t>(spots), false);
+  double t_first = 0.0;
+  double t_last = 0.0;
+  bool shade_open = false;
+  try {
+    for (cyclelog::LogReader::Item item; (item = reader.next()) != cyclelog::LogReader::Item::kEnd;) {
+      if (item != cyclelog::LogReader::Item::kRecord) continue;
+      const cyclelog::CycleRecord& r = reader.record();
+      if (result.rows == 0) t_first = r.t_s;
+      const double t = r.t_s - t_first;
+      // A stretch lasts from its first cycle to the cycle after its last one.
+      if (shade_open) result.shades.back().to = t;
+      // The levels the panels shade by name: a level added later (the start-up wait) is not a stop.
+      const auto level = static_cast<control::DangerLevel>(r.level);
+      const bool shaded = level == control::DangerLevel::kMedium || level == control::DangerLevel::kHigh ||
+                          level == control::DangerLevel::kStop;
+      if (shaded && !(shade_open && result.shades.back().level == r.level))
+        result.shades.push_back({t, t, r.level});
+      shade_open = shaded;
+      t_last = t;
+      data << format_double(t) << ' ' << format_double(r.cdf_n) << ' '
+           << format_double(orientation_error_norm(r)) << ' ' << format_double(position_error_norm(r));
+      for (int i = 0; i < spots; ++i) {
+        double d = 0.0;
+        const bool shown = spot_distance(r, static_cast<std::size_t>(i), d) && d <= kMaxPlottedDistance;
+        data << ' ' << (shown ? format_double(d) : "NaN");
+        if (shown) result.spot_shown[static_cast<std::size_t>(i)] = true;
+      }
+      data << '\n';
+      ++result.rows;
+    }
+  } catch (const cyclelog::LogError& e) {
+    notes << who << ": warning: " << e.what() << "; plotting the " << result.rows << " records before it\n";
+  }
+  const double period = reader.header().period_s > 0.0 ? reader.header().period_s : 0.004;
+  if (shade_open) result.shades.back().to = t_last + period;
+  result.t_end = t_last + period;
+  return result;
+}
+
+std::string spot_label(const cyclelog::LogHeader& header, int index) {
+  if (index >= 0 && static_cast<std::size_t>(index) < header.spot_ids.size())
+    return std::to_string(header.spot_ids[static_cast<std::size_t>(index)]);
+  return std::to_string(index + 1);
+}
+
+std::string plot_script(const PlotRequest& options, const cyclelog::LogHeader& header, const PlotData& data,
+                        const ReleaseThresholds& thresholds, const PlotScriptFiles& files) {
+  const std::string data_path = gnuplot_quoted(files.data);
+  const std::string boxes =
+      data.shades.empty() ? ""
+                          : gnuplot_quoted(files.shades) +
+                                " using (($1+$2)/2):(1):($2-$1):3 axes x1y2 with boxes fs solid 0.6 noborder "
+                                "lc rgb variable notitle, ";
+  const double th_m = thresholds.delta_th * (1.0 - thresholds.epsilon);
+  const double th_f = thresholds.delta_th_f * (1.0 - thresholds.epsilon_f);
+
+  // NaN stays invalid data (no `set datafile missing`): a spot's line breaks where it has no reading.
+  std::ostringstream script;
+  script << "set terminal " << files.terminal << " size " << options.width << ',' << options.height
+         << (files.terminal == "pngcairo" ? " font 'sans,10'" : "") << "\n"
+         << "set output " << gnuplot_quoted(options.out_path) << "\n"
+         << "set encoding utf8\n"
+         << "set multiplot layout 4,1 margins 0.09,0.97,0.05,0.96 spacing 0,0.015"
+         << (options.title.empty() ? "" : " title " + gnuplot_quoted(options.title)) << "\n"
+         << "set xrange [0:" << format_double(data.t_end) << "]\n"
+         << "set y2range [0:1]\nunset y2tics\nset grid xtics ytics lc rgb '#dddddd'\n"
+         << "set format x ''\n"
+         // (a) spot distances. The legend (up to 10 spots a row) sits in headroom above the plotted range,
+         // so that it never hides a curve.
+         << "set key top right horizontal maxcols 10 reverse Left samplen 1.5 opaque title 'spot' left\n"
+         << "set ylabel 'spot distance (m)'\nset yrange [0:" << format_double(kDistanceAxisTop)
+         << "]\nset ytics 0, 0.1, " << format_double(kMaxPlottedDistance) << "\n"
+         << "set label 1 '(a)' at graph 0.01, graph 0.9 front\n"
+         << "plot " << boxes;
+  // Only spots that saw something in range: gnuplot warns about columns without a single value.
+  std::string distance_curves;
+  int shown = 0;
+  for (std::size_t i = 0; i < data.spot_shown.size(); ++i) {
+    if (!data.spot_shown[i]) continue;
+    const int index = static_cast<int>(i);
+    distance_curves += (distance_curves.empty() ? "" : ", ") + data_path +
+                       " using 1:" + std::to_string(5 + index) + " with lines lw 1 lc rgb '" +
+                       kSpotColours[static_cast<std::size_t>(shown) % kSpotColours.size()] + "' dt " +
+                       (static_cast<std::size_t>(shown) / kSpotColours.size() % 2 == 0 ? "1" : "2") +
+                       " title " + gnuplot_quoted(spot_label(header, index));
+    ++shown;
+  }
+  script << (distance_curves.empty() ? "NaN notitle" : distance_curves) << "\n";
+  script << "set key top right vertical maxcols auto noreverse Right samplen 4 opaque notitle\n"
+         << "set ytics autofreq\n"
+         << "set ylabel 'CDF_n'\nset yrange [0:*]\nset label 1 '(b)'\n"
+         << "plot " << boxes << data_path << " using 1:2 with lines lw 1.5 lc rgb '#1f4e9c' title 'CDF_n', "
+         << format_double(th_m) << " with lines dt 2 lw 1.5 lc rgb 'black' title "
+         << gnuplot_quoted("δ_{th}(1-ε) = " + format_double(th_m)) << ", " << format_double(th_f)
+         << " with lines dt 4 lw 1.5 lc rgb '#8a2be2' title "
+         << gnuplot_quoted("δ_{th,f}(1-ε_f) = " + format_double(th_f)) << "\n"
+         << "set ylabel '|e_{ori}| (rad)'\nset label 1 '(c)'\n"
+         << "plot " << boxes << data_path
+         << " using 1:3 with lines lw 1.5 lc rgb '#2e7d32' title '|e_{ori}|'\n"
+         << "set ylabel '|e_{pos}| (m)'\nset label 1 '(d)'\nset format x '%g'\nset xlabel 't (s)'\n"
+         << "plot " << boxes << data_path
+         << " using 1:4 with lines lw 1.5 lc rgb '#c62828' title '|e_{pos}|'\n"
+         << "unset multiplot\nset output\n";
+  return script.str();
+}
+
 PlotResult write_plot(const PlotRequest& options, std::ostream& notes, const std::string& who) {
   if (options.width < 200 || options.height < 200 || options.width > 10000 || options.height > 10000) {
     refuse("--width and --height must be in 200..10000 pixels", PlotFailure::kBadInput);
@@ -133,113 +243,34 @@ PlotResult write_plot(const PlotRequest& options, std::ostream& notes, const std
   if (thresholds.defaulted) {
     notes << who << ": note: " << thresholds.origin << '\n';
   }
-  const int spots = std::clamp(reader->header().spot_count, 0, static_cast<int>(cyclelog::kMaxSpots));
 
   TemporaryDirectory temporary;
-  const std::string data_path = temporary.file("cycles.dat");
-  const std::string shade_path = temporary.file("levels.dat");
-  std::ofstream data(data_path);
-  std::uint64_t rows = 0;
-  double t_first = 0.0;
-  double t_last = 0.0;
-  std::vector<Shade> shades;
-  std::array<bool, cyclelog::kMaxSpots> spot_shown{};
-  bool shade_open = false;
-  try {
-    for (cyclelog::LogReader::Item item; (item = reader->next()) != cyclelog::LogReader::Item::kEnd;) {
-      if (item != cyclelog::LogReader::Item::kRecord) continue;
-      const cyclelog::CycleRecord& r = reader->record();
-      if (rows == 0) t_first = r.t_s;
-      const double t = r.t_s - t_first;
-      // A stretch lasts from its first cycle to the cycle after its last one.
-      if (shade_open) shades.back().to = t;
-      const bool shaded = r.level != static_cast<std::uint8_t>(control::DangerLevel::kLow);
-      if (shaded && !(shade_open && shades.back().level == r.level)) shades.push_back({t, t, r.level});
-      shade_open = shaded;
-      t_last = t;
-      data << format_double(t) << ' ' << format_double(r.cdf_n) << ' '
-           << format_double(orientation_error_norm(r)) << ' ' << format_double(position_error_norm(r));
-      for (int i = 0; i < spots; ++i) {
-        double d = 0.0;
-        const bool shown = spot_distance(r, static_cast<std::size_t>(i), d) && d <= kMaxPlottedDistance;
-        data << ' ' << (shown ? format_double(d) : "NaN");
-        spot_shown[static_cast<std::size_t>(i)] = spot_shown[static_cast<std::size_t>(i)] || shown;
-      }
-      data << '\n';
-      ++rows;
-    }
-  } catch (const cyclelog::LogError& e) {
-    notes << who << ": warning: " << e.what() << "; plotting the " << rows << " records before it\n";
-  }
-  data.close();
+  PlotScriptFiles files;
+  files.data = temporary.file("cycles.dat");
+  files.shades = temporary.file("levels.dat");
+  std::ofstream data_file(files.data);
+  const PlotData data = write_plot_data(*reader, data_file, notes, who);
+  data_file.close();
   if (reader->truncated()) {
-    notes << who << ": warning: " << options.log_path << " is truncated; plotting its " << rows
+    notes << who << ": warning: " << options.log_path << " is truncated; plotting its " << data.rows
           << " whole records\n";
   }
-  if (rows == 0) refuse(options.log_path + ": no cycle records to plot", PlotFailure::kBadInput);
-  const double period = reader->header().period_s > 0.0 ? reader->header().period_s : 0.004;
-  if (shade_open) shades.back().to = t_last + period;
-  const double t_end = t_last + period;
+  if (data.rows == 0) refuse(options.log_path + ": no cycle records to plot", PlotFailure::kBadInput);
 
-  std::ofstream shade_file(shade_path);
-  for (const Shade& s : shades) {
+  std::ofstream shade_file(files.shades);
+  for (const PlotShade& s : data.shades) {
     shade_file << format_double(s.from) << ' ' << format_double(s.to) << ' ' << shade_colour(s.level) << '\n';
   }
   shade_file.close();
-  if (!data || !shade_file) refuse("cannot write the temporary plot data", PlotFailure::kFailed);
+  if (!data_file || !shade_file) refuse("cannot write the temporary plot data", PlotFailure::kFailed);
 
-  const std::string terminal = png_terminal(gnuplot);
-  const std::string boxes =
-      shades.empty() ? ""
-                     : gnuplot_quoted(shade_path) +
-                           " using (($1+$2)/2):(1):($2-$1):3 axes x1y2 with boxes fs solid 0.6 noborder "
-                           "lc rgb variable notitle, ";
-  const double th_m = thresholds.delta_th * (1.0 - thresholds.epsilon);
-  const double th_f = thresholds.delta_th_f * (1.0 - thresholds.epsilon_f);
-
-  std::ostringstream script;
-  script << "set terminal " << terminal << " size " << options.width << ',' << options.height
-         << (terminal == "pngcairo" ? " font 'sans,10'" : "") << "\n"
-         << "set output " << gnuplot_quoted(options.out_path) << "\n"
-         << "set encoding utf8\n"
-         << "set datafile missing 'NaN'\n"
-         << "set multiplot layout 4,1 margins 0.09,0.97,0.05,0.96 spacing 0,0.015"
-         << (options.title.empty() ? "" : " title " + gnuplot_quoted(options.title)) << "\n"
-         << "set xrange [0:" << format_double(t_end) << "]\n"
-         << "set y2range [0:1]\nunset y2tics\nset grid xtics ytics lc rgb '#dddddd'\n"
-         << "set key top right opaque\nset format x ''\n"
-         // (a) spot distances
-         << "set ylabel 'spot distance (m)'\nset yrange [0:" << kMaxPlottedDistance << "]\n"
-         << "set label 1 '(a)' at graph 0.01, graph 0.9 front\n"
-         << "plot " << boxes;
-  // Only spots that saw something in range: gnuplot warns about columns without a single value.
-  std::string distance_curves;
-  for (int i = 0; i < spots; ++i) {
-    if (!spot_shown[static_cast<std::size_t>(i)]) continue;
-    distance_curves += (distance_curves.empty() ? "" : ", ") + gnuplot_quoted(data_path) +
-                       " using 1:" + std::to_string(5 + i) + " with lines lw 1 notitle";
-  }
-  script << (distance_curves.empty() ? "NaN notitle" : distance_curves) << "\n";
-  script << "set ylabel 'CDF_n'\nset yrange [0:*]\nset label 1 '(b)'\n"
-         << "plot " << boxes << gnuplot_quoted(data_path)
-         << " using 1:2 with lines lw 1.5 lc rgb '#1f4e9c' title 'CDF_n', " << format_double(th_m)
-         << " with lines dt 2 lw 1.5 lc rgb 'black' title "
-         << gnuplot_quoted("δ_{th}(1-ε) = " + format_double(th_m)) << ", " << format_double(th_f)
-         << " with lines dt 4 lw 1.5 lc rgb '#8a2be2' title "
-         << gnuplot_quoted("δ_{th,f}(1-ε_f) = " + format_double(th_f)) << "\n"
-         << "set ylabel '|e_{ori}| (rad)'\nset label 1 '(c)'\n"
-         << "plot " << boxes << gnuplot_quoted(data_path)
-         << " using 1:3 with lines lw 1.5 lc rgb '#2e7d32' title '|e_{ori}|'\n"
-         << "set ylabel '|e_{pos}| (m)'\nset label 1 '(d)'\nset format x '%g'\nset xlabel 't (s)'\n"
-         << "plot " << boxes << gnuplot_quoted(data_path)
-         << " using 1:4 with lines lw 1.5 lc rgb '#c62828' title '|e_{pos}|'\n"
-         << "unset multiplot\nset output\n";
+  files.terminal = png_terminal(gnuplot);
+  const std::string text = plot_script(options, reader->header(), data, thresholds, files);
 
   std::error_code ignored;
   std::filesystem::remove(options.out_path, ignored);
   FILE* pipe = ::popen((shell_quoted(gnuplot) + " 2>&1").c_str(), "w");
   if (pipe == nullptr) refuse("cannot start " + gnuplot, PlotFailure::kFailed);
-  const std::string text = script.str();
   std::fwrite(text.data(), 1, text.size(), pipe);
   const int status = ::pclose(pipe);
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
@@ -251,8 +282,8 @@ PlotResult write_plot(const PlotRequest& options, std::ostream& notes, const std
   const auto size = std::filesystem::file_size(options.out_path, size_error);
   if (size_error || size == 0) refuse("gnuplot did not write " + options.out_path, PlotFailure::kFailed);
   PlotResult result;
-  result.cycles = rows;
-  result.terminal = terminal;
+  result.cycles = data.rows;
+  result.terminal = files.terminal;
   result.thresholds_origin = thresholds.defaulted ? "defaults" : thresholds.origin;
   return result;
 }
@@ -315,8 +346,8 @@ void add_plot_command(CLI::App& app) {
   command->add_option("--title", options->title, "Title above the panels");
   command->footer(
       "Panels share the time axis (s from the first record): (a) filtered spot distances up to 0.8 m,\n"
-      "(b) CDF_n with delta_th(1-epsilon) and delta_th_f(1-epsilon_f) dashed, (c) |e_ori| (rad), (d) "
-      "|e_pos|\n"
+      "one line per spot, named by its id in the legend and broken where the spot has no reading, (b)\n"
+      "CDF_n with delta_th(1-epsilon) and delta_th_f(1-epsilon_f) dashed, (c) |e_ori| (rad), (d) |e_pos|\n"
       "(m). Medium danger is shaded yellow, high red, protective stop grey. Needs gnuplot (Debian package\n"
       "gnuplot-nox).");
   command->callback([options] {

@@ -7,6 +7,7 @@
 #include <ostream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace CLI {
 class App;
@@ -14,7 +15,8 @@ class App;
 
 namespace cellguard::cyclelog {
 struct LogHeader;
-}
+class LogReader;
+}  // namespace cellguard::cyclelog
 
 namespace cellguard::tools {
 
@@ -67,6 +69,41 @@ struct ReleaseThresholds {
   std::string origin;      // where they came from, in words
   bool defaulted = false;  // neither the header nor its configuration text gave them
 };
+
+// A stretch of cycles at medium, high or stop, [from, to) in s from the first record.
+struct PlotShade {
+  double from = 0.0;
+  double to = 0.0;
+  std::uint8_t level = 0;  // control::DangerLevel
+};
+
+struct PlotData {
+  std::uint64_t rows = 0;
+  double t_end = 0.0;             // end of the last cycle, s from the first record
+  std::vector<PlotShade> shades;  // in time order
+  std::vector<bool> spot_shown;   // per spot: at least one distance in the plotted range
+};
+
+// Writes the curves' data for gnuplot, one line per cycle record of `reader` (from where it stands):
+// t (s from the first record), CDF_n, |e_ori|, |e_pos|, then the distance of each of the header's spots.
+// A spot without a reading in range, or farther than panel (a) shows, is NaN: gnuplot breaks a line at
+// such invalid data, where it would join across a value declared missing. A damaged log is written up to
+// the damage, with a warning to `notes` starting with `who`.
+PlotData write_plot_data(cyclelog::LogReader& reader, std::ostream& data, std::ostream& notes,
+                         const std::string& who);
+
+// The legend name of spot `index` (table order): its id from the header, else index + 1.
+std::string spot_label(const cyclelog::LogHeader& header, int index);
+
+struct PlotScriptFiles {
+  std::string data;    // written by write_plot_data
+  std::string shades;  // "from to colour" per shade
+  std::string terminal = "pngcairo";
+};
+
+// The gnuplot script that draws `data` into request.out_path.
+std::string plot_script(const PlotRequest& request, const cyclelog::LogHeader& header, const PlotData& data,
+                        const ReleaseThresholds& thresholds, const PlotScriptFiles& files);
 
 // From the header's threshold fields when they are set, else from the `controller:` section of the
 // recorded configuration text (its defaults for keys it leaves out), else, when that text does not parse,

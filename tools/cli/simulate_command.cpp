@@ -45,6 +45,7 @@ sim::CycleFigures figures_of(const sim::CycleTrace& trace, double period_s) {
   figures.e_pos_m = out.e_pos.norm();
   figures.e_ori_rad = out.e_ori.norm();
   figures.min_separation_m = trace.min_separation_m;
+  figures.task_time_s = out.task_time_s;
   figures.override_reason = out.override_reason;
   figures.limited = out.limited;
   return figures;

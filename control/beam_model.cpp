@@ -1,0 +1,82 @@
+#include "control/beam_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace cellguard::control {
+namespace {
+
+struct Hit {
+  double range = kNoHit;
+  BeamTarget target = BeamTarget::kNothing;
+};
+
+Hit cast_ray(const RobotModel& robot, std::span<const ConvexPolytope> obstacles, const KinematicsData& data,
+             const Spot& spot, const Vector3& spot_position_in_frame, const Ray& ray,
+             double max_range) noexcept {
+  Hit best;
+  best.range = max_range;
+  for (const Capsule& capsule : robot.capsules) {
+    // The host's own surface, as the simulated cell and the physics have it (see kHostCapsuleTolerance).
+    if (capsule.frame == spot.frame && distance_to_segment(spot_position_in_frame, capsule.a, capsule.b) <=
+                                           capsule.radius + kHostCapsuleTolerance) {
+      continue;
+    }
+    const Transform& frame = data.frame[capsule.frame];
+    const double t = ray_capsule(ray, frame * capsule.a, frame * capsule.b, capsule.radius);
+    // The link capsules are a conservative envelope: a spot near a joint can lie inside a neighbouring
+    // link's capsule without touching the link, and a ray starting inside one does not see it.
+    if (t > 0.0 && t < best.range) best = {t, BeamTarget::kRobot};
+  }
+  for (const ConvexPolytope& obstacle : obstacles) {
+    const double t = ray_halfspaces(ray, obstacle.planes);
+    if (t < best.range) best = {t, BeamTarget::kObstacle};
+  }
+  if (best.target == BeamTarget::kNothing) best.range = kNoHit;
+  return best;
+}
+
+}  // namespace
+
+BeamTarget ExpectedBeam::target_near(double distance) const noexcept {
+  BeamTarget best = BeamTarget::kNothing;
+  double best_gap = kNoHit;
+  for (int r = 0; r < kBeamRays; ++r) {
+    if (target[r] == BeamTarget::kNothing) continue;
+    const double gap = std::abs(range[r] - distance);
+    if (gap < best_gap) {
+      best_gap = gap;
+      best = target[r];
+    }
+  }
+  return best;
+}
+
+ExpectedBeam expect_beam(const RobotModel& robot, std::span<const ConvexPolytope> obstacles,
+                         const KinematicsData& data, const Spot& spot, const BeamParams& params) noexcept {
+  const Matrix3 axes = data.frame[spot.frame].linear() * spot.frame_to_spot.linear();
+  const double s = std::sin(params.half_angle_rad);
+  const double c = std::cos(params.half_angle_rad);
+  const std::array<Vector3, kBeamRays> local{Vector3(0.0, 0.0, 1.0), Vector3(s, 0.0, c), Vector3(-s, 0.0, c),
+                                             Vector3(0.0, s, c), Vector3(0.0, -s, c)};
+  Ray ray;
+  ray.origin = spot_origin(data, spot);
+  const Vector3 in_frame = spot.frame_to_spot.translation();
+
+  ExpectedBeam beam;
+  beam.farthest_m = 0.0;
+  for (int r = 0; r < kBeamRays; ++r) {
+    ray.direction = axes * local[r];
+    const Hit hit = cast_ray(robot, obstacles, data, spot, in_frame, ray, params.cast_range_m);
+    beam.range[r] = hit.range;
+    beam.target[r] = hit.target;
+    if (hit.range < beam.nearest_m) {
+      beam.nearest_m = hit.range;
+      beam.nearest_target = hit.target;
+    }
+    beam.farthest_m = std::max(beam.farthest_m, hit.range);
+  }
+  return beam;
+}
+
+}  // namespace cellguard::control

@@ -1,0 +1,49 @@
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+
+#include "control/kinematics.hpp"
+#include "control/point_filters.hpp"
+#include "control/ray_cast.hpp"
+#include "control/robot_model.hpp"
+#include "control/spot_geometry.hpp"
+
+// The cell model's expectation of what each spot sees (DESIGN.md section 5): every cycle each spot's beam
+// is cast, from the current kinematics, against the robot's own envelopes (all but the spot's host) and
+// the known obstacles. A reading about the expected range is the cell; a shorter one is an intruder.
+namespace cellguard::control {
+
+// A spot sitting on (or within this of) a capsule of its own link does not see that capsule: its beam
+// starts on the surface and leaves it, and a convex solid cannot be hit again from there.
+inline constexpr double kHostCapsuleTolerance = 0.02;
+
+// The beam is cast as a cone of rays: the axis and four rays tilted by the half angle around the spot's
+// x and y axes. The cone covers the width of the Sharp's beam and the tolerance of the spot's mounting, so
+// that a beam straddling a table edge expects both the edge and what lies beyond it.
+inline constexpr int kBeamRays = 5;
+
+enum class BeamTarget : std::uint8_t { kNothing, kRobot, kObstacle };
+
+struct BeamParams {
+  double half_angle_rad = 0.03;  // cone half angle (beam width plus mounting tolerance)
+  double cast_range_m = 1.5;     // beyond this nothing is expected (the sensor's own limit)
+};
+
+struct ExpectedBeam {
+  std::array<double, kBeamRays> range{};       // first hit of each ray (kNoHit: nothing within range)
+  std::array<BeamTarget, kBeamRays> target{};  // what that ray meets
+  double nearest_m = kNoHit;                   // min over the rays
+  BeamTarget nearest_target = BeamTarget::kNothing;
+  double farthest_m = kNoHit;  // max over the rays; kNoHit when any ray meets nothing
+
+  // The target of the ray whose expected range is nearest to `distance` (kNothing when no ray hits).
+  BeamTarget target_near(double distance) const noexcept;
+};
+
+// Casts spot `spot`'s beam at the state in `data`. Allocation-free.
+ExpectedBeam expect_beam(const RobotModel& robot, std::span<const ConvexPolytope> obstacles,
+                         const KinematicsData& data, const Spot& spot, const BeamParams& params) noexcept;
+
+}  // namespace cellguard::control

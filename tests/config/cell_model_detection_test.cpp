@@ -1,0 +1,284 @@
+// The cell model's classification of readings (DESIGN.md section 5): each rule with a beam cast against the
+// model of config/cellguard.yaml, and the rules themselves on hand-built expected beams.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "control/beam_model.hpp"
+#include "control/detection.hpp"
+#include "control/kinematics.hpp"
+#include "daemon/config/cell_config.hpp"
+
+namespace cellguard::control {
+namespace {
+
+DetectionParams model_params() {
+  DetectionParams params;
+  params.mode = DetectionMode::kModel;
+  return params;
+}
+
+// A beam whose five rays all meet `target` at `range`.
+ExpectedBeam uniform_beam(double range, BeamTarget target) {
+  ExpectedBeam beam;
+  beam.range.fill(range);
+  beam.target.fill(target);
+  beam.nearest_m = range;
+  beam.nearest_target = target;
+  beam.farthest_m = range;
+  return beam;
+}
+
+ExpectedBeam free_beam() { return uniform_beam(kNoHit, BeamTarget::kNothing); }
+
+SpotDistance valid(double d, double sigma = 0.005) { return {ReadingKind::kValid, d, sigma}; }
+
+TEST(ReadingRules, AReadingOnAFreeBeamIsAPerson) {
+  const ReadingVerdict v = classify_reading(model_params(), valid(0.55), free_beam(), PointFate::kNoReading);
+  EXPECT_EQ(v.fate, PointFate::kCounted);
+  EXPECT_EQ(v.distance, 0.55);
+  EXPECT_FALSE(v.forced);
+}
+
+TEST(ReadingRules, AboutTheExpectedRangeIsTheCellAndShorterIsAPerson) {
+  const DetectionParams params = model_params();
+  const double sigma = 0.01;
+  const double margin = explained_margin(params, sigma);
+  EXPECT_NEAR(margin, 3.0 * std::sqrt(0.01 * 0.01 + 0.01 * 0.01), 1e-15);
+  const ExpectedBeam table = uniform_beam(0.60, BeamTarget::kObstacle);
+  for (double d : {0.60 - 0.99 * margin, 0.60, 0.60 + 0.99 * margin}) {
+    EXPECT_EQ(classify_reading(params, valid(d, sigma), table, PointFate::kKnownObstacle).fate,
+              PointFate::kKnownObstacle)
+        << d;
+  }
+  EXPECT_EQ(
+      classify_reading(params, valid(0.60 - 1.01 * margin, sigma), table, PointFate::kKnownObstacle).fate,
+      PointFate::kCounted);
+  // The robot's own link explains a reading the same way.
+  EXPECT_EQ(
+      classify_reading(params, valid(0.45, sigma), uniform_beam(0.45, BeamTarget::kRobot), PointFate::kSelf)
+          .fate,
+      PointFate::kSelf);
+}
+
+TEST(ReadingRules, TheMarginGrowsWithTheReadingsUncertainty) {
+  const DetectionParams params = model_params();
+  const ExpectedBeam table = uniform_beam(0.70, BeamTarget::kObstacle);
+  // 5 cm short: a person for a precise reading, the table for a noisy one (far readings are less certain).
+  EXPECT_EQ(classify_reading(params, valid(0.65, 0.003), table, PointFate::kKnownObstacle).fate,
+            PointFate::kCounted);
+  EXPECT_EQ(classify_reading(params, valid(0.65, 0.02), table, PointFate::kKnownObstacle).fate,
+            PointFate::kKnownObstacle);
+}
+
+TEST(ReadingRules, BeyondAFixtureIsUnexplainedAndCounts) {
+  // A hand inside a fixture's (solid) hull reads farther than the hull's surface: not the cell.
+  const ReadingVerdict v = classify_reading(
+      model_params(), valid(0.50), uniform_beam(0.40, BeamTarget::kObstacle), PointFate::kKnownObstacle);
+  EXPECT_EQ(v.fate, PointFate::kCounted);
+  EXPECT_EQ(v.distance, 0.50);
+}
+
+TEST(ReadingRules, BeyondTheRobotItselfIsOccluded) {
+  const ReadingVerdict v =
+      classify_reading(model_params(), valid(0.60), uniform_beam(0.35, BeamTarget::kRobot), PointFate::kSelf);
+  EXPECT_EQ(v.fate, PointFate::kOccluded);
+}
+
+TEST(ReadingRules, ABeamTheRobotBlocksInsideTheMinimumRangeIsOccludedWhateverItReads) {
+  // A link 4 cm in front of the spot reads like 0.45 m (fold-back alias), or like the fold-back zone.
+  const ExpectedBeam blocked = uniform_beam(0.04, BeamTarget::kRobot);
+  const DetectionParams params = model_params();
+  for (const SpotDistance& r : {valid(0.45), SpotDistance{ReadingKind::kMinimumRange, 0.20, 0.005},
+                                SpotDistance{ReadingKind::kImplausibleJump, 0.70, 0.02}}) {
+    const ReadingVerdict v = classify_reading(params, r, blocked, PointFate::kCounted);
+    EXPECT_EQ(v.fate, PointFate::kOccluded);
+    EXPECT_FALSE(v.forced);
+  }
+  // A fixture inside the minimum range is the cell.
+  EXPECT_EQ(
+      classify_reading(params, valid(0.45), uniform_beam(0.05, BeamTarget::kObstacle), PointFate::kCounted)
+          .fate,
+      PointFate::kKnownObstacle);
+}
+
+TEST(ReadingRules, AnUnexplainedFoldBackCountsAtDmin) {
+  const DetectionParams params = model_params();
+  for (const ExpectedBeam& beam : {free_beam(), uniform_beam(0.6, BeamTarget::kObstacle)}) {
+    const ReadingVerdict v =
+        classify_reading(params, {ReadingKind::kMinimumRange, 0.20, 0.005}, beam, PointFate::kNoReading);
+    EXPECT_EQ(v.fate, PointFate::kCounted);
+    EXPECT_TRUE(v.forced);
+    EXPECT_EQ(v.distance, params.d_min);
+    // A valid reading below d_min too.
+    const ReadingVerdict below = classify_reading(params, valid(0.12), beam, PointFate::kNoReading);
+    EXPECT_TRUE(below.forced);
+    EXPECT_EQ(below.distance, params.d_min);
+  }
+}
+
+TEST(ReadingRules, AJumpIsTheCellOnlyWhenTheModelExplainsBothSides) {
+  const DetectionParams params = model_params();
+  const ExpectedBeam floor = uniform_beam(0.75, BeamTarget::kObstacle);
+  const SpotDistance jump{ReadingKind::kImplausibleJump, 0.75, 0.02};
+  // From the table's edge onto the floor: the expected range jumped too.
+  EXPECT_EQ(classify_reading(params, jump, floor, PointFate::kKnownObstacle).fate, PointFate::kKnownObstacle);
+  // From a person: may be a body that came inside the fold-back zone.
+  const ReadingVerdict from_person = classify_reading(params, jump, floor, PointFate::kCounted);
+  EXPECT_EQ(from_person.fate, PointFate::kCounted);
+  EXPECT_TRUE(from_person.forced);
+  // To a distance the model does not expect.
+  const ReadingVerdict unexplained =
+      classify_reading(params, {ReadingKind::kImplausibleJump, 0.50, 0.01}, floor, PointFate::kKnownObstacle);
+  EXPECT_TRUE(unexplained.forced);
+}
+
+TEST(ReadingRules, FaultsAndNothingInRangeKeepTheirMeaning) {
+  const DetectionParams params = model_params();
+  EXPECT_EQ(
+      classify_reading(params, {ReadingKind::kFault, 0.0, 0.0}, free_beam(), PointFate::kNoReading).fate,
+      PointFate::kFault);
+  EXPECT_EQ(classify_reading(params, valid(std::nan("")), free_beam(), PointFate::kNoReading).fate,
+            PointFate::kFault);
+  EXPECT_EQ(classify_reading(params, {ReadingKind::kNothingInRange, 0.9, 0.05},
+                             uniform_beam(0.5, BeamTarget::kObstacle), PointFate::kKnownObstacle)
+                .fate,
+            PointFate::kNoReading);
+}
+
+// The same rules with beams cast against the IRB 140 model and the cell of config/cellguard.yaml.
+class CellModelDetection : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    config_ = config::load_cell_config(std::string(CELLGUARD_SOURCE_DIR) + "/config/cellguard.yaml");
+    ASSERT_EQ(cell().detection.mode, DetectionMode::kModel);
+    readings_.assign(cell().spots.spots.size(), SpotDistance{ReadingKind::kNothingInRange, 0.9, 0.05});
+  }
+  const CellModel& cell() const { return config_.cell; }
+  void pose(const JointVector& q) {
+    update_kinematics(cell().robot, q, JointVector::Zero(), data_);
+    update_wire_segments(cell().wire, data_, segments_);
+  }
+  ExpectedBeam beam(int i) const {
+    return expect_beam(cell().robot, cell().obstacles, data_, cell().spots.spots[i], cell().detection.beam);
+  }
+  DetectionResult evaluate() {
+    DetectionResult result;
+    evaluate_detections(cell(), data_, segments_, readings_, memory_, result);
+    return result;
+  }
+  // The first spot whose whole beam meets `target` between the given ranges (kNothing: meets nothing).
+  int find_spot(BeamTarget target, double min_range, double max_range) const {
+    for (std::size_t i = 0; i < cell().spots.spots.size(); ++i) {
+      const ExpectedBeam b = beam(static_cast<int>(i));
+      const bool all_on_target =
+          std::all_of(b.target.begin(), b.target.end(), [&](BeamTarget t) { return t == target; });
+      if (!all_on_target) continue;
+      if (target == BeamTarget::kNothing || (b.nearest_m >= min_range && b.farthest_m <= max_range)) {
+        return static_cast<int>(i);
+      }
+    }
+    return -1;
+  }
+  // Searches a grid of arm poses for one in which a spot's whole beam meets `target` between the given
+  // ranges; leaves the model in that pose.
+  int find_view(BeamTarget target, double min_range, double max_range) {
+    for (double q2 = -1.0; q2 <= 1.5; q2 += 0.25) {
+      for (double q3 = -3.5; q3 <= 1.0; q3 += 0.25) {
+        for (double q5 = -2.0; q5 <= 2.0; q5 += 0.5) {
+          JointVector q;
+          q << 0.0, q2, q3, 0.0, q5, 0.0;
+          pose(q);
+          const int i = find_spot(target, min_range, max_range);
+          if (i >= 0) return i;
+        }
+      }
+    }
+    return -1;
+  }
+
+  config::CellConfig config_;
+  KinematicsData data_;
+  WireSegments segments_;
+  SpotMemory memory_;
+  std::vector<SpotDistance> readings_;
+};
+
+TEST_F(CellModelDetection, TheFloorAndTheTablesAreTheCellAndAReadingInFrontOfThemAPerson) {
+  const int i = find_view(BeamTarget::kObstacle, 0.30, 0.75);
+  ASSERT_GE(i, 0) << "no pose in which a spot looks at the floor or a table";
+  const double expected = beam(i).range[0];
+  readings_[i] = {ReadingKind::kValid, expected + 0.011, 0.006};  // noise just above the old 1 cm tolerance
+  EXPECT_EQ(evaluate().fate[i], PointFate::kKnownObstacle);
+  readings_[i] = {ReadingKind::kValid, expected - 0.12, 0.006};  // a hand above the fixture
+  const DetectionResult r = evaluate();
+  EXPECT_EQ(r.fate[i], PointFate::kCounted);
+  EXPECT_EQ(r.count, 1);
+  EXPECT_GT(r.cdf_n, 0.0);
+}
+
+TEST_F(CellModelDetection, ASpotLookingAtItsOwnRobotSeesItselfAndIsOccludedBehindIt) {
+  const int i = find_view(BeamTarget::kRobot, 0.30, 0.70);
+  ASSERT_GE(i, 0) << "no pose in which a spot sees the robot";
+  const double expected = beam(i).range[0];
+  readings_[i] = {ReadingKind::kValid, expected, 0.005};
+  EXPECT_EQ(evaluate().fate[i], PointFate::kSelf);
+  readings_[i] = {ReadingKind::kValid, expected + 0.2, 0.005};
+  const DetectionResult behind = evaluate();
+  EXPECT_EQ(behind.fate[i], PointFate::kOccluded);
+  EXPECT_EQ(behind.occluded, 1);
+  EXPECT_EQ(behind.count, 0);
+  readings_[i] = {ReadingKind::kValid, expected - 0.1, 0.005};
+  EXPECT_EQ(evaluate().fate[i], PointFate::kCounted);
+}
+
+TEST_F(CellModelDetection, AFoldBackOnAFreeBeamCountsAtDminAndNamesTheSpot) {
+  JointVector q;
+  q << 0.0, 0.0, 0.0, 0.0, 0.0, 0.0;
+  pose(q);
+  const int i = find_spot(BeamTarget::kNothing, kNoHit, kNoHit);
+  ASSERT_GE(i, 0);
+  readings_[i] = {ReadingKind::kMinimumRange, cell().detection.d_min, 0.005};
+  const DetectionResult r = evaluate();
+  EXPECT_EQ(r.fate[i], PointFate::kCounted);
+  EXPECT_EQ(r.forced_spot, i);
+  ASSERT_EQ(r.count, 1);
+  EXPECT_TRUE(r.point[0].forced);
+}
+
+TEST_F(CellModelDetection, TheSpotMemoryExplainsAJumpOffAnEdgeButNotAwayFromAPerson) {
+  const int i = find_view(BeamTarget::kObstacle, 0.30, 0.75);
+  ASSERT_GE(i, 0);
+  const double expected = beam(i).range[0];
+  readings_[i] = {ReadingKind::kValid, expected, 0.006};
+  evaluate();  // the cell: remembered
+  readings_[i] = {ReadingKind::kImplausibleJump, expected, 0.006};
+  EXPECT_EQ(evaluate().fate[i], PointFate::kKnownObstacle);
+  readings_[i] = {ReadingKind::kValid, expected - 0.15, 0.006};
+  evaluate();  // a person: remembered
+  readings_[i] = {ReadingKind::kImplausibleJump, expected, 0.006};
+  const DetectionResult r = evaluate();
+  EXPECT_EQ(r.fate[i], PointFate::kCounted);
+  EXPECT_EQ(r.forced_spot, i);
+}
+
+TEST_F(CellModelDetection, PaperModeKeepsThePointFilter) {
+  config_.cell.detection.mode = DetectionMode::kPaper;
+  const int i = find_view(BeamTarget::kRobot, 0.30, 0.70);
+  ASSERT_GE(i, 0);
+  // Behind the robot: the model calls it occluded, the paper's filter counts the point (it is off the robot).
+  readings_[i] = {ReadingKind::kValid, beam(i).range[0] + 0.3, 0.005};
+  const DetectionResult r = evaluate();
+  const Vector3 p = reconstruct_point(data_, cell().spots.spots[i], beam(i).range[0] + 0.3);
+  const bool on_fixture = std::any_of(cell().obstacles.begin(), cell().obstacles.end(),
+                                      [&](const ConvexPolytope& o) { return contains(o, p, 0.01); });
+  if (!on_robot(cell().robot, data_, p, cell().detection.self_margin) && !on_fixture) {
+    EXPECT_EQ(r.fate[i], PointFate::kCounted);
+  } else {
+    EXPECT_NE(r.fate[i], PointFate::kOccluded);
+  }
+}
+
+}  // namespace
+}  // namespace cellguard::control
