@@ -17,9 +17,18 @@ danger_field:
   kinetic_gain: 1.0            #                         KDF = |v| (1 + cos) / d^2
 
 detection:
-  d_min: 0.20                  # readings below this (and fold-back readings) always count, at d_min
-  self_margin: 0.03            # points within this of the robot's capsules are self-detections
-  obstacle_tolerance: 0.01     # points within this of a known obstacle's hull belong to it
+  d_min: 0.20                  # readings below this (and fold-back readings) count at d_min unless the cell
+                               # model expects the robot or a fixture there
+  max_range: 0.80              # beyond it a reading is "nothing in range" (the paper used 20-80 cm)
+  mode: model                  # model: each beam cast against the robot and the obstacles (docs/sensing.md);
+                               # paper: the paper's point filter (self_margin, obstacle_tolerance)
+  k_sigma: 3.0                 # a reading within k_sigma * sqrt(sigma^2 + model_sigma^2) of the expected range
+  model_sigma: 0.01            # m: the model's own uncertainty (spot poses, fixture positions)
+  beam_half_angle: 0.03        # rad: the cone cast around each spot's axis (beam width, mounting tolerance)
+  range_noise_v: 0.005         # V: noise left after the median of three, mapped through the table's slope
+  calibration_error: 0.02      # relative error of a spot's calibration table
+  self_margin: 0.03            # paper mode: points within this of the robot's capsules are self-detections
+  obstacle_tolerance: 0.01     # paper mode: points within this of a known obstacle's hull belong to it
 
 spots: spots/irb140-20.yaml
 
@@ -85,9 +94,14 @@ controller:
   # Evasion (14)-(16): diagonal virtual mass and damping, one number for all joints or a list of six.
   mass: [2.0, 2.0, 2.0, 0.2, 0.2, 0.2]      # M/D = 0.1 s: a first-order response per joint
   damping: [20.0, 20.0, 20.0, 2.0, 2.0, 2.0]
+  # Where evasion may take the arm: kept this far (rad) from the joint limits, and no farther from the
+  # configuration the task had when it was last fully held (rad, per joint or one for all).
+  evasion_joint_margin: 0.1
+  evasion_max_offset: 0.6
   # Task release on CDF_n (19)(21): the orientation is released between delta_th_f (1 -/+ epsilon_f), the
   # position between delta_th (1 -/+ epsilon); delta_th_f (1 + epsilon_f) must not exceed delta_th (1 - epsilon).
   cdf_release: 0.3            # s: CDF_n falls no faster than exp(-t / 0.3 s); rises count at once
+  level_hysteresis: 0.1       # a level is left only once the measured CDF_n is 10 % below the held one
   thresholds: thresholds/derived.yaml   # delta_th, epsilon, delta_th_f, epsilon_f, derived from reference
                                         # situations on this field (docs/controller.md); paper: thresholds/paper.yaml
   # Prioritised CLIK (20)(22): rows of the tool Jacobian by name (x y z rx ry rz) and their gains (1/s).
@@ -108,3 +122,4 @@ controller:
   robot_stale: 0.008           # s, hold the reference when the robot state is older
   max_consecutive_overruns: 3
   stop_clear: 1.0              # s a cleared cause must stay clear before the robot resumes
+  ready_frames: 5              # start-up: nothing moves before this many good sensor frames in a row

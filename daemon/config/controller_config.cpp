@@ -107,7 +107,10 @@ control::ControllerParams read_controller_params(const YamlNode& c) {
   c.expect_keys({"period",
                  "mass",
                  "damping",
+                 "evasion_joint_margin",
+                 "evasion_max_offset",
                  "cdf_release",
+                 "level_hysteresis",
                  "thresholds",
                  "delta_th",
                  "epsilon",
@@ -126,14 +129,20 @@ control::ControllerParams read_controller_params(const YamlNode& c) {
                  "sensor_stale",
                  "robot_stale",
                  "max_consecutive_overruns",
-                 "stop_clear"});
+                 "stop_clear",
+                 "ready_frames"});
   control::ControllerParams p;
   if (c.has("period")) p.period_s = c["period"].as_double_in(0.0005, 0.1);
 
   if (c.has("mass")) p.mass = read_per_joint_positive(c["mass"]);
   if (c.has("damping")) p.damping = read_per_joint_positive(c["damping"]);
 
+  if (c.has("evasion_joint_margin"))
+    p.evasion_joint_margin = c["evasion_joint_margin"].as_double_in(0.0, 1.0);
+  if (c.has("evasion_max_offset")) p.evasion_max_offset = read_per_joint_positive(c["evasion_max_offset"]);
+
   if (c.has("cdf_release")) p.cdf_release_s = c["cdf_release"].as_double_in(0.0, 10.0);
+  if (c.has("level_hysteresis")) p.level_hysteresis = c["level_hysteresis"].as_double_in(0.0, 1.0);
   // The thresholds come from the section itself or from the thresholds file; errors name that file.
   const YamlNode t = c.has("thresholds") ? load_thresholds_file(c) : c;
   if (t.has("delta_th")) p.delta_th = read_positive(t["delta_th"]);
@@ -190,6 +199,7 @@ control::ControllerParams read_controller_params(const YamlNode& c) {
     p.max_consecutive_overruns = c["max_consecutive_overruns"].as_int_in(1, 1000);
   }
   if (c.has("stop_clear")) p.stop_clear_s = c["stop_clear"].as_double_in(0.0, 60.0);
+  if (c.has("ready_frames")) p.ready_frames = c["ready_frames"].as_int_in(1, 1000);
   return p;
 }
 

@@ -114,6 +114,20 @@ TEST_F(ConfigVariant, UnknownKeyNamesFileLineAndKey) {
   EXPECT_NE(message.find("danger_field.static_gian: unknown key"), std::string::npos) << message;
 }
 
+TEST_F(ConfigVariant, DetectionModeAndUncertaintyKeys) {
+  const CellConfig defaults = load_cell_config(kConfig);
+  EXPECT_EQ(defaults.cell.detection.mode, control::DetectionMode::kModel);
+  EXPECT_EQ(defaults.cell.detection.k_sigma, 3.0);
+  EXPECT_EQ(defaults.cell.detection.max_range, 0.80);
+  EXPECT_EQ(defaults.cell.detection.beam.half_angle_rad, 0.03);
+  EXPECT_EQ(load_variant("  mode: model ", "  mode: paper "), "");
+  const std::string bad = load_variant("  mode: paper ", "  mode: magic ");
+  EXPECT_NE(bad.find("detection.mode: must be model or paper, not 'magic'"), std::string::npos) << bad;
+  load_variant("  mode: magic ", "  mode: model ");
+  const std::string range = load_variant("  max_range: 0.80 ", "  max_range: 0.15 ");
+  EXPECT_NE(range.find("max_range must be larger than d_min"), std::string::npos) << range;
+}
+
 TEST_F(ConfigVariant, OutOfRangeValueNamesTheKeyAndLine) {
   const std::string text = read_file(kConfig);
   const std::string needle = "  d_min: 0.20";

@@ -24,6 +24,20 @@ control::ControllerParams params_from(const std::string& name, const std::string
   return load_controller_params(write_yaml(name, "controller:\n" + body));
 }
 
+TEST(ControllerConfig, StartUpHysteresisAndEvasionBoundKeys) {
+  const control::ControllerParams p =
+      params_from("keys.yaml",
+                  "  ready_frames: 7\n  level_hysteresis: 0.2\n  evasion_joint_margin: 0.05\n"
+                  "  evasion_max_offset: [0.5, 0.5, 0.4, 1.0, 1.0, 1.5]\n");
+  EXPECT_EQ(p.ready_frames, 7);
+  EXPECT_EQ(p.level_hysteresis, 0.2);
+  EXPECT_EQ(p.evasion_joint_margin, 0.05);
+  EXPECT_EQ(p.evasion_max_offset[2], 0.4);
+  EXPECT_EQ(p.evasion_max_offset[5], 1.5);
+  EXPECT_THROW(params_from("bad.yaml", "  ready_frames: 0\n"), ConfigError);
+  EXPECT_THROW(params_from("bad.yaml", "  evasion_max_offset: -0.1\n"), ConfigError);
+}
+
 TEST(ControllerConfig, ShippedSectionHoldsTheDefaults) {
   const control::ControllerParams loaded = load_controller_params(kCellConfig);
   const control::ControllerParams defaults;
