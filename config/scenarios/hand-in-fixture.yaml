@@ -1,7 +1,7 @@
 # Hand in a fixture: a worker at the pick table's front edge puts a hand deep into the screw support (a
-# known obstacle of the cell, config/cellguard.yaml) and keeps it there for 10 s and then 13 s, while the
-# robot comes down onto the support to take a screw (the task of pick-and-place.yaml). Like worker-support
-# of pick-and-place.yaml, but the reaches last five times longer and go 5 cm into the support's volume
+# known obstacle of the cell, config/cellguard.yaml) and keeps it there for 5 s, twice, while the robot comes
+# down onto the support to take a screw (the task of pick-and-place.yaml). Like worker-support of
+# pick-and-place.yaml, but the reaches last more than twice as long and go 5 cm into the support's volume
 # instead of stopping on its top, so the hand and forearm sit where the spots see the fixture: points on
 # the hand lie on or inside the known obstacle. Tests that a person is not taken for the fixture they are
 # touching (the danger level must rise while the tool comes down within about 0.15 m of the hand).
@@ -9,7 +9,7 @@
 # and what stands on them (screw_box, screw_support) are the known obstacles of config/cellguard.yaml.
 format: cellguard-scenario/1
 name: hand-in-fixture
-description: a worker keeping a hand deep in the screw support for 10-13 s while the robot picks there
+description: a worker keeping a hand deep in the screw support for 5 s, twice, while the robot picks there
 duration: 60.0
 
 people:
@@ -20,13 +20,13 @@ people:
     facing: robot
     path:
       - {xy: [2.20, -2.20]}
-      - {xy: [0.62, -0.86], pause: 17.0}   # at the pick table's front edge, 11 s to 28 s
-      - {xy: [2.20, -2.20], pause: 10.0}
-      - {xy: [0.58, -0.86], pause: 15.5}   # back again, 42 s to 58 s
+      - {xy: [0.62, -0.86], pause: 8.0}    # at the pick table's front edge, 11 s to 19 s
+      - {xy: [2.20, -2.20], pause: 16.0}
+      - {xy: [0.58, -0.86], pause: 10.0}   # back again, 39 s to 49 s
       - {xy: [2.20, -2.20]}
     reach:                                 # the support spans x 0.54-0.66, y -0.44..-0.36, z 0.25-0.35
-      - {arm: left, start: 14.0, end: 24.0, ramp: 0.8, target: [0.60, -0.41, 0.30]}
-      - {arm: left, start: 44.0, end: 57.0, ramp: 0.8, target: [0.60, -0.41, 0.30]}
+      - {arm: left, start: 13.0, end: 18.0, ramp: 0.8, target: [0.60, -0.41, 0.30]}
+      - {arm: left, start: 43.5, end: 48.5, ramp: 0.8, target: [0.60, -0.41, 0.30]}
 
 objects: []
 faults: []

@@ -76,9 +76,9 @@ TEST_F(Detection, AValidReadingEntersTheFieldAndItsLinkSum) {
 }
 
 TEST_F(Detection, LinkSumsAddThePointsOfEachLinkAndCdfNIsTheMaximum) {
-  const int a = spot_index(3);   // link_2
-  const int b = spot_index(5);   // link_2
-  const int c = spot_index(15);  // link_3
+  const int a = spot_index(3);  // link_2
+  const int b = spot_index(5);  // link_2
+  const int c = spot_index(9);  // link_3
   readings_[a] = {ReadingKind::kValid, 0.5};
   readings_[b] = {ReadingKind::kValid, 0.3};
   readings_[c] = {ReadingKind::kValid, 0.6};
@@ -112,27 +112,29 @@ TEST_F(Detection, PointsOnKnownObstaclesAreDropped) {
 }
 
 TEST_F(Detection, PointsOnTheRobotItselfAreDropped) {
-  // Straight down from the forearm onto the upper arm is not possible here; instead place the arm so that
-  // a spot on link_4 looks at link_2 and read exactly that distance.
-  JointVector q;
-  q << 0.0, 0.0, -2.6, 0.0, 0.0, 0.0;  // forearm folded back over the upper arm
-  update_kinematics(cell().robot, q, JointVector::Zero(), data_);
-  update_wire_segments(cell().wire, data_, segments_);
+  // Place the arm so that a spot looks at another part of the robot and read exactly that distance.
   int chosen = -1;
   double distance = 0.0;
-  for (std::size_t i = 0; i < cell().spots.spots.size() && chosen < 0; ++i) {
-    const Spot& spot = cell().spots.spots[i];
-    if (spot.frame != 4 && spot.frame != 3) continue;
-    for (double d = 0.21; d < 0.8; d += 0.005) {
-      const Vector3 p = reconstruct_point(data_, spot, d);
-      if (on_robot(cell().robot, data_, p, 0.0)) {
-        chosen = static_cast<int>(i);
-        distance = d;
-        break;
+  // Search arm poses until a spot's reading of some distance ends on the robot's own capsules.
+  for (double q3 = -3.4; q3 <= 1.0 && chosen < 0; q3 += 0.2) {
+    for (double q5 = -2.0; q5 <= 2.0 && chosen < 0; q5 += 0.5) {
+      JointVector q;
+      q << 0.0, 0.3, q3, 0.0, q5, 0.0;
+      update_kinematics(cell().robot, q, JointVector::Zero(), data_);
+      update_wire_segments(cell().wire, data_, segments_);
+      for (std::size_t i = 0; i < cell().spots.spots.size() && chosen < 0; ++i) {
+        for (double d = 0.25; d < 0.8; d += 0.005) {
+          const Vector3 p = reconstruct_point(data_, cell().spots.spots[i], d);
+          if (on_robot(cell().robot, data_, p, 0.0)) {
+            chosen = static_cast<int>(i);
+            distance = d;
+            break;
+          }
+        }
       }
     }
   }
-  ASSERT_GE(chosen, 0) << "no spot sees the robot in the folded pose";
+  ASSERT_GE(chosen, 0) << "no spot sees the robot in a folded pose";
   readings_[chosen] = {ReadingKind::kValid, distance};
   DetectionResult r = evaluate();
   EXPECT_EQ(r.fate[chosen], PointFate::kSelf);

@@ -219,11 +219,11 @@ TEST_F(ReloadTest, SpotCountChangeIsRefused) {
 
 TEST_F(ReloadTest, SpotPositionChangeIsApplied) {
   remember_start();
-  edit(spots(), "xyz: [-0.12, -0.06, 0]", "xyz: [-0.12, -0.065, 0]");
+  edit(spots(), "xyz: [-0.017, -0.032, 0.032]", "xyz: [-0.017, -0.037, 0.032]");
   const ReloadAttempt attempt = attempt_reload(running_);
   ASSERT_TRUE(attempt.outcome.is_applied()) << attempt.outcome.reason;
   ASSERT_EQ(attempt.outcome.changes.size(), 1u);
-  EXPECT_EQ(attempt.outcome.changes[0], spots() + ": spots[19].xyz[1]: changed from '-0.06' to '-0.065'");
+  EXPECT_EQ(attempt.outcome.changes[0], spots() + ": spots[19].xyz[1]: changed from '-0.032' to '-0.037'");
   expect_running_unchanged();
 }
 
