@@ -78,21 +78,6 @@ struct Run {
   double nominal_min_separation_m = std::numeric_limits<double>::infinity();  // with people, see above
 };
 
-sim::CycleFigures figures_of(const sim::CycleTrace& trace, double period_s) {
-  const control::CycleOutput& out = *trace.output;
-  sim::CycleFigures figures;
-  figures.period_s = period_s;
-  figures.level = out.level;
-  figures.phase = out.phase;
-  figures.e_pos_m = out.e_pos.norm();
-  figures.e_ori_rad = out.e_ori.norm();
-  figures.min_separation_m = trace.min_separation_m;
-  figures.task_time_s = out.task_time_s;
-  figures.override_reason = out.override_reason;
-  figures.limited = out.limited;
-  return figures;
-}
-
 // One closed-loop run of `scenario` (fixtures already added). When `replay` is given, the scene of `replay`
 // (the same scenario with its people) is moved along with the robot as this run moves it, and its closest
 // person-robot separation is returned in nominal_min_separation_m.
@@ -112,7 +97,7 @@ Run run_closed_loop(const control::ControllerConfig& config, const simcell::Scen
   const auto cycles = static_cast<std::uint64_t>(std::llround(kDurationS / period));
   for (std::uint64_t i = 0; i < cycles; ++i) {
     const sim::CycleTrace& trace = loop.step();
-    run.summary.add(figures_of(trace, period));
+    run.summary.add(sim::figures_of(trace, period));
     if (replay_cell) {
       control::update_kinematics(config.cell.robot, trace.input->q, trace.input->qd, kinematics);
       replay_cell->step(trace.time_s, kinematics);

@@ -36,21 +36,6 @@ struct SimulateOptions {
   bool quiet = false;
 };
 
-sim::CycleFigures figures_of(const sim::CycleTrace& trace, double period_s) {
-  const control::CycleOutput& out = *trace.output;
-  sim::CycleFigures figures;
-  figures.period_s = period_s;
-  figures.level = out.level;
-  figures.phase = out.phase;
-  figures.e_pos_m = out.e_pos.norm();
-  figures.e_ori_rad = out.e_ori.norm();
-  figures.min_separation_m = trace.min_separation_m;
-  figures.task_time_s = out.task_time_s;
-  figures.override_reason = out.override_reason;
-  figures.limited = out.limited;
-  return figures;
-}
-
 int run_simulate(const SimulateOptions& options) {
   const control::ControllerConfig config =
       config::load_controller_config(options.config_path, options.scenario_path);
@@ -86,7 +71,7 @@ int run_simulate(const SimulateOptions& options) {
   int next_progress = 1;
   for (std::uint64_t i = 0; i < cycles; ++i) {
     const sim::CycleTrace& trace = loop.step();
-    summary.add(figures_of(trace, period));
+    summary.add(sim::figures_of(trace, period));
 
     cyclelog::RawInputs raw;
     raw.cycle = static_cast<std::int64_t>(trace.cycle);

@@ -75,4 +75,19 @@ const CycleTrace& ClosedLoop::step() noexcept {
   return trace_;
 }
 
+CycleFigures figures_of(const CycleTrace& trace, double period_s) noexcept {
+  const control::CycleOutput& out = *trace.output;
+  CycleFigures figures;
+  figures.period_s = period_s;
+  figures.level = out.level;
+  figures.phase = out.phase;
+  figures.e_pos_m = out.e_pos.norm();
+  figures.e_ori_rad = out.e_ori.norm();
+  figures.min_separation_m = trace.min_separation_m;
+  figures.task_time_s = out.task_time_s;
+  figures.override_reason = out.override_reason;
+  figures.limited = out.limited;
+  return figures;
+}
+
 }  // namespace cellguard::sim

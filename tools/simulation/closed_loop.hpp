@@ -15,6 +15,7 @@
 #include "drivers/simcell/scenario.hpp"
 #include "drivers/simcell/simulated_cell.hpp"
 #include "tools/sim_controller/servo_model.hpp"
+#include "tools/simulation/run_summary.hpp"
 
 namespace cellguard::sensing {
 class SpotProcessor;
@@ -40,6 +41,9 @@ struct CycleTrace {
   const control::CycleOutput* output = nullptr;
   double min_separation_m = 0.0;  // the simulator's true person-robot distance (+inf without people)
 };
+
+// The figures of one traced cycle, for RunSummary.
+CycleFigures figures_of(const CycleTrace& trace, double period_s) noexcept;
 
 class ClosedLoop {
  public:
