@@ -253,3 +253,54 @@ INSTANTIATE_TEST_SUITE_P(Scenarios, Behaviour,
 
 }  // namespace
 }  // namespace cellguard::test
+
+namespace cellguard::test {
+namespace {
+
+// The empty linear path: spot 7's beam grazes link_3's envelope a few cm away, and the fold-back makes that
+// read 0.40-0.48 m. The paper's point filter took it for a person, evasion folded the arm until the spot saw
+// the forearm inside d_min, and the minimum-range stop never cleared. The cell model explains the reading.
+TEST(SelfView, TheEmptyLinearPathRunsWithoutAStopAndSpotSevenSeesTheRobot) {
+  const std::string cell_path = source_dir() + "/config/cellguard.yaml";
+  const std::string scenario_path = source_dir() + "/config/scenarios/linear-path.yaml";
+  for (const control::DetectionMode mode : {control::DetectionMode::kModel, control::DetectionMode::kPaper}) {
+    SCOPED_TRACE(mode == control::DetectionMode::kModel ? "model" : "paper");
+    auto config =
+        std::make_unique<control::ControllerConfig>(config::load_controller_config(cell_path, scenario_path));
+    config->cell.detection.mode = mode;
+    simcell::Scenario scenario = simcell::load_scenario(scenario_path);
+    scenario.people.clear();
+    scenario.faults.clear();
+    simcell::add_fixtures(scenario, config->cell.obstacles);
+    int spot7 = -1;
+    for (std::size_t i = 0; i < config->cell.spots.spots.size(); ++i) {
+      if (config->cell.spots.spots[i].id == 7) spot7 = static_cast<int>(i);
+    }
+    ASSERT_GE(spot7, 0);
+    sim::ClosedLoopOptions options;
+    options.seed = 7;
+    sim::ClosedLoop loop(*config, scenario, options);
+    int stops = 0;
+    int robot_seen = 0;
+    int phantoms = 0;  // spot 7's readings counted as a person in a cell without people
+    while (loop.time_s() < 15.0) {
+      const sim::CycleTrace& trace = loop.step();
+      stops += trace.output->level == control::DangerLevel::kStop;
+      const control::PointFate fate = trace.output->fate[static_cast<std::size_t>(spot7)];
+      robot_seen += fate == control::PointFate::kSelf || fate == control::PointFate::kOccluded;
+      phantoms += fate == control::PointFate::kCounted;
+    }
+    if (mode == control::DetectionMode::kModel) {
+      EXPECT_EQ(stops, 0);
+      EXPECT_EQ(phantoms, 0);
+      EXPECT_GT(robot_seen, 0) << "spot 7 never looked at the robot: the test lost its situation";
+    } else {
+      // The paper's filter still takes the self-view for a person (evasion's bound now keeps it from
+      // folding the arm into a stop): the situation this test guards is still there.
+      EXPECT_GT(phantoms, 0) << "the paper's filter sees no phantom here: the situation has changed";
+    }
+  }
+}
+
+}  // namespace
+}  // namespace cellguard::test
