@@ -11,17 +11,28 @@ struct Hit {
   BeamTarget target = BeamTarget::kNothing;
 };
 
+// The capsules of the spot's own link that it sits on, as the simulated cell and the physics have it (see
+// kHostCapsuleTolerance). Capsules past the mask's 32 bits are never host capsules.
+std::uint32_t host_capsules(const RobotModel& robot, const Spot& spot) noexcept {
+  const Vector3 position = spot.frame_to_spot.translation();
+  std::uint32_t mask = 0;
+  for (std::size_t c = 0; c < robot.capsules.size() && c < 32; ++c) {
+    const Capsule& capsule = robot.capsules[c];
+    if (capsule.frame == spot.frame &&
+        distance_to_segment(position, capsule.a, capsule.b) <= capsule.radius + kHostCapsuleTolerance) {
+      mask |= 1u << c;
+    }
+  }
+  return mask;
+}
+
 Hit cast_ray(const RobotModel& robot, std::span<const ConvexPolytope> obstacles, const KinematicsData& data,
-             const Spot& spot, const Vector3& spot_position_in_frame, const Ray& ray,
-             double max_range) noexcept {
+             std::uint32_t host_mask, const Ray& ray, double max_range) noexcept {
   Hit best;
   best.range = max_range;
-  for (const Capsule& capsule : robot.capsules) {
-    // The host's own surface, as the simulated cell and the physics have it (see kHostCapsuleTolerance).
-    if (capsule.frame == spot.frame && distance_to_segment(spot_position_in_frame, capsule.a, capsule.b) <=
-                                           capsule.radius + kHostCapsuleTolerance) {
-      continue;
-    }
+  for (std::size_t c = 0; c < robot.capsules.size(); ++c) {
+    if (c < 32 && (host_mask & (1u << c)) != 0) continue;
+    const Capsule& capsule = robot.capsules[c];
     const Transform& frame = data.frame[capsule.frame];
     const double t = ray_capsule(ray, frame * capsule.a, frame * capsule.b, capsule.radius);
     // The link capsules are a conservative envelope: a spot near a joint can lie inside a neighbouring
@@ -61,13 +72,13 @@ ExpectedBeam expect_beam(const RobotModel& robot, std::span<const ConvexPolytope
                                              Vector3(0.0, s, c), Vector3(0.0, -s, c)};
   Ray ray;
   ray.origin = spot_origin(data, spot);
-  const Vector3 in_frame = spot.frame_to_spot.translation();
+  const std::uint32_t host_mask = host_capsules(robot, spot);
 
   ExpectedBeam beam;
   beam.farthest_m = 0.0;
   for (int r = 0; r < kBeamRays; ++r) {
     ray.direction = axes * local[r];
-    const Hit hit = cast_ray(robot, obstacles, data, spot, in_frame, ray, params.cast_range_m);
+    const Hit hit = cast_ray(robot, obstacles, data, host_mask, ray, params.cast_range_m);
     beam.range[r] = hit.range;
     beam.target[r] = hit.target;
     if (hit.range < beam.nearest_m) {

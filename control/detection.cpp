@@ -10,6 +10,8 @@ ReadingVerdict counted(double distance, bool forced) noexcept {
   return {PointFate::kCounted, distance, forced};
 }
 
+bool is_usable_distance(double distance) noexcept { return std::isfinite(distance) && distance >= 0.0; }
+
 PointFate fate_of(BeamTarget target) noexcept {
   switch (target) {
     case BeamTarget::kRobot:
@@ -37,9 +39,18 @@ ReadingVerdict classify_distance(const ExpectedBeam& beam, double distance, doub
 ReadingVerdict paper_verdict(const CellModel& cell, const KinematicsData& data, const Spot& spot,
                              const SpotDistance& reading) noexcept {
   const DetectionParams& params = cell.detection;
-  if (reading.kind == ReadingKind::kMinimumRange || reading.kind == ReadingKind::kImplausibleJump) {
-    return counted(params.d_min, true);
+  switch (reading.kind) {
+    case ReadingKind::kFault:
+      return {PointFate::kFault, 0.0, false};
+    case ReadingKind::kNothingInRange:
+      return {PointFate::kNoReading, 0.0, false};
+    case ReadingKind::kMinimumRange:
+    case ReadingKind::kImplausibleJump:
+      return counted(params.d_min, true);
+    case ReadingKind::kValid:
+      break;
   }
+  if (!is_usable_distance(reading.distance)) return {PointFate::kFault, 0.0, false};
   if (reading.distance < params.d_min) return counted(params.d_min, true);
   const Vector3 position = reconstruct_point(data, spot, reading.distance);
   const bool on_obstacle = std::any_of(cell.obstacles.begin(), cell.obstacles.end(), [&](const auto& o) {
@@ -50,8 +61,6 @@ ReadingVerdict paper_verdict(const CellModel& cell, const KinematicsData& data, 
     return {PointFate::kSelf, reading.distance, false};
   return counted(reading.distance, false);
 }
-
-bool is_usable_distance(double distance) noexcept { return std::isfinite(distance) && distance >= 0.0; }
 
 }  // namespace
 
@@ -120,12 +129,7 @@ void evaluate_detections(const CellModel& cell, const KinematicsData& data, cons
     const SpotDistance& reading = readings[i];
     ReadingVerdict verdict;
     if (params.mode == DetectionMode::kPaper) {
-      verdict = reading.kind == ReadingKind::kFault ? ReadingVerdict{PointFate::kFault, 0.0, false}
-                : reading.kind == ReadingKind::kNothingInRange
-                    ? ReadingVerdict{PointFate::kNoReading, 0.0, false}
-                : reading.kind == ReadingKind::kValid && !is_usable_distance(reading.distance)
-                    ? ReadingVerdict{PointFate::kFault, 0.0, false}
-                    : paper_verdict(cell, data, spot, reading);
+      verdict = paper_verdict(cell, data, spot, reading);
     } else {
       const ExpectedBeam beam = expect_beam(cell.robot, cell.obstacles, data, spot, params.beam);
       out.expected_m[i] = beam.nearest_m;

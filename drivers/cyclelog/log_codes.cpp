@@ -10,28 +10,6 @@ namespace {
 
 std::string unknown(long code) { return "code " + std::to_string(code); }
 
-// A template so that it builds with and without PointFate::kOccluded (a point the robot's own links hide),
-// which reads as "self" where it exists.
-template <class Fate>
-std::string fate_name_of(std::uint8_t code) {
-  if constexpr (requires { Fate::kOccluded; }) {
-    if (code == static_cast<std::uint8_t>(Fate::kOccluded)) return "self";
-  }
-  switch (static_cast<Fate>(code)) {
-    case Fate::kCounted:
-      return "person";
-    case Fate::kKnownObstacle:
-      return "cell";
-    case Fate::kSelf:
-      return "self";
-    case Fate::kNoReading:
-      return "none";
-    case Fate::kFault:
-    default:
-      return "fault";
-  }
-}
-
 }  // namespace
 
 // The control enums are named by control::to_string, so that logs, status and messages agree.
@@ -88,7 +66,25 @@ std::string event_kind_name(std::int32_t code) {
   return unknown(code);
 }
 
-std::string fate_name(std::uint8_t code) { return fate_name_of<control::PointFate>(code); }
+// Occluded (the robot itself blocks the beam) reads as "self", like a reading of the robot: either way the
+// robot explains what the spot sees. An unknown code is never "none".
+std::string fate_name(std::uint8_t code) {
+  using control::PointFate;
+  switch (static_cast<PointFate>(code)) {
+    case PointFate::kCounted:
+      return "person";
+    case PointFate::kKnownObstacle:
+      return "cell";
+    case PointFate::kSelf:
+    case PointFate::kOccluded:
+      return "self";
+    case PointFate::kNoReading:
+      return "none";
+    case PointFate::kFault:
+      break;
+  }
+  return "fault";
+}
 
 std::string source_name(std::uint8_t code) {
   switch (static_cast<LogSource>(code)) {
