@@ -16,7 +16,7 @@ struct Hit {
 std::uint32_t host_capsules(const RobotModel& robot, const Spot& spot) noexcept {
   const Vector3 position = spot.frame_to_spot.translation();
   std::uint32_t mask = 0;
-  for (std::size_t c = 0; c < robot.capsules.size() && c < 32; ++c) {
+  for (std::size_t c = 0; c < robot.capsules.size() && c < kMaxEnvelopeCapsules; ++c) {
     const Capsule& capsule = robot.capsules[c];
     if (capsule.frame == spot.frame &&
         distance_to_segment(position, capsule.a, capsule.b) <= capsule.radius + kHostCapsuleTolerance) {
@@ -26,15 +26,13 @@ std::uint32_t host_capsules(const RobotModel& robot, const Spot& spot) noexcept 
   return mask;
 }
 
-Hit cast_ray(const RobotModel& robot, std::span<const ConvexPolytope> obstacles, const KinematicsData& data,
+Hit cast_ray(const RobotEnvelope& envelope, std::span<const ConvexPolytope> obstacles,
              std::uint32_t host_mask, const Ray& ray, double max_range) noexcept {
   Hit best;
   best.range = max_range;
-  for (std::size_t c = 0; c < robot.capsules.size(); ++c) {
-    if (c < 32 && (host_mask & (1u << c)) != 0) continue;
-    const Capsule& capsule = robot.capsules[c];
-    const Transform& frame = data.frame[capsule.frame];
-    const double t = ray_capsule(ray, frame * capsule.a, frame * capsule.b, capsule.radius);
+  for (int c = 0; c < envelope.count; ++c) {
+    if ((host_mask & (1u << c)) != 0) continue;
+    const double t = ray_capsule(ray, envelope.a[c], envelope.b[c], envelope.radius[c]);
     // The link capsules are a conservative envelope: a spot near a joint can lie inside a neighbouring
     // link's capsule without touching the link, and a ray starting inside one does not see it.
     if (t > 0.0 && t < best.range) best = {t, BeamTarget::kRobot};
@@ -63,8 +61,27 @@ BeamTarget ExpectedBeam::target_near(double distance) const noexcept {
   return best;
 }
 
+void place_envelope(const RobotModel& robot, const KinematicsData& data, RobotEnvelope& out) noexcept {
+  out.count = static_cast<int>(std::min<std::size_t>(robot.capsules.size(), kMaxEnvelopeCapsules));
+  for (int c = 0; c < out.count; ++c) {
+    const Capsule& capsule = robot.capsules[static_cast<std::size_t>(c)];
+    const Transform& frame = data.frame[capsule.frame];
+    out.a[c] = frame * capsule.a;
+    out.b[c] = frame * capsule.b;
+    out.radius[c] = capsule.radius;
+  }
+}
+
 ExpectedBeam expect_beam(const RobotModel& robot, std::span<const ConvexPolytope> obstacles,
                          const KinematicsData& data, const Spot& spot, const BeamParams& params) noexcept {
+  RobotEnvelope envelope;
+  place_envelope(robot, data, envelope);
+  return expect_beam(robot, envelope, obstacles, data, spot, params);
+}
+
+ExpectedBeam expect_beam(const RobotModel& robot, const RobotEnvelope& envelope,
+                         std::span<const ConvexPolytope> obstacles, const KinematicsData& data,
+                         const Spot& spot, const BeamParams& params) noexcept {
   const Matrix3 axes = data.frame[spot.frame].linear() * spot.frame_to_spot.linear();
   const double s = std::sin(params.half_angle_rad);
   const double c = std::cos(params.half_angle_rad);
@@ -78,7 +95,7 @@ ExpectedBeam expect_beam(const RobotModel& robot, std::span<const ConvexPolytope
   beam.farthest_m = 0.0;
   for (int r = 0; r < kBeamRays; ++r) {
     ray.direction = axes * local[r];
-    const Hit hit = cast_ray(robot, obstacles, data, host_mask, ray, params.cast_range_m);
+    const Hit hit = cast_ray(envelope, obstacles, host_mask, ray, params.cast_range_m);
     beam.range[r] = hit.range;
     beam.target[r] = hit.target;
     if (hit.range < beam.nearest_m) {

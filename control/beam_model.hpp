@@ -42,7 +42,26 @@ struct ExpectedBeam {
   BeamTarget target_near(double distance) const noexcept;
 };
 
-// Casts spot `spot`'s beam at the state in `data`. Allocation-free.
+// The robot's capsules in the base frame at one state: placed once per cycle, then cast against by every
+// ray of every beam. Capsules past kMaxEnvelopeCapsules are left out (a beam then sees no robot there and
+// a reading reads as a person: the safe side); the simulated cell holds no more either.
+inline constexpr int kMaxEnvelopeCapsules = 32;
+
+struct RobotEnvelope {
+  std::array<Vector3, kMaxEnvelopeCapsules> a{};
+  std::array<Vector3, kMaxEnvelopeCapsules> b{};
+  std::array<double, kMaxEnvelopeCapsules> radius{};
+  int count = 0;
+};
+
+void place_envelope(const RobotModel& robot, const KinematicsData& data, RobotEnvelope& out) noexcept;
+
+// Casts spot `spot`'s beam at the state in `data`, `envelope` placed at that state. Allocation-free.
+ExpectedBeam expect_beam(const RobotModel& robot, const RobotEnvelope& envelope,
+                         std::span<const ConvexPolytope> obstacles, const KinematicsData& data,
+                         const Spot& spot, const BeamParams& params) noexcept;
+
+// The same, placing the envelope itself (one beam at a time, e.g. in tests and tools).
 ExpectedBeam expect_beam(const RobotModel& robot, std::span<const ConvexPolytope> obstacles,
                          const KinematicsData& data, const Spot& spot, const BeamParams& params) noexcept;
 

@@ -124,6 +124,8 @@ void evaluate_detections(const CellModel& cell, const KinematicsData& data, cons
   for (Vector3& v : out.link_vector) v.setZero();
 
   const int n = std::min<int>(static_cast<int>(readings.size()), static_cast<int>(cell.spots.spots.size()));
+  RobotEnvelope envelope;
+  if (params.mode == DetectionMode::kModel) place_envelope(cell.robot, data, envelope);
   for (int i = 0; i < n; ++i) {
     const Spot& spot = cell.spots.spots[i];
     const SpotDistance& reading = readings[i];
@@ -131,7 +133,7 @@ void evaluate_detections(const CellModel& cell, const KinematicsData& data, cons
     if (params.mode == DetectionMode::kPaper) {
       verdict = paper_verdict(cell, data, spot, reading);
     } else {
-      const ExpectedBeam beam = expect_beam(cell.robot, cell.obstacles, data, spot, params.beam);
+      const ExpectedBeam beam = expect_beam(cell.robot, envelope, cell.obstacles, data, spot, params.beam);
       out.expected_m[i] = beam.nearest_m;
       verdict = classify_reading(params, reading, beam, memory.steady_fate[i]);
     }
