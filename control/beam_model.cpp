@@ -11,21 +11,6 @@ struct Hit {
   BeamTarget target = BeamTarget::kNothing;
 };
 
-// The capsules of the spot's own link that it sits on, as the simulated cell and the physics have it (see
-// kHostCapsuleTolerance). Capsules past the mask's 32 bits are never host capsules.
-std::uint32_t host_capsules(const RobotModel& robot, const Spot& spot) noexcept {
-  const Vector3 position = spot.frame_to_spot.translation();
-  std::uint32_t mask = 0;
-  for (std::size_t c = 0; c < robot.capsules.size() && c < kMaxEnvelopeCapsules; ++c) {
-    const Capsule& capsule = robot.capsules[c];
-    if (capsule.frame == spot.frame &&
-        distance_to_segment(position, capsule.a, capsule.b) <= capsule.radius + kHostCapsuleTolerance) {
-      mask |= 1u << c;
-    }
-  }
-  return mask;
-}
-
 Hit cast_ray(const RobotEnvelope& envelope, std::span<const ConvexPolytope> obstacles,
              std::uint32_t host_mask, const Ray& ray, double max_range) noexcept {
   Hit best;
@@ -46,6 +31,20 @@ Hit cast_ray(const RobotEnvelope& envelope, std::span<const ConvexPolytope> obst
 }
 
 }  // namespace
+
+// Capsules past the mask's 32 bits are never host capsules (see kMaxEnvelopeCapsules).
+std::uint32_t host_capsules(const RobotModel& robot, const Spot& spot) noexcept {
+  const Vector3 position = spot.frame_to_spot.translation();
+  std::uint32_t mask = 0;
+  for (std::size_t c = 0; c < robot.capsules.size() && c < kMaxEnvelopeCapsules; ++c) {
+    const Capsule& capsule = robot.capsules[c];
+    if (capsule.frame == spot.frame &&
+        distance_to_segment(position, capsule.a, capsule.b) <= capsule.radius + kHostCapsuleTolerance) {
+      mask |= 1u << c;
+    }
+  }
+  return mask;
+}
 
 BeamTarget ExpectedBeam::target_near(double distance) const noexcept {
   BeamTarget best = BeamTarget::kNothing;

@@ -56,6 +56,10 @@ struct RobotEnvelope {
 
 void place_envelope(const RobotModel& robot, const KinematicsData& data, RobotEnvelope& out) noexcept;
 
+// The capsules of the spot's own link that it sits on (bit c: robot.capsules[c]); its beam never meets them.
+// The simulated cell applies the same rule.
+std::uint32_t host_capsules(const RobotModel& robot, const Spot& spot) noexcept;
+
 // Casts spot `spot`'s beam at the state in `data`, `envelope` placed at that state. Allocation-free.
 ExpectedBeam expect_beam(const RobotModel& robot, const RobotEnvelope& envelope,
                          std::span<const ConvexPolytope> obstacles, const KinematicsData& data,

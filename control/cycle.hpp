@@ -79,7 +79,6 @@ struct CycleOutput {
   std::array<Vector3, kNumFrames> link_vector{};  // eq. (8), per frame (link)
   int detected_points = 0;
   std::array<PointFate, kMaxSpots> fate{};
-  int occluded_spots = 0;  // spots whose beam the robot itself blocks (coverage lost this cycle)
 
   // Evasion.
   JointVector sigma = JointVector::Zero();       // eq. (15), virtual joint torques

@@ -120,7 +120,6 @@ void evaluate_detections(const CellModel& cell, const KinematicsData& data, cons
   out.faults = 0;
   out.occluded = 0;
   out.forced_spot = -1;
-  out.expected_m.fill(kNoHit);
   for (Vector3& v : out.link_vector) v.setZero();
 
   const int n = std::min<int>(static_cast<int>(readings.size()), static_cast<int>(cell.spots.spots.size()));
@@ -134,7 +133,6 @@ void evaluate_detections(const CellModel& cell, const KinematicsData& data, cons
       verdict = paper_verdict(cell, data, spot, reading);
     } else {
       const ExpectedBeam beam = expect_beam(cell.robot, envelope, cell.obstacles, data, spot, params.beam);
-      out.expected_m[i] = beam.nearest_m;
       verdict = classify_reading(params, reading, beam, memory.steady_fate[i]);
     }
     if (reading.kind != ReadingKind::kImplausibleJump) {

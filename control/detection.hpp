@@ -70,7 +70,6 @@ struct DetectionResult {
   int faults = 0;
   int occluded = 0;      // spots whose beam the robot itself blocks this cycle (coverage lost)
   int forced_spot = -1;  // first spot counted at d_min (minimum range, fold-back, unexplained jump), -1: none
-  std::array<double, kMaxSpots> expected_m{};  // model mode: nearest expected range per spot (kNoHit: none)
 };
 
 // Allocation-free. `readings` has one entry per spot of the cell's table; `memory` is carried from cycle to

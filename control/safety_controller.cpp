@@ -35,29 +35,36 @@ bool reading_is_fault(const SpotDistance& reading) noexcept {
   return true;  // an unknown kind is never "no obstacle"
 }
 
+// A stale frame or a spot fault; the frame must hold one reading per configured spot.
+OverrideCause find_sensing_fault(const ControllerConfig& config, const CycleInput& input) noexcept {
+  if (!(input.sensor_age_s <= config.params.sensor_stale_s)) return {OverrideReason::kSensorStale, -1};
+  for (int i = 0; i < input.spot_count; ++i) {
+    if (reading_is_fault(input.spots[i])) return {OverrideReason::kSpotFault, i};
+  }
+  return {};
+}
+
+bool spot_count_matches(const ControllerConfig& config, const CycleInput& input) noexcept {
+  const int configured = static_cast<int>(config.cell.spots.spots.size());
+  return input.spot_count == configured && configured <= kMaxSpots;
+}
+
 // Nothing that reads as a fault, and a frame young enough: what start-up waits for.
 bool sensing_usable(const ControllerConfig& config, const CycleInput& input) noexcept {
-  const int configured = static_cast<int>(config.cell.spots.spots.size());
-  if (input.spot_count != configured || configured > kMaxSpots) return false;
-  if (!(input.sensor_age_s <= config.params.sensor_stale_s)) return false;
-  for (int i = 0; i < configured; ++i) {
-    if (reading_is_fault(input.spots[i])) return false;
-  }
-  return true;
+  return spot_count_matches(config, input) &&
+         find_sensing_fault(config, input).reason == OverrideReason::kNone;
 }
 
 // The causes of a protective stop, most fundamental first. Called every cycle, after the detection.
 OverrideCause find_override(const ControllerConfig& config, const CycleInput& input, bool joints_finite,
                             const DetectionResult& detection) noexcept {
   const ControllerParams& params = config.params;
-  const int configured = static_cast<int>(config.cell.spots.spots.size());
-  if (!joints_finite || !std::isfinite(input.time_s) || input.spot_count != configured ||
-      configured > kMaxSpots) {
+  if (!joints_finite || !std::isfinite(input.time_s) || !spot_count_matches(config, input)) {
     return {OverrideReason::kInvalidInput, -1};
   }
-  if (!(input.sensor_age_s <= params.sensor_stale_s)) return {OverrideReason::kSensorStale, -1};
-  for (int i = 0; i < configured; ++i) {
-    if (reading_is_fault(input.spots[i])) return {OverrideReason::kSpotFault, i};
+  if (const OverrideCause sensing = find_sensing_fault(config, input);
+      sensing.reason != OverrideReason::kNone) {
+    return sensing;
   }
   // A reading inside the minimum range, in the fold-back zone or an unexplained jump that the detection
   // counted at d_min (the cell model may explain one: then it is the robot or a fixture, not a person).
@@ -172,7 +179,6 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
   output.link_vector = detection_.link_vector;
   output.detected_points = detection_.count;
   output.fate = detection_.fate;
-  output.occluded_spots = detection_.occluded;
 
   // 4. Evasion: virtual torques (14)(15) at the measured state, admittance filter (16).
   output.sigma = readings_usable ? virtual_torques(measured_, cell.wire, segments_, detection_.link_vector)

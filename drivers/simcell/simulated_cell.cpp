@@ -44,14 +44,7 @@ SimulatedCell::SimulatedCell(const Scenario& scenario, const control::SpotTable&
     }
     // Each spot draws from its own stream, keyed by its position in the table.
     sensors_.emplace_back(sensor, derive_seed(seed, i));
-    const Vector3 origin = spot.frame_to_spot.translation();
-    for (std::size_t c = 0; c < robot_count_; ++c) {
-      const control::Capsule& capsule = robot_local_[c];
-      if (capsule.frame == spot.frame && control::distance_to_segment(origin, capsule.a, capsule.b) <=
-                                             capsule.radius + kHostCapsuleTolerance) {
-        host_mask_[i] |= 1u << c;
-      }
-    }
+    host_mask_[i] = control::host_capsules(robot, spot);
   }
   for (const FaultSpec& fault : scenario.faults) {
     const auto it = std::find_if(spots_.begin(), spots_.end(),

@@ -22,10 +22,6 @@ namespace cellguard::simcell {
 
 inline constexpr std::size_t kMaxRobotCapsules = 32;
 
-// A spot does not see the capsules of its own link it sits on: the cell model's rule
-// (control::kHostCapsuleTolerance), so that the simulator and the model agree on what is physical.
-using control::kHostCapsuleTolerance;
-
 enum class HitKind : std::uint8_t { kNone, kPerson, kBoard, kObject, kRobot };
 
 struct RayHit {
@@ -77,6 +73,7 @@ class SimulatedCell {
     return {robot_capsules_.data(), robot_count_};
   }
   const SpotSensor& sensor(std::size_t spot_index) const noexcept { return sensors_[spot_index]; }
+  // The spot's host capsules (control::host_capsules, the cell model's rule): its ray never meets them.
   std::uint32_t host_capsules(std::size_t spot_index) const noexcept { return host_mask_[spot_index]; }
 
  private:
