@@ -18,14 +18,6 @@ namespace fs = std::filesystem;
 using control::Transform;
 using control::Vector3;
 
-std::string resolve(const YamlNode& node, const std::string& relative_to) {
-  const std::string value = node.as_string();
-  fs::path p(value);
-  if (p.is_relative()) p = fs::path(relative_to).parent_path() / p;
-  if (!fs::exists(p)) node.fail("file '" + p.string() + "' not found");
-  return p.lexically_normal().string();
-}
-
 Vector3 read_vector(const YamlNode& node) {
   const auto v = node.as_doubles(3);
   return {v[0], v[1], v[2]};
@@ -89,7 +81,7 @@ control::SpotTable read_spot_table(const std::string& path, const control::Robot
     }
     spot.channel = entry["channel"].as_int_in(0, 63);
     const std::string calibration = entry.get_string("calibration", "nominal");
-    spot.calibration = calibration == "nominal" ? std::string() : resolve(entry["calibration"], path);
+    spot.calibration = calibration == "nominal" ? std::string() : resolve_file(entry["calibration"], path);
     for (const control::Spot& other : table.spots) {
       if (other.id == spot.id) entry["id"].fail("duplicate spot id " + std::to_string(spot.id));
       if (other.channel == spot.channel)
@@ -123,7 +115,7 @@ CellConfig load_cell_config(const std::string& path) {
   // Robot model.
   const YamlNode robot = root["robot"];
   robot.expect_keys({"urdf", "tool_frame", "tcp"});
-  config.urdf_path = resolve(robot["urdf"], path);
+  config.urdf_path = resolve_file(robot["urdf"], path);
   control::UrdfOptions urdf_options;
   urdf_options.tool_frame = robot.get_string("tool_frame", "");
   if (robot.has("tcp")) urdf_options.tool_to_tcp = read_pose(robot["tcp"]);
@@ -194,7 +186,7 @@ CellConfig load_cell_config(const std::string& path) {
       detection.obstacle_tolerance = d["obstacle_tolerance"].as_double_in(0.0, 0.5);
   }
 
-  config.spots_path = resolve(root["spots"], path);
+  config.spots_path = resolve_file(root["spots"], path);
   config.cell.spots = read_spot_table(config.spots_path, model);
 
   if (root.has("obstacles")) {
@@ -202,6 +194,14 @@ CellConfig load_cell_config(const std::string& path) {
     for (std::size_t i = 0; i < list.size(); ++i) config.cell.obstacles.push_back(read_obstacle(list.at(i)));
   }
   return config;
+}
+
+std::string resolve_file(const YamlNode& node, const std::string& relative_to) {
+  const std::string value = node.as_string();
+  fs::path p(value);
+  if (p.is_relative()) p = fs::path(relative_to).parent_path() / p;
+  if (!fs::exists(p)) node.fail("file '" + p.string() + "' not found");
+  return p.lexically_normal().string();
 }
 
 std::string default_config_path() {

@@ -18,6 +18,12 @@ struct CellConfig {
 
 CellConfig load_cell_config(const std::string& path);
 
+class YamlNode;
+
+// The file a configuration value names, relative to `relative_to` (the file holding the value) unless
+// absolute; fails naming the key when it does not exist.
+std::string resolve_file(const YamlNode& node, const std::string& relative_to);
+
 // The default configuration file: $CELLGUARD_CONFIG when set, else config/cellguard.yaml of the source or
 // installed tree.
 std::string default_config_path();

@@ -1,7 +1,6 @@
 #include "daemon/config/controller_config.hpp"
 
 #include <array>
-#include <filesystem>
 #include <string>
 
 #include "daemon/config/cell_config.hpp"
@@ -77,11 +76,7 @@ YamlNode load_thresholds_file(const YamlNode& c) {
                    "); give the task-release thresholds either inline or in the file, not both");
     }
   }
-  std::filesystem::path path(key.as_string());
-  if (path.is_relative()) path = std::filesystem::path(c.file()).parent_path() / path;
-  path = path.lexically_normal();
-  if (!std::filesystem::is_regular_file(path)) key.fail("file '" + path.string() + "' not found");
-  const YamlNode root = YamlNode::load_file(path.string());
+  const YamlNode root = YamlNode::load_file(resolve_file(key, c.file()));
   if (!root.is_map())
     root.fail("the thresholds file must be a map of delta_th, epsilon, delta_th_f, epsilon_f");
   root.expect_keys({"delta_th", "epsilon", "delta_th_f", "epsilon_f"});
