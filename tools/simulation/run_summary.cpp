@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <numeric>
 #include <string>
 
 namespace cellguard::sim {
@@ -34,7 +35,6 @@ void RunSummary::add(const CycleFigures& cycle) noexcept {
   if (stop) {
     if (!(has_previous_ && previous_level_ == control::DangerLevel::kStop)) {
       ++stop_onsets_[static_cast<std::uint8_t>(cycle.override_reason)];
-      ++level_stop_onsets_;
       stop_s_ = 0.0;
     }
     stop_s_ += cycle.period_s;
@@ -62,6 +62,10 @@ void RunSummary::add(const CycleFigures& cycle) noexcept {
   has_previous_ = true;
   previous_level_ = cycle.level;
   previous_override_ = overridden;
+}
+
+std::uint64_t RunSummary::stop_onsets() const noexcept {
+  return std::accumulate(stop_onsets_.begin(), stop_onsets_.end(), std::uint64_t{0});
 }
 
 double RunSummary::task_progress() const noexcept {

@@ -52,7 +52,7 @@ class RunSummary {
   std::uint64_t stop_onsets(control::OverrideReason reason) const noexcept {
     return stop_onsets_[static_cast<std::uint8_t>(reason)];
   }
-  std::uint64_t stop_onsets() const noexcept { return level_stop_onsets_; }  // all causes
+  std::uint64_t stop_onsets() const noexcept;                         // all causes
   double longest_stop_s() const noexcept { return longest_stop_s_; }  // longest uninterrupted level kStop
 
   // The task clock at the last cycle (NaN: unknown), against the time from the first cycle in phase
@@ -89,7 +89,6 @@ class RunSummary {
   std::uint64_t limited_cycles_ = 0;
   // Indexed by the reason's code: a log may carry codes this build has no name for.
   std::array<std::uint64_t, 256> stop_onsets_{};
-  std::uint64_t level_stop_onsets_ = 0;
   double stop_s_ = 0.0;  // the current run of level kStop
   double longest_stop_s_ = 0.0;
   double task_time_s_ = std::numeric_limits<double>::quiet_NaN();
