@@ -111,7 +111,8 @@ void read_threads(const YamlNode& node, ThreadsSettings& threads) {
 
 void read_link(const YamlNode& node, LinkSettings& link) {
   node.expect_keys({"protocol", "bind_address", "bind_port", "peer_address", "peer_port", "period",
-                    "comm_timeout", "hold_periods", "max_bad_in_a_row", "max_late_answers"});
+                    "comm_timeout", "hold_periods", "max_bad_in_a_row", "max_late_answers", "speed_filter",
+                    "send_speed_ref"});
   if (node.has("protocol")) {
     const std::string protocol = node["protocol"].as_string();
     if (protocol == "orca") {
@@ -144,6 +145,13 @@ void read_link(const YamlNode& node, LinkSettings& link) {
   }
   if (node.has("max_bad_in_a_row")) link.max_bad_in_a_row = node["max_bad_in_a_row"].as_int_in(1, 1000);
   if (node.has("max_late_answers")) link.max_late_answers = node["max_late_answers"].as_int_in(1, 1000);
+  for (const char* key : {"speed_filter", "send_speed_ref"}) {
+    if (node.has(key) && link.protocol != LinkProtocol::egm) {
+      node[key].fail(std::string("only the egm protocol uses ") + key + " (set protocol: egm)");
+    }
+  }
+  if (node.has("speed_filter")) link.speed_filter = node["speed_filter"].as_double_in(0.0, 1.0);
+  if (node.has("send_speed_ref")) link.send_speed_ref = node["send_speed_ref"].as_bool();
 }
 
 void read_daq(const YamlNode& node, const std::string& file, DaqSettings& daq) {

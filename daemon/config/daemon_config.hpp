@@ -41,6 +41,10 @@ struct LinkSettings {
   int hold_periods = 2;                    // missing states for which the last reference is held
   int max_bad_in_a_row = 3;                // K malformed / wrong-session / non-finite datagrams: fault
   int max_late_answers = 3;                // states in a row the control step did not answer in time: fault
+  // EGM only: EgmRobot carries no joint speeds, so they are differenced from the positions and filtered
+  // with this time constant (s); and each EgmSensor carries speedRef joints unless send_speed_ref is off.
+  double speed_filter = 0.008;
+  bool send_speed_ref = true;
 
   // comm_timeout in whole periods (rounded up), as the link state machines count it.
   [[nodiscard]] int timeout_periods() const;

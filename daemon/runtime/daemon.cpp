@@ -250,11 +250,6 @@ void Daemon::Impl::open_devices() {
   records = std::make_unique<handoff::SpscRing<cyclelog::CycleRecord>>(daemon_config.recorder.ring_capacity);
   events = std::make_unique<handoff::SpscRing<cyclelog::LogEvent>>(256);
 
-  if (daemon_config.link.protocol != config::LinkProtocol::orca) {
-    throw config::ConfigError(options.config_path +
-                              ": daemon.link.protocol: cellguardd runs the orca link; " +
-                              "egm is available in the driver layer but not wired into the daemon yet");
-  }
   socket = std::make_unique<udp::UdpSocket>(
       udp::parse_address(daemon_config.link.bind_address, std::to_string(daemon_config.link.bind_port)));
 
@@ -347,6 +342,10 @@ void Daemon::Impl::open_devices() {
     link_loop_config.max_acceleration[i] = config.params.max_acceleration[static_cast<Eigen::Index>(i)];
   }
   link_loop_config.max_late_answers = daemon_config.link.max_late_answers;
+  link_loop_config.wire.protocol =
+      daemon_config.link.protocol == config::LinkProtocol::egm ? WireProtocol::egm : WireProtocol::orca;
+  link_loop_config.wire.egm_speed_ref = daemon_config.link.send_speed_ref;
+  link_loop_config.wire.egm_speed_filter_s = daemon_config.link.speed_filter;
   link_loop = std::make_unique<LinkLoop>(
       link_loop_config, *socket,
       LinkLoopIo{robot, state_ready, command, command_ready, link_status, link_recorder, rearm_requests});

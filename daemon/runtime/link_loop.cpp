@@ -28,7 +28,9 @@ const LinkLoopConfig& checked(const LinkLoopConfig& config) {
 }  // namespace
 
 LinkLoop::LinkLoop(const LinkLoopConfig& config, udp::UdpSocket& socket, LinkLoopIo io)
-    : link_(checked(config).link),
+    : wire_(make_link_wire(checked(config).wire, config.link)),
+      link_(wire_->link()),
+      protocol_(config.wire.protocol),
       socket_(socket),
       io_(io),
       max_acceleration_(config.max_acceleration),
@@ -38,18 +40,16 @@ LinkLoop::LinkLoop(const LinkLoopConfig& config, udp::UdpSocket& socket, LinkLoo
   socket_.set_receive_buffer(kReceiveBufferBytes);
 }
 
-void LinkLoop::send(labcomm::EncodeResult encoded, orca::Endpoint to) noexcept {
-  if (!encoded.ok() ||
-      socket_.send_to(std::span(tx_).first(encoded.size), address_of(to)).status != udp::SendStatus::sent) {
+void LinkLoop::send(std::size_t size, orca::Endpoint to) noexcept { send(std::span(tx_).first(size), to); }
+
+void LinkLoop::send(std::span<const std::uint8_t> bytes, orca::Endpoint to) noexcept {
+  if (bytes.empty() || socket_.send_to(bytes, address_of(to)).status != udp::SendStatus::sent)
     ++send_failures_;
-  }
 }
 
 void LinkLoop::send_definitions(std::int64_t now_us) noexcept {
-  send(codec_.write_version(tx_), link_.peer());
-  for (std::size_t i = 0; i < orca::DaemonCodec::definition_count(); ++i) {
-    send(codec_.write_sample_def(i, tx_), link_.peer());
-  }
+  for (std::size_t i = 0; i < wire_->definition_count(); ++i)
+    send(wire_->write_definition(i, tx_), link_.peer());
   link_.mark_definitions_sent(now_us);
 }
 
@@ -109,7 +109,7 @@ void LinkLoop::answer_state(std::int64_t now_ns) noexcept {
   const std::int64_t send_ns = rt::system_monotonic_clock().now_ns();
   const orca::CommandOutcome outcome = link_.make_command(target_, to_us(send_ns), command_);
   if (outcome != orca::CommandOutcome::no_state) {
-    send(codec_.write(command_, tx_), link_.peer());
+    send(wire_->write_command(command_, tx_), link_.peer());
     has_reference_ = true;
     if (stopping_) answered_since_stop_ = true;
   }
@@ -154,27 +154,21 @@ void LinkLoop::publish_status(std::int64_t now_ns) noexcept {
 void LinkLoop::receive_one(const udp::RecvResult& r, std::int64_t now_ns, bool& fresh) noexcept {
   const std::size_t size = r.status == udp::RecvStatus::datagram ? r.size : 0;  // cut: malformed
   const std::int64_t now_us = to_us(now_ns);
-  switch (codec_.receive(std::span(rx_).first(size), endpoint(r.from), now_us, link_, reply_)) {
-    case orca::RxVerdict::session_accepted:
-      has_reference_ = false;
-      late_in_a_row_ = 0;
-      fresh = false;
-      own_deadline_ns_ = now_ns + period_ns_ + kDeadlineMarginNs;
-      if (link_.definitions_due(now_us)) send_definitions(now_us);
-      send(codec_.write(reply_, tx_), link_.reply_to());
-      break;
-    case orca::RxVerdict::session_rejected:
-      send(codec_.write(reply_, tx_), link_.reply_to());
-      break;
-    case orca::RxVerdict::session_ended:
-      fresh = false;
-      break;
-    case orca::RxVerdict::state_accepted:
-      fresh = true;
-      break;
-    default:
-      break;
+  const WireReceipt receipt = wire_->receive(std::span(rx_).first(size), endpoint(r.from), now_us, reply_tx_);
+  if (receipt.session_started) {
+    // A new session: braking starts from its own first reference, and states of an earlier one are void.
+    has_reference_ = false;
+    late_in_a_row_ = 0;
+    fresh = false;
+    own_deadline_ns_ = now_ns + period_ns_ + kDeadlineMarginNs;
   }
+  // The definitions go before the accept: the controller must know the samples before it sends states.
+  if (receipt.verdict == orca::RxVerdict::session_accepted && link_.definitions_due(now_us)) {
+    send_definitions(now_us);
+  }
+  if (receipt.reply_size > 0) send(std::span(reply_tx_).first(receipt.reply_size), link_.reply_to());
+  if (receipt.verdict == orca::RxVerdict::session_ended) fresh = false;
+  if (receipt.verdict == orca::RxVerdict::state_accepted) fresh = true;
 }
 
 bool LinkLoop::pass(std::int64_t now_ns) noexcept {
@@ -231,14 +225,7 @@ void LinkLoop::run(const std::atomic<bool>& stop) noexcept {
 void LinkLoop::end_session(std::int64_t now_ns) noexcept {
   if (link_.state() == orca::LinkState::idle) return;
   link_.stop_commanding();
-  orca::Session bye;
-  bye.kind = static_cast<std::int32_t>(orca::SessionKind::bye);
-  bye.session_id = link_.session_id();
-  bye.protocol_version = orca::kProtocolVersion;
-  bye.period_us = static_cast<std::int32_t>(period_ns_ / 1000);
-  bye.n_joints = static_cast<std::int32_t>(orca::kJoints);
-  (void)bye.text.assign("daemon shutting down");
-  send(codec_.write(bye, tx_), link_.peer());
+  if (const std::size_t size = wire_->write_bye(tx_); size > 0) send(size, link_.peer());
   publish_status(now_ns);
 }
 

@@ -1,19 +1,22 @@
 #pragma once
 
-// The link thread's loop body for the ORCA-style interface (docs/protocol.md): receives the controller's
-// datagrams, runs the session rules (orca::OrcaLink), hands each fresh robot state to the control thread
+// The link thread's loop body (docs/protocol.md), for the ORCA-style interface and for ABB EGM alike:
+// receives the controller's datagrams through the protocol's LinkWire, runs the one set of link rules
+// (orca::OrcaLink), hands each fresh robot state to the control thread
 // and sends the command that answers it as soon as the control thread has computed it. When the answer is
 // late or says hold, the link brakes from its last reference; too many late answers in a row are a
 // controlled stop with the fault "control answers late".
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <memory>
+#include <span>
 
 #include "daemon/handoff/latest_value.hpp"
 #include "daemon/rt/thread_stats.hpp"
 #include "daemon/rt/wake_signal.hpp"
 #include "daemon/runtime/handoff_types.hpp"
-#include "drivers/orca/daemon_codec.hpp"
+#include "daemon/runtime/link_wire.hpp"
 #include "drivers/orca/link.hpp"
 #include "drivers/udp/udp_socket.hpp"
 
@@ -32,6 +35,7 @@ struct LinkLoopIo {
 
 struct LinkLoopConfig {
   orca::LinkConfig link;
+  WireConfig wire;                       // the protocol (orca or egm) and its own settings
   orca::JointVector max_acceleration{};  // rad/s^2 per joint: how hard the link may brake; every entry > 0
   int max_late_answers = 3;              // late answers in a row while commanding: controlled stop
 };
@@ -62,16 +66,18 @@ class LinkLoop {
   // When the loop must run again if no datagram comes (absolute CLOCK_MONOTONIC ns).
   [[nodiscard]] std::int64_t next_deadline_ns(std::int64_t now_ns) const noexcept;
 
-  // Sends a bye and leaves commanding (shutdown).
+  // Sends a bye (if the protocol has one) and leaves commanding (shutdown).
   void end_session(std::int64_t now_ns) noexcept;
 
   const orca::OrcaLink& link() const noexcept { return link_; }
+  WireProtocol protocol() const noexcept { return protocol_; }
   std::uint64_t late_answers() const noexcept { return late_answers_; }
   std::uint64_t send_failures() const noexcept { return send_failures_; }
   std::uint64_t passes() const noexcept { return passes_; }
 
  private:
-  void send(labcomm::EncodeResult encoded, orca::Endpoint to) noexcept;
+  void send(std::size_t size, orca::Endpoint to) noexcept;  // the first `size` bytes of tx_
+  void send(std::span<const std::uint8_t> bytes, orca::Endpoint to) noexcept;
   void send_definitions(std::int64_t now_us) noexcept;
   void receive_one(const udp::RecvResult& r, std::int64_t now_ns, bool& fresh) noexcept;
   void answer_state(std::int64_t now_ns) noexcept;
@@ -80,17 +86,18 @@ class LinkLoop {
   void serve_rearm(std::int64_t now_ns) noexcept;
   void publish_status(std::int64_t now_ns) noexcept;
 
-  orca::OrcaLink link_;
-  orca::DaemonCodec codec_;
+  std::unique_ptr<LinkWire> wire_;
+  orca::OrcaLink& link_;  // the wire's
+  WireProtocol protocol_;
   udp::UdpSocket& socket_;
   LinkLoopIo io_;
   orca::JointVector max_acceleration_;
   int max_late_answers_;
   std::array<std::uint8_t, 2048> rx_{};
-  std::array<std::uint8_t, orca::DaemonCodec::kMaxDatagram + 64> tx_{};
-  orca::Session reply_{};
-  orca::JointCommand command_{};   // the last command sent: where braking starts
-  bool has_reference_ = false;     // command_ belongs to this session
+  std::array<std::uint8_t, kMaxWireDatagram> tx_{};
+  std::array<std::uint8_t, kMaxWireDatagram> reply_tx_{};  // an answer to a hello, sent after the definitions
+  orca::JointCommand command_{};                           // the last command sent: where braking starts
+  bool has_reference_ = false;                             // command_ belongs to this session
   bool last_substituted_ = false;  // the last command sent was the link's own brake, not the answer
   orca::JointTarget target_{};
   std::int64_t period_ns_;

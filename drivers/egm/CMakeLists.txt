@@ -11,6 +11,8 @@ target_link_libraries(cellguard_egm_proto PUBLIC protobuf::libprotobuf)
 
 add_library(cellguard_egm STATIC
   codec.cpp
+  framing.cpp
+  joint_speed_estimator.cpp
   session.cpp)
 target_include_directories(cellguard_egm PUBLIC ${CMAKE_SOURCE_DIR})
 target_compile_features(cellguard_egm PUBLIC cxx_std_20)

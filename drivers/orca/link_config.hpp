@@ -25,6 +25,9 @@ struct QualityThresholds {
   std::int64_t good_rtt_max_us = 7000;
   int excellent_late = 0;  // cycles in the window where the controller counted a late command
   int good_late = 2;
+  // The ORCA controller acknowledges each command, so its round trip is measured and a grade above fair
+  // needs it. EGM acknowledges nothing: there the grade rests on fresh states and lateness alone.
+  bool needs_round_trip = true;
 };
 
 struct LinkConfig {

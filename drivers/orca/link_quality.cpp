@@ -48,12 +48,13 @@ QualityReport QualityWindow::report(const QualityThresholds& t) const noexcept {
   if (count_ > 0) r.success_rate = static_cast<double>(r.successes) / count_;
 
   // A part-filled window says too little about the link to allow commanding, whatever it holds.
+  const bool timed = r.rtt_samples > 0 || !t.needs_round_trip;
   if (count_ < kCycles || r.success_rate < t.fair_success) {
     r.grade = LinkGrade::poor;
-  } else if (r.rtt_samples > 0 && r.success_rate >= t.excellent_success &&
-             r.rtt_max_us <= t.excellent_rtt_max_us && r.late_cycles <= t.excellent_late) {
+  } else if (timed && r.success_rate >= t.excellent_success && r.rtt_max_us <= t.excellent_rtt_max_us &&
+             r.late_cycles <= t.excellent_late) {
     r.grade = LinkGrade::excellent;
-  } else if (r.rtt_samples > 0 && r.success_rate >= t.good_success && r.rtt_max_us <= t.good_rtt_max_us &&
+  } else if (timed && r.success_rate >= t.good_success && r.rtt_max_us <= t.good_rtt_max_us &&
              r.late_cycles <= t.good_late) {
     r.grade = LinkGrade::good;
   } else {

@@ -63,9 +63,9 @@ TEST(EgmNoAllocation, ManyCyclesOfTheSession) {
   constexpr int kCycles = 2000;
   std::vector<std::vector<std::uint8_t>> datagrams;
   for (int i = 0; i < kCycles; ++i) {
-    RobotSpec spec{.seqno = static_cast<std::uint32_t>(i)};
+    // The controller restarts at cycle 1000: its seqno starts again from 0.
+    RobotSpec spec{.seqno = static_cast<std::uint32_t>(i < 1000 ? i : i - 1000)};
     if (i % 300 == 150) spec.motor = abb::egm::EgmMotorState::MOTORS_OFF;
-    if (i == 1000) spec.seqno = 0;  // restart
     datagrams.push_back(robot_bytes(spec));
   }
   const std::vector<std::uint8_t> garbage{0xFF, 0xFF};
@@ -88,8 +88,10 @@ TEST(EgmNoAllocation, ManyCyclesOfTheSession) {
     h.now_us += kPeriodUs;
   }
   EXPECT_EQ(counter.count(), 0);
+  // Each of the 5 sessions holds for its first window of 100 states before it commands.
   EXPECT_GT(h.session.counters().commands_limited, 1000U);
-  EXPECT_GE(h.session.counters().timeouts, 3U);
+  EXPECT_EQ(h.session.counters().timeouts, 4U);
+  EXPECT_EQ(h.session.counters().sessions, 6U);
 }
 
 }  // namespace

@@ -42,6 +42,18 @@ class SessionHarness {
     return r;
   }
 
+  // Cycles with commanding requested until a reply commands (the link grade needs a full window of
+  // fresh states first); returns that first commanding reply. At most 2 windows.
+  EgmReply start_commanding(const RobotSpec& spec = {}, const orca::JointTarget& target = {}) {
+    session.request_commanding(true);
+    EgmReply r;
+    for (int i = 0; i < 2 * orca::QualityWindow::kCycles; ++i) {
+      r = cycle(spec, target);
+      if (r.outcome != orca::CommandOutcome::hold) break;
+    }
+    return r;
+  }
+
   orca::TickResult silent_cycle() {
     last_tick = session.tick(now_us + 300);
     now_us += kPeriodUs;

@@ -47,10 +47,20 @@ TEST(EgmSession, FirstPacketStartsASessionAndIsAnsweredToItsSource) {
   EXPECT_EQ(h.session.counters().sessions, 1U);
 }
 
-TEST(EgmSession, SessionStartIsBumpless) {
+TEST(EgmSession, CommandingWaitsForAFullWindowOfFreshStates) {
   SessionHarness h;
   h.session.request_commanding(true);
-  const EgmReply first = h.cycle({}, far_target());
+  for (int i = 0; i < orca::QualityWindow::kCycles - 1; ++i) {
+    EXPECT_EQ(h.cycle({}, far_target()).outcome, orca::CommandOutcome::hold) << i;
+  }
+  EXPECT_EQ(h.session.state(), orca::LinkState::monitoring);
+  EXPECT_EQ(h.start_commanding({}, far_target()).outcome, orca::CommandOutcome::bumpless);
+  EXPECT_EQ(h.session.state(), orca::LinkState::commanding);
+}
+
+TEST(EgmSession, SessionStartIsBumpless) {
+  SessionHarness h;
+  const EgmReply first = h.start_commanding({}, far_target());
   EXPECT_EQ(first.outcome, orca::CommandOutcome::bumpless);
   const abb::egm::EgmSensor s = h.sent(first);
   const RobotSpec spec;
@@ -63,23 +73,26 @@ TEST(EgmSession, SessionStartIsBumpless) {
 
 TEST(EgmSession, SeqnoZeroRestartsBumplessAtTheNewMeasurement) {
   SessionHarness h;
-  h.session.request_commanding(true);
+  h.start_commanding({}, far_target());
   for (int i = 0; i < 10; ++i) h.cycle({}, far_target());
   EXPECT_EQ(h.session.last_command().mode, static_cast<std::int32_t>(orca::CommandMode::position_velocity));
   h.next_seqno = 0;
   RobotSpec moved;
   moved.joints_deg = {5, 5, 5, 5, 5, 5};
   EXPECT_EQ(h.receive(moved), EgmRxVerdict::session_started);
-  const EgmReply r = h.session.make_reply(far_target(), h.now_us, h.buffer);
+  const EgmReply hold = h.session.make_reply(far_target(), h.now_us, h.buffer);
+  EXPECT_EQ(hold.outcome, orca::CommandOutcome::hold);  // a new session is graded afresh
+  EXPECT_NEAR(h.sent(hold).planned().joints().joints(0), 5.0, 1e-12);
+  EXPECT_EQ(h.session.counters().sessions, 2U);
+  h.now_us += kPeriodUs;
+  const EgmReply r = h.start_commanding(moved, far_target());
   EXPECT_EQ(r.outcome, orca::CommandOutcome::bumpless);
   EXPECT_NEAR(h.sent(r).planned().joints().joints(0), 5.0, 1e-12);
-  EXPECT_EQ(h.session.counters().sessions, 2U);
 }
 
 TEST(EgmSession, CommandsFollowTheTargetWithinSpeedLimits) {
   SessionHarness h;
-  h.session.request_commanding(true);
-  h.cycle({}, far_target());  // bumpless
+  h.start_commanding({}, far_target());  // bumpless
   const double start = 10.0 * kDeg;
   const EgmReply r = h.cycle({}, far_target());
   EXPECT_EQ(r.outcome, orca::CommandOutcome::speed_limited);
@@ -101,8 +114,7 @@ TEST(EgmSession, CommandsFollowTheTargetWithinSpeedLimits) {
 
 TEST(EgmSession, NonFiniteTargetRepeatsTheLastReference) {
   SessionHarness h;
-  h.session.request_commanding(true);
-  h.cycle({}, far_target());
+  h.start_commanding({}, far_target());
   h.cycle({}, far_target());
   const orca::JointVector before = h.session.last_command().q_ref;
   orca::JointTarget bad = far_target();
@@ -132,9 +144,8 @@ TEST(EgmSession, HoldsUnlessMotorsOnMciRunningAndRapidRunningOrUndefined) {
   };
   for (const Case& c : cases) {
     SessionHarness h;
-    h.session.request_commanding(true);
     const RobotSpec spec{.motor = c.motor, .mci = c.mci, .rapid = c.rapid};
-    h.cycle(spec, far_target());
+    h.start_commanding(spec, far_target());
     const EgmReply r = h.cycle(spec, far_target());
     if (c.commands) {
       EXPECT_EQ(h.session.state(), orca::LinkState::commanding);
@@ -151,7 +162,7 @@ TEST(EgmSession, HoldsUnlessMotorsOnMciRunningAndRapidRunningOrUndefined) {
 
 TEST(EgmSession, LosingThePermissionHoldsAndRegainingItIsBumpless) {
   SessionHarness h;
-  h.session.request_commanding(true);
+  h.start_commanding({}, far_target());
   for (int i = 0; i < 5; ++i) h.cycle({}, far_target());
   RobotSpec off;
   off.motor = M::MOTORS_OFF;
@@ -221,8 +232,7 @@ TEST(EgmSession, DropsAreCountedAndNotAnswered) {
 
 TEST(EgmSession, BadDatagramsInARowFaultUntilANewSession) {
   SessionHarness h;
-  h.session.request_commanding(true);
-  h.cycle({});
+  h.start_commanding();
   const std::vector<std::uint8_t> garbage{0xFF};
   for (int i = 0; i < 3; ++i) h.session.on_datagram(kRobot, garbage, h.now_us);
   EXPECT_EQ(h.session.state(), orca::LinkState::fault);
@@ -243,7 +253,7 @@ TEST(EgmSession, WrongSourceCannotFaultTheLink) {
 
 TEST(EgmSession, MissingMessagesHoldThenTimeOutToControlledStop) {
   SessionHarness h;
-  h.session.request_commanding(true);
+  h.start_commanding({}, far_target());
   for (int i = 0; i < 3; ++i) h.cycle({}, far_target());
   EXPECT_EQ(h.last_tick.action, orca::TickAction::fresh);
   // Ticks come 4.3, 8.3, ... ms after the last message: held 4 times, stopped at 20.3 ms (limit 20 ms).
@@ -254,19 +264,91 @@ TEST(EgmSession, MissingMessagesHoldThenTimeOutToControlledStop) {
   EXPECT_EQ(h.silent_cycle().action, orca::TickAction::controlled_stop);
   EXPECT_EQ(h.session.counters().timeouts, 1U);
 
-  // The robot comes back: a new session re-arms, bumpless at the measurement.
+  // The robot comes back: a new session re-arms, holding at first, then bumpless at the measurement.
   EXPECT_EQ(h.receive({}), EgmRxVerdict::session_started);
   EXPECT_EQ(h.session.fault(), orca::LinkFault::none);
-  EXPECT_EQ(h.session.make_reply(far_target(), h.now_us, h.buffer).outcome, orca::CommandOutcome::bumpless);
+  EXPECT_EQ(h.session.make_reply(far_target(), h.now_us, h.buffer).outcome, orca::CommandOutcome::hold);
+  h.now_us += kPeriodUs;
+  EXPECT_EQ(h.start_commanding({}, far_target()).outcome, orca::CommandOutcome::bumpless);
 }
 
 TEST(EgmSession, ClearFault) {
   SessionHarness h;
-  EXPECT_FALSE(h.session.clear_fault());
+  EXPECT_FALSE(h.session.clear_fault(h.now_us));
   h.cycle({});
   const std::vector<std::uint8_t> garbage{0xFF};
   for (int i = 0; i < 3; ++i) h.session.on_datagram(kRobot, garbage, h.now_us);
-  EXPECT_TRUE(h.session.clear_fault());
+  EXPECT_TRUE(h.session.clear_fault(h.now_us));
+  EXPECT_EQ(h.session.state(), orca::LinkState::monitoring);
+}
+
+// The hardening rules of the ORCA link hold for EGM, since both run the same link rules.
+TEST(EgmSession, AnotherPortOfTheRobotCannotTakeOverALiveSession) {
+  SessionHarness h;  // robot_port 0: any port may start a session, but it is pinned once one lives
+  h.start_commanding();
+  const orca::Endpoint other{kRobot.address, static_cast<std::uint16_t>(kRobot.port + 1)};
+  const std::vector<std::uint8_t> restart = robot_bytes({.seqno = 0, .joints_deg = {0, 0, 0, 0, 0, 0}});
+  EXPECT_EQ(h.session.on_datagram(other, restart, h.now_us), EgmRxVerdict::dropped_wrong_source);
+  EXPECT_EQ(h.session.state(), orca::LinkState::commanding);
+  EXPECT_EQ(h.session.reply_to(), kRobot);
+  EXPECT_EQ(h.session.counters().sessions, 1U);
+  // Once the session has timed out, the other port may start one.
+  for (int i = 0; i < 5; ++i) h.silent_cycle();
+  EXPECT_EQ(h.session.fault(), orca::LinkFault::comm_timeout);
+  EXPECT_EQ(h.session.on_datagram(other, restart, h.now_us), EgmRxVerdict::session_started);
+  EXPECT_EQ(h.session.reply_to(), other);
+}
+
+TEST(EgmSession, ASeqnoFarAheadIsDroppedAndDoesNotMakeLaterOnesStale) {
+  SessionHarness h;
+  h.start_commanding();
+  const std::uint32_t next = h.next_seqno;
+  EXPECT_EQ(h.receive({.seqno = next + 100000}, true), EgmRxVerdict::dropped_seq_jump);
+  EXPECT_EQ(h.receive({}), EgmRxVerdict::accepted);
+  EXPECT_EQ(h.session.counters().seq_jumps, 1U);
+}
+
+TEST(EgmSession, JointSpeedsAreEstimatedFromThePositions) {
+  SessionHarness h;
+  // Joint 1 turns at 25 deg/s (0.1 deg per 4 ms period), joint 4 at -50 deg/s; the rest stand still.
+  RobotSpec spec;
+  for (int i = 0; i < 60; ++i) {
+    spec.joints_deg[0] = 10.0 + 0.1 * i;
+    spec.joints_deg[3] = -40.0 - 0.2 * i;
+    h.cycle(spec);
+  }
+  const orca::JointVector& qd = h.session.latest().robot.qd;
+  EXPECT_NEAR(qd[0], 25.0 * kDeg, 1e-6);
+  EXPECT_NEAR(qd[3], -50.0 * kDeg, 1e-6);
+  EXPECT_NEAR(qd[1], 0.0, 1e-12);
+  // A lost message: the difference spans two periods, the estimate stays.
+  h.next_seqno += 1;
+  spec.joints_deg[0] += 0.2;
+  spec.joints_deg[3] -= 0.4;
+  h.cycle(spec);
+  EXPECT_NEAR(h.session.latest().robot.qd[0], 25.0 * kDeg, 1e-6);
+  // A new session starts at rest.
+  h.next_seqno = 0;
+  h.cycle(spec);
+  EXPECT_EQ(h.session.latest().robot.qd[0], 0.0);
+}
+
+TEST(EgmSession, AControlledStopForALateControlStepBrakesAlongTheTarget) {
+  SessionHarness h;
+  h.start_commanding();
+  h.cycle({});
+  h.session.link().fault_stop(orca::LinkFault::answers_late);
+  orca::JointTarget brake;
+  brake.q = h.session.last_command().q_ref;
+  brake.q[0] += 0.001;
+  brake.qd[0] = 0.25;
+  const EgmReply r = h.cycle({}, brake);
+  EXPECT_EQ(h.session.state(), orca::LinkState::fault);
+  EXPECT_EQ(r.outcome, orca::CommandOutcome::as_requested);
+  EXPECT_NEAR(h.sent(r).planned().joints().joints(0), brake.q[0] / kDeg, 1e-9);
+  EXPECT_NEAR(h.sent(r).speedref().joints().joints(0), 0.25 / kDeg, 1e-9);
+  // The operator's re-arm, once the cause has gone, returns to monitoring.
+  EXPECT_EQ(h.session.link().rearm(h.now_us), orca::RearmOutcome::rearmed);
   EXPECT_EQ(h.session.state(), orca::LinkState::monitoring);
 }
 

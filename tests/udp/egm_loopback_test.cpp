@@ -32,6 +32,8 @@ using orca::LinkFault;
 using orca::LinkState;
 
 constexpr double kPeriodS = 0.004;
+// States answered with hold before commanding: the link grade needs a full window.
+constexpr std::uint64_t kGradeWindow = orca::QualityWindow::kCycles;
 
 struct EgmPairRun {
   sim::EgmControllerStats controller;
@@ -115,7 +117,9 @@ TEST(EgmLoopback, SessionStartsBumplesslyAndRunsAt250Hz) {
   ASSERT_EQ(r.commanding_starts.size(), 1u);
   EXPECT_EQ(r.commanding_starts[0].commanded, r.commanding_starts[0].measured);
   EXPECT_LT(s.first_reply_step_deg, 1e-9);
-  EXPECT_EQ(r.hold_replies, 0u);
+  // Commanding starts once the link grade has a full window of fresh states, as on the ORCA link.
+  EXPECT_GE(r.hold_replies, kGradeWindow - 1);
+  EXPECT_LE(r.hold_replies, kGradeWindow + allowed);
   EXPECT_EQ(r.state_at_last_reply, LinkState::commanding);
   // The robot followed the sinusoid.
   EXPECT_GT(std::abs(run.final_q[0] - sim::ControllerConfig{}.q0[0]), 0.005);
@@ -153,7 +157,10 @@ TEST(EgmLoopback, MotorsOffHoldsAtTheMeasuredPosition) {
 
   EXPECT_FALSE(run.controller.motors_on);
   EXPECT_GT(r.replies_while_motors_off, 50u);  // ~0.5 s of replies
-  EXPECT_EQ(r.hold_replies, r.replies_while_motors_off);
+  // The holds: the first window of the grade, then every reply while the motors are off.
+  EXPECT_GE(r.hold_replies, r.replies_while_motors_off + kGradeWindow - 1);
+  EXPECT_LE(r.hold_replies,
+            r.replies_while_motors_off + kGradeWindow + allowed_misses(run, run.controller.cycles));
   EXPECT_EQ(r.hold_replies_measured, r.hold_replies);
   EXPECT_EQ(c.replies_hold, r.hold_replies);
   EXPECT_EQ(r.state_at_last_reply, LinkState::monitoring);
