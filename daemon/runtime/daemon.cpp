@@ -225,6 +225,7 @@ void Daemon::Impl::load_configuration() {
   if (!options.scenario_path.empty() && daemon_config.daq.source == config::DaqSource::simulated) {
     daemon_config.daq.scenario = options.scenario_path;
   }
+  if (options.egm) daemon_config.link.protocol = config::LinkProtocol::egm;
   if (options.bind_port != 0) daemon_config.link.bind_port = options.bind_port;
   if (options.bind_any_port) daemon_config.link.bind_port = 0;
   // The task: --scenario on the command line, else daemon.task, else the simulated cell's scenario.

@@ -41,6 +41,7 @@ struct DaemonOptions {
   std::string log_path;               // the log file itself (default: a new file in the recorder folder)
   std::uint16_t bind_port = 0;        // 0: as configured; the bound port is bound_port()
   bool bind_any_port = false;         // bind port 0 (the kernel picks; see bound_port())
+  bool egm = false;                   // run the EGM link whatever daemon.link.protocol says (the demo)
   // Test hook: runs on run()'s thread once every thread has started; may throw.
   std::function<void()> on_threads_started;
 };

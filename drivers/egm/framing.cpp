@@ -27,11 +27,11 @@ EgmRxVerdict EgmFraming::receive(orca::Endpoint from, std::span<const std::uint8
                                                   : EgmRxVerdict::dropped_malformed;
   }
 
-  // The controller starts over with seqno 0; without a live session (none yet, or it timed out) any
-  // EgmRobot from the configured source starts one.
-  const bool live = link.session_id() != 0 && link.fault() != orca::LinkFault::comm_timeout &&
-                    link.state() != orca::LinkState::idle;
-  const bool new_session = !live || feedback_.seqno == 0;
+  // A session starts with the first EgmRobot, with seqno 0 (the controller started EGM again), and with
+  // the first EgmRobot of another port, which may_decode() lets through only once the session timed out.
+  // The same peer counting on after a timeout is the same session: its fault stays until the operator's
+  // re-arm, as on the ORCA link.
+  const bool new_session = link.session_id() == 0 || feedback_.seqno == 0 || !(from == link.peer());
   if (new_session) {
     session_id_ = session_id_ == 0x7FFFFFFF ? 1 : session_id_ + 1;
     hello_.session_id = session_id_;

@@ -1,7 +1,7 @@
 #pragma once
 
 // EGM datagrams onto the link rules. EGM has no session messages: the first EgmRobot, one with seqno 0, and
-// the first after the session timed out start a session. EgmFraming turns each into the hello that
+// one from a new port after the session timed out start a session. EgmFraming turns each into the hello that
 // orca::OrcaLink expects (with a session id of its own counting), then hands the state over, so that one
 // state machine decides for both protocols: sessions and peer pinning, stale and forged sequence numbers,
 // bad datagrams in a row, timeouts, commanding, braking stops and the operator's re-arm

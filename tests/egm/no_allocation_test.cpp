@@ -88,10 +88,11 @@ TEST(EgmNoAllocation, ManyCyclesOfTheSession) {
     h.now_us += kPeriodUs;
   }
   EXPECT_EQ(counter.count(), 0);
-  // Each of the 5 sessions holds for its first window of 100 states before it commands.
-  EXPECT_GT(h.session.counters().commands_limited, 1000U);
-  EXPECT_EQ(h.session.counters().timeouts, 4U);
-  EXPECT_EQ(h.session.counters().sessions, 6U);
+  // Commanding in cycles 100-499 and 1100-1499: each timeout latches a fault, which the restart at 1000
+  // leaves and nothing leaves at the end.
+  EXPECT_GT(h.session.counters().commands_limited, 700U);
+  EXPECT_EQ(h.session.counters().timeouts, 2U);
+  EXPECT_EQ(h.session.counters().sessions, 2U);
 }
 
 }  // namespace

@@ -264,12 +264,19 @@ TEST(EgmSession, MissingMessagesHoldThenTimeOutToControlledStop) {
   EXPECT_EQ(h.silent_cycle().action, orca::TickAction::controlled_stop);
   EXPECT_EQ(h.session.counters().timeouts, 1U);
 
-  // The robot comes back: a new session re-arms, holding at first, then bumpless at the measurement.
-  EXPECT_EQ(h.receive({}), EgmRxVerdict::session_started);
-  EXPECT_EQ(h.session.fault(), orca::LinkFault::none);
+  // The robot comes back counting on: the same session, and the fault stays until the operator re-arms.
+  EXPECT_EQ(h.receive({}), EgmRxVerdict::accepted);
+  EXPECT_EQ(h.session.fault(), orca::LinkFault::comm_timeout);
   EXPECT_EQ(h.session.make_reply(far_target(), h.now_us, h.buffer).outcome, orca::CommandOutcome::hold);
+  EXPECT_EQ(h.session.link().rearm(h.now_us), orca::RearmOutcome::rearmed);
   h.now_us += kPeriodUs;
   EXPECT_EQ(h.start_commanding({}, far_target()).outcome, orca::CommandOutcome::bumpless);
+  // A controller that starts EGM again (seqno 0) starts a new session, which leaves any fault.
+  for (int i = 0; i < 6; ++i) h.silent_cycle();
+  EXPECT_EQ(h.session.fault(), orca::LinkFault::comm_timeout);
+  h.next_seqno = 0;
+  EXPECT_EQ(h.receive({}), EgmRxVerdict::session_started);
+  EXPECT_EQ(h.session.fault(), orca::LinkFault::none);
 }
 
 TEST(EgmSession, ClearFault) {

@@ -169,7 +169,7 @@ TEST(EgmLoopback, MotorsOffHoldsAtTheMeasuredPosition) {
   EXPECT_EQ(run.controller.speed_violations, 0u);
 }
 
-TEST(EgmLoopback, SilenceTimesOutWithinTheLimitAndTheNextRobotStartsASession) {
+TEST(EgmLoopback, SilenceTimesOutWithinTheLimitAndTheFaultStaysLatched) {
   EgmLoopbackDaemon daemon;
   sim::ControllerConfig cc = controller_config(daemon, 1.5);
   cc.faults.silence_at_s = 0.7;
@@ -193,13 +193,14 @@ TEST(EgmLoopback, SilenceTimesOutWithinTheLimitAndTheNextRobotStartsASession) {
   ASSERT_NE(fault, r.changes.end());
   EXPECT_EQ(fault->fault, LinkFault::comm_timeout);
 
-  // The controller did not restart (seqno goes on), yet the first EgmRobot after the timeout starts a
-  // new session, bumplessly.
+  // The controller did not restart (seqno goes on): the same session, whose fault stays latched until
+  // the operator's re-arm (this minimal daemon has none), as on the ORCA link. Until then every reply
+  // holds at the measured position.
   EXPECT_EQ(run.controller.sessions, 1u);
-  EXPECT_EQ(c.sessions, 2u);
-  ASSERT_EQ(r.commanding_starts.size(), 2u);
-  EXPECT_EQ(r.commanding_starts[1].commanded, r.commanding_starts[1].measured);
-  EXPECT_EQ(r.state_at_last_reply, LinkState::commanding);
+  EXPECT_EQ(c.sessions, 1u);
+  EXPECT_EQ(r.commanding_starts.size(), 1u);
+  EXPECT_EQ(r.state_at_last_reply, LinkState::fault);
+  EXPECT_EQ(r.hold_replies_measured, r.hold_replies);
   EXPECT_EQ(run.controller.speed_violations, 0u);
 }
 

@@ -17,6 +17,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -38,6 +39,7 @@
 #include "tools/cli/export_command.hpp"
 #include "tools/cli/plot_command.hpp"
 #include "tools/cli/scenario_choice.hpp"
+#include "tools/sim_controller/egm_controller.hpp"
 #include "tools/sim_controller/simulated_controller.hpp"
 #include "tools/simulation/run_summary.hpp"
 
@@ -69,6 +71,7 @@ struct DemoOptions {
   std::uint64_t seed = 1;
   bool quiet = false;
   bool no_plot = false;
+  std::string protocol = "orca";  // or egm
 };
 
 [[noreturn]] void fail(const std::string& message, int code = kExitFailure) {
@@ -369,7 +372,8 @@ class SocketPlace {
 // commanding and says bye while the controller still answers), then the controller.
 struct CellThreads {
   runtime::Daemon* daemon = nullptr;
-  sim::SimulatedController* controller = nullptr;
+  std::function<sim::ControllerStats()> run_controller;
+  std::function<void()> stop_controller;
   std::thread daemon_thread;
   std::thread controller_thread;
   std::atomic<bool> daemon_finished{false};
@@ -391,11 +395,12 @@ struct CellThreads {
       daemon_finished = true;
     });
   }
-  void start_controller(sim::SimulatedController& c) {
-    controller = &c;
+  void start_controller(std::function<sim::ControllerStats()> run, std::function<void()> stop) {
+    run_controller = std::move(run);
+    stop_controller = std::move(stop);
     controller_thread = std::thread([this] {
       try {
-        controller_stats = controller->run();
+        controller_stats = run_controller();
       } catch (const std::exception& e) {
         controller_error = e.what();
       }
@@ -405,7 +410,7 @@ struct CellThreads {
   void stop() {
     if (daemon != nullptr) daemon->request_stop();
     if (daemon_thread.joinable()) daemon_thread.join();
-    if (controller != nullptr) controller->stop();
+    if (stop_controller) stop_controller();
     if (controller_thread.joinable()) controller_thread.join();
   }
   ~CellThreads() { stop(); }
@@ -426,8 +431,40 @@ std::string make_plot(const std::string& log_path, const std::string& plot_path,
   }
 }
 
+// The EGM controller's totals in the summary's terms: an EgmRobot is a state, an EgmSensor a command.
+sim::ControllerStats summary_stats(const sim::EgmControllerStats& e) {
+  sim::ControllerStats c;
+  c.cycles = e.cycles;
+  c.overruns = e.overruns;
+  c.max_tick_late_us = e.max_tick_late_us;
+  c.sessions = e.sessions;
+  c.states_sent = e.robots_sent;
+  c.states_lost = e.robots_lost;
+  c.duplicated = e.duplicated;
+  c.reordered = e.reordered;
+  c.corrupted = e.corrupted;
+  c.truncated = e.truncated;
+  c.delayed = e.delayed;
+  c.commands = e.replies;
+  c.commands_on_time = e.replies_on_time;
+  c.late = e.late;
+  c.missed = e.missed;
+  c.wrong_source = e.wrong_source;
+  c.malformed = e.malformed;
+  c.send_errors = e.send_errors;
+  c.speed_violations = e.speed_violations;
+  c.rtt_min_us = e.rtt_min_us;
+  c.rtt_max_us = e.rtt_max_us;
+  c.rtt_mean_us = e.rtt_mean_us;
+  return c;
+}
+
 int run_demo(const DemoOptions& options) {
   const auto wall_start = Clock::now();
+  if (options.protocol != "orca" && options.protocol != "egm") {
+    throw UsageError("demo: --protocol must be orca or egm, not '" + options.protocol + "'");
+  }
+  const bool egm = options.protocol == "egm";
   if (options.duration_s < 0.0 || !std::isfinite(options.duration_s))
     throw UsageError("demo: --duration must be a number of seconds >= 0");
   const std::string scenario_path = resolve_scenario(
@@ -467,6 +504,7 @@ int run_demo(const DemoOptions& options) {
   daemon_options.log_path = log_path;
   daemon_options.bind_any_port = true;  // next to a cellguardd on the default port
   daemon_options.simulation_seed = options.seed;
+  daemon_options.egm = egm;
   std::unique_ptr<runtime::Daemon> daemon;
   try {
     daemon = std::make_unique<runtime::Daemon>(daemon_options);
@@ -482,9 +520,14 @@ int run_demo(const DemoOptions& options) {
   cell.seed = options.seed;
   cell.q0 = orca::to_wire(
       task_start_pose(controller_config, options.quiet ? nullptr : &std::cerr, "cellguard demo"));
-  std::unique_ptr<sim::SimulatedController> controller;
+  std::unique_ptr<sim::SimulatedController> orca_controller;
+  std::unique_ptr<sim::EgmController> egm_controller;
   try {
-    controller = std::make_unique<sim::SimulatedController>(cell);
+    if (egm) {
+      egm_controller = std::make_unique<sim::EgmController>(cell);
+    } else {
+      orca_controller = std::make_unique<sim::SimulatedController>(cell);
+    }
   } catch (const std::exception& e) {
     fail(std::string("cannot start the simulated controller: ") + e.what());
   }
@@ -512,7 +555,12 @@ int run_demo(const DemoOptions& options) {
       fail("the daemon did not get ready within 10 s");
     }
   }
-  threads.start_controller(*controller);
+  if (egm) {
+    threads.start_controller([&] { return summary_stats(egm_controller->run()); },
+                             [&] { egm_controller->stop(); });
+  } else {
+    threads.start_controller([&] { return orca_controller->run(); }, [&] { orca_controller->stop(); });
+  }
   if (!options.quiet) {
     std::cerr << "cellguard demo: " << scenario.name << " for " << duration
               << " s in real time; daemon on 127.0.0.1:" << daemon->bound_port() << ", control socket "
@@ -642,6 +690,8 @@ void add_demo_command(CLI::App& app) {
       ->add_option(
           "--seed", options->seed,
           "seed of the simulated sensors (noise, update phases) and the controller's fault injection")
+      ->capture_default_str();
+  command->add_option("--protocol", options->protocol, "the controller link: orca (LabComm) or egm (ABB EGM)")
       ->capture_default_str();
   command->add_flag("--quiet", options->quiet, "no progress on stderr");
   command->add_flag("--no-plot", options->no_plot, "do not draw the plot (needs gnuplot)");
