@@ -136,6 +136,12 @@ TEST_F(DaemonConfigFile, ProtocolAndSourceChangeTheirDependentDefaults) {
   EXPECT_EQ(egm.link.bind_port, 6511);
   const DaemonConfig port = load_daemon_config(write("daemon:\n  link: {protocol: egm, bind_port: 7000}\n"));
   EXPECT_EQ(port.link.bind_port, 7000);
+  EXPECT_DOUBLE_EQ(egm.link.speed_filter, 0.008);
+  EXPECT_TRUE(egm.link.send_speed_ref);
+  const DaemonConfig tuned = load_daemon_config(
+      write("daemon:\n  link: {protocol: egm, speed_filter: 0.02, send_speed_ref: false}\n"));
+  EXPECT_DOUBLE_EQ(tuned.link.speed_filter, 0.02);
+  EXPECT_FALSE(tuned.link.send_speed_ref);
 
   // The real board refuses to run without real-time privileges unless told otherwise.
   EXPECT_FALSE(load_daemon_config(write("daemon:\n  daq: {source: comedi}\n")).allow_degraded);
@@ -194,6 +200,10 @@ TEST_F(DaemonConfigFile, ErrorsNameFileLineAndKey) {
   expect_error("daemon:\n  realtime: true\n", 2, "daemon.realtime", "unknown key");
   expect_error("daemon:\n  allow_degraded: maybe\n", 2, "daemon.allow_degraded", "true or false");
   expect_error("daemon:\n  link:\n    protocol: rsi\n", 3, "daemon.link.protocol", "not a protocol");
+  expect_error("daemon:\n  link:\n    speed_filter: 0.01\n", 3, "daemon.link.speed_filter",
+               "only the egm protocol uses speed_filter");
+  expect_error("daemon:\n  link:\n    protocol: egm\n    speed_filter: 2\n", 4, "daemon.link.speed_filter",
+               "out of range");
   expect_error("daemon:\n  link:\n    peer_address: irc5.local\n", 3, "daemon.link.peer_address",
                "not an IPv4 address");
   expect_error("daemon:\n  link:\n    bind_port: 0\n", 3, "daemon.link.bind_port", "out of range [1, 65535]");

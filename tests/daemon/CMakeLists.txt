@@ -16,6 +16,9 @@ set(_daemon_test_libs cellguard_daemon cellguard_sim_controller cellguard_simula
 cellguard_add_test(link_loop_test TIMING
   SOURCES link_loop_test.cpp
   LIBS cellguard_daemon Threads::Threads)
+cellguard_add_test(link_loop_egm_test TIMING
+  SOURCES link_loop_egm_test.cpp
+  LIBS cellguard_daemon cellguard_egm_proto Threads::Threads)
 cellguard_add_test(control_overrun_test TIMING
   SOURCES control_overrun_test.cpp
   LIBS ${_daemon_test_libs})
@@ -30,3 +33,12 @@ cellguard_add_test(daemon_process_test TIMING
   LIBS ${_daemon_test_libs} nlohmann_json::nlohmann_json)
 add_dependencies(daemon_process_test cellguardd cellguard)
 
+
+# An EGM controller written from ABB's field numbers in Python (its own wire routines, no generated code)
+# drives the real cellguardd over loopback: answers, bumpless start, speed limits, a clean stop.
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME egm_independent_peer
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tests/egm/independent_egm_peer.py
+                 --daemon $<TARGET_FILE:cellguardd> --cellguard $<TARGET_FILE:cellguard>
+                 --config ${CMAKE_SOURCE_DIR}/config/cellguard.yaml --seconds 8)
+set_tests_properties(egm_independent_peer PROPERTIES LABELS timing RUN_SERIAL TRUE TIMEOUT 120)

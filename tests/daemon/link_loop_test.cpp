@@ -87,14 +87,7 @@ class ScriptedController {
 
   // Reads what arrived until `deadline_ns` (0: only what is queued now).
   void read_until(std::int64_t deadline_ns = 0) {
-    for (;;) {
-      const udp::RecvResult r = socket_.try_receive(rx_);
-      if (r.status == udp::RecvStatus::datagram) {
-        handle(std::span(rx_).first(r.size));
-        continue;
-      }
-      if (deadline_ns == 0 || !socket_.wait_readable_until(deadline_ns)) return;
-    }
+    read_datagrams(socket_, rx_, deadline_ns, [this](std::span<const std::uint8_t> bytes) { handle(bytes); });
   }
   // Waits up to `limit_ns` for the answer to the latest state.
   bool await_command(std::int64_t limit_ns = 3'000'000) {

@@ -12,6 +12,7 @@
 #include <atomic>
 #include <cmath>
 #include <ctime>
+#include <span>
 #include <thread>
 #include <vector>
 
@@ -44,6 +45,20 @@ inline LinkLoopConfig loop_config() {
   // host must not keep the grade below good.
   c.link.quality.good_rtt_max_us = 1'000'000;
   return c;
+}
+
+// Hands each datagram that arrives on `socket` until `deadline_ns` (0: only what is queued now) to `handle`.
+template <class Handle>
+void read_datagrams(udp::UdpSocket& socket, std::span<std::uint8_t> rx, std::int64_t deadline_ns,
+                    Handle&& handle) {
+  for (;;) {
+    const udp::RecvResult r = socket.try_receive(rx);
+    if (r.status == udp::RecvStatus::datagram) {
+      handle(std::span<const std::uint8_t>(rx).first(r.size));
+      continue;
+    }
+    if (deadline_ns == 0 || !socket.wait_readable_until(deadline_ns)) return;
+  }
 }
 
 struct ReceivedCommand {

@@ -200,6 +200,33 @@ TEST(DemoCommand, RunsTheCellAndSummarisesItsLog) {
   EXPECT_FALSE(fs::exists(dir.file("cellguard.sock")));
 }
 
+// Over ABB EGM the cell runs the same and the summary has the same lines; the link names the protocol.
+TEST(DemoCommand, RunsOverEgmWithTheSameSummary) {
+  TempDir dir;
+  const DemoRun run = run_cellguard({"demo", "--protocol", "egm", "--scenario", "fixed-pose", "--duration",
+                                     "4", "--out-dir", dir.str(), "--no-plot", "--quiet"});
+  ASSERT_EQ(run.exit_code, 0) << run.out << run.err;
+  for (const char* line : {"ran 4.0 s in real time", "\n  low ", "\n  stop ",
+                           "  minimum separation: ", "\n  task progress: ", "\n  link ", "\n  control ",
+                           "round trip (state to command): min "}) {
+    EXPECT_NE(run.out.find(line), std::string::npos) << line << "\n" << run.out;
+  }
+  EXPECT_NE(run.out.find("link: egm over loopback UDP"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("commanding "), std::string::npos) << run.out;
+  const std::regex commands("([0-9]+) commands: ([0-9]+) on time");
+  std::smatch match;
+  ASSERT_TRUE(std::regex_search(run.out, match, commands)) << run.out;
+  EXPECT_GT(std::stoll(match[2].str()), 500) << "4 s at 250 Hz, answered on time";
+  // The log replays bit for bit: the joint speeds the link estimated are recorded inputs.
+  const DemoRun replay = run_cellguard({"replay", dir.file("cellguard-demo.log"), "--quiet"});
+  EXPECT_EQ(replay.exit_code, 0) << replay.out << replay.err;
+  EXPECT_NE(replay.out.find("every checked cycle matched bit for bit"), std::string::npos) << replay.out;
+
+  const DemoRun bad = run_cellguard({"demo", "--protocol", "profinet", "--out-dir", dir.str(), "--quiet"});
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("--protocol must be orca or egm"), std::string::npos) << bad.err;
+}
+
 TEST(DemoCommand, CtrlCStopsTheCellAndStillSummarises) {
   TempDir dir;
   // SIGINT once the first progress line shows that the cell runs.
