@@ -73,6 +73,8 @@ daemon:
     hold_periods: 2            # missing states for which the last reference is held
     max_bad_in_a_row: 3        # malformed / wrong-session / non-finite datagrams in a row: fault
     max_late_answers: 3        # states in a row the control step left unanswered: controlled stop
+    # egm only: speed_filter: 0.008 (s, joint speeds differenced from the EgmRobot positions are filtered
+    # with this time constant), send_speed_ref: true (speedRef joints in each EgmSensor)
   daq:
     source: simulated          # comedi, simulated or replay
     channels: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19]
