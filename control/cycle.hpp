@@ -79,6 +79,7 @@ struct CycleOutput {
   std::array<Vector3, kNumFrames> link_vector{};  // eq. (8), per frame (link)
   int detected_points = 0;
   std::array<PointFate, kMaxSpots> fate{};
+  std::array<double, kMaxSpots> expected_m{};  // the cell model's expected range per spot (kNoHit: none)
 
   // Evasion.
   JointVector sigma = JointVector::Zero();       // eq. (15), virtual joint torques

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace cellguard::control {
 namespace {
@@ -131,9 +132,11 @@ void evaluate_detections(const CellModel& cell, const KinematicsData& data, cons
     ReadingVerdict verdict;
     if (params.mode == DetectionMode::kPaper) {
       verdict = paper_verdict(cell, data, spot, reading);
+      out.expected_m[i] = std::numeric_limits<double>::quiet_NaN();
     } else {
       const ExpectedBeam beam = expect_beam(cell.robot, envelope, cell.obstacles, data, spot, params.beam);
       verdict = classify_reading(params, reading, beam, memory.steady_fate[i]);
+      out.expected_m[i] = beam.range[0];
     }
     if (reading.kind != ReadingKind::kImplausibleJump) {
       // A fault leaves nothing known about the spot: what follows it counts as after a person.
@@ -164,6 +167,7 @@ void evaluate_detections(const CellModel& cell, const KinematicsData& data, cons
   // Spots without a reading this cycle (table longer than the frame) are faults, never "no obstacle".
   for (int i = n; i < static_cast<int>(cell.spots.spots.size()); ++i) {
     out.fate[i] = PointFate::kFault;
+    out.expected_m[i] = std::numeric_limits<double>::quiet_NaN();
     ++out.faults;
   }
 }

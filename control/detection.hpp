@@ -64,6 +64,9 @@ struct DetectionResult {
   std::array<DetectedPoint, kMaxSpots> point{};  // the counted points, [0, count)
   int count = 0;
   std::array<PointFate, kMaxSpots> fate{};        // per spot
+  // Per spot, the range the cell model expects along the beam's axis ray (kNoHit: nothing within range;
+  // NaN in paper mode, which has no model): what `cellguard spots` shows beside the reading.
+  std::array<double, kMaxSpots> expected_m{};
   std::array<Vector3, kNumFrames> link_vector{};  // eq. (8): sum of CDF vectors of the points per link
   double cdf_n = 0.0;                             // eq. (19): max over points of |CDF vector|
   int cdf_n_spot = -1;                            // spot index attaining cdf_n (-1: none)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <span>
 
 #include "control/evasion.hpp"
@@ -84,6 +85,7 @@ void clear_detection(int spots, DetectionResult& detection) noexcept {
   detection.forced_spot = -1;
   for (Vector3& v : detection.link_vector) v.setZero();
   detection.fate.fill(PointFate::kFault);
+  detection.expected_m.fill(std::numeric_limits<double>::quiet_NaN());
 }
 
 TaskPose tcp_pose(const KinematicsData& data) noexcept {
@@ -179,6 +181,7 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
   output.link_vector = detection_.link_vector;
   output.detected_points = detection_.count;
   output.fate = detection_.fate;
+  output.expected_m = detection_.expected_m;
 
   // 4. Evasion: virtual torques (14)(15) at the measured state, admittance filter (16).
   output.sigma = readings_usable ? virtual_torques(measured_, cell.wire, segments_, detection_.link_vector)

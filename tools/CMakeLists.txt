@@ -2,6 +2,7 @@
 include(cli/calibrate_command.cmake)
 include(cli/sim_controller_command.cmake)
 include(cli/status_command.cmake)
+include(cli/spots_command.cmake)
 include(cli/reload_command.cmake)
 include(cli/simulate_command.cmake)
 include(cli/export_command.cmake)
@@ -20,7 +21,7 @@ target_link_libraries(cellguard_cli PUBLIC cellguard_config cellguard_control CL
 
 add_executable(cellguard cellguard.cpp)
 target_link_libraries(cellguard PRIVATE cellguard_cli cellguard_cli_calibrate cellguard_cli_sim_controller
-                                cellguard_cli_simulate cellguard_cli_status cellguard_cli_reload
+                                cellguard_cli_simulate cellguard_cli_status cellguard_cli_spots cellguard_cli_reload
                                 cellguard_cli_export cellguard_cli_plot cellguard_cli_demo cellguard_cli_replay
                                 cellguard_cli_placement
                                 cellguard_flags)

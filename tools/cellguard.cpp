@@ -19,6 +19,7 @@
 #include "tools/cli/reset_command.hpp"
 #include "tools/cli/sim_controller_command.hpp"
 #include "tools/cli/simulate_command.hpp"
+#include "tools/cli/spots_command.hpp"
 #include "tools/cli/status_command.hpp"
 
 namespace {
@@ -45,6 +46,7 @@ int main(int argc, char** argv) {
   cellguard::tools::add_calibrate_command(app);
   cellguard::tools::add_sim_controller_command(app);
   cellguard::tools::add_status_command(app);
+  cellguard::tools::add_spots_command(app);
   cellguard::tools::add_reload_command(app);
   cellguard::tools::add_reset_command(app);
   cellguard::tools::add_simulate_command(app);

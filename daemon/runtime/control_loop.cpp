@@ -156,6 +156,8 @@ void ControlLoop::compute(std::int64_t release_ns, std::int64_t woke_ns, bool fr
     status.spot_count = static_cast<std::uint32_t>(frame.spot_count);
     std::copy_n(frame.spots.begin(), std::min<std::size_t>(frame.spot_count, status.spots.size()),
                 status.spots.begin());
+    status.fate = output_.fate;
+    status.expected_m = output_.expected_m;
     io_.status.publish(status, done_ns);
   }
   // An overrun: the cycle ended after its answer was due (the link brakes on its own after

@@ -35,6 +35,7 @@
 #include "daemon/runtime/recorder.hpp"
 #include "daemon/runtime/sensor_loop.hpp"
 #include "daemon/supervisor/control_protocol.hpp"
+#include "drivers/cyclelog/log_codes.hpp"
 #include "daemon/supervisor/control_server.hpp"
 #include "daemon/supervisor/reload.hpp"
 #include "daemon/supervisor/signal_set.hpp"
@@ -541,10 +542,15 @@ supervisor::DaemonStatus Daemon::Impl::status() const {
     for (std::uint32_t i = 0; i < c.spot_count && i < spots.size(); ++i) {
       supervisor::SpotHealth h;
       h.id = spots[i].id;
+      h.link = first_config->cell.robot.frame_names[static_cast<std::size_t>(spots[i].frame)];
+      h.channel = spots[i].channel;
       h.status = sensing::to_string(c.spots[i].status);
       h.reason = sensing::to_string(c.spots[i].reason);
+      h.volts = c.spots[i].volts;
       h.distance_m = c.spots[i].distance_m;
       h.age_s = std::isfinite(c.spots[i].age_s) ? c.spots[i].age_s : std::nan("");
+      h.fate = cyclelog::fate_name(static_cast<std::uint8_t>(c.fate[i]));
+      h.expected_m = c.expected_m[i];
       s.spots.push_back(h);
     }
   } else {

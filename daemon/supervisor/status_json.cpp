@@ -87,10 +87,15 @@ json status_to_json(const DaemonStatus& s) {
   json spots = json::array();
   for (const SpotHealth& spot : s.spots) {
     spots.push_back({{"id", spot.id},
+                     {"link", spot.link},
+                     {"channel", spot.channel},
                      {"status", spot.status},
                      {"reason", spot.reason},
+                     {"volts", real(spot.volts)},
                      {"distance_m", real(spot.distance_m)},
-                     {"age_s", real(spot.age_s)}});
+                     {"age_s", real(spot.age_s)},
+                     {"fate", spot.fate},
+                     {"expected_m", real(spot.expected_m)}});
   }
   json threads = json::array();
   for (const ThreadTiming& t : s.threads) {
@@ -170,8 +175,18 @@ DaemonStatus status_from_json(const json& j) {
   const json& spots = r.array("spots");
   for (std::size_t i = 0; i < spots.size(); ++i) {
     const Reader e(spots[i], "spots[" + std::to_string(i) + "]");
-    s.spots.push_back(
-        {e.integer<int>("id"), e.text("status"), e.text("reason"), e.real("distance_m"), e.real("age_s")});
+    SpotHealth spot;
+    spot.id = e.integer<int>("id");
+    spot.link = e.text("link");
+    spot.channel = e.integer<int>("channel");
+    spot.status = e.text("status");
+    spot.reason = e.text("reason");
+    spot.volts = e.real("volts");
+    spot.distance_m = e.real("distance_m");
+    spot.age_s = e.real("age_s");
+    spot.fate = e.text("fate");
+    spot.expected_m = e.real("expected_m");
+    s.spots.push_back(spot);
   }
   const json& threads = r.array("threads");
   for (std::size_t i = 0; i < threads.size(); ++i) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <chrono>
@@ -104,6 +105,46 @@ TEST_F(CliControlTest, StatusWatchUpdatesOnceASecond) {
   EXPECT_EQ(headers, 2u) << text.out;
 }
 
+// `cellguard spots`: the spot table of the status, one row per spot, and {"spots": [...]} with the keys of
+// commissioning; unknown values (a fault, nothing expected within range) are null and "-".
+TEST_F(CliControlTest, SpotsShowsWhatEachSpotSeesAndWhatTheModelExpects) {
+  start({[] { return testing::sample_status(); }, nullptr, nullptr});
+  const CommandResult json = run("spots --json --socket " + socket(), dir_);
+  ASSERT_EQ(json.exit_code, 0) << json.out << json.err;
+  const nlohmann::json spots = nlohmann::json::parse(json.out).at("spots");
+  const DaemonStatus s = testing::sample_status();
+  ASSERT_EQ(spots.size(), s.spots.size());
+  for (std::size_t i = 0; i < spots.size(); ++i) {
+    std::vector<std::string> keys;
+    for (const auto& [k, v] : spots[i].items()) keys.push_back(k);
+    EXPECT_EQ(keys,
+              (std::vector<std::string>{"channel", "distance", "expected", "fate", "id", "link", "volts"}));
+    EXPECT_EQ(spots[i].at("id"), s.spots[i].id);
+    EXPECT_EQ(spots[i].at("link"), s.spots[i].link);
+    EXPECT_EQ(spots[i].at("channel"), s.spots[i].channel);
+    EXPECT_EQ(spots[i].at("fate"), s.spots[i].fate);
+  }
+  EXPECT_DOUBLE_EQ(spots[0].at("distance").get<double>(), 0.412);
+  EXPECT_DOUBLE_EQ(spots[0].at("expected").get<double>(), 0.418);
+  EXPECT_DOUBLE_EQ(spots[0].at("volts").get<double>(), 1.25);
+  EXPECT_TRUE(spots[1].at("distance").is_null()) << "a fault has no distance";
+  EXPECT_TRUE(spots[2].at("expected").is_null()) << "nothing expected within range";
+
+  const CommandResult text = run("spots --socket " + socket(), dir_);
+  ASSERT_EQ(text.exit_code, 0) << text.out << text.err;
+  EXPECT_NE(text.out.find("   1  link_2         0   1.250      0.412  cell        0.418  valid\n"),
+            std::string::npos)
+      << text.out;
+  EXPECT_NE(
+      text.out.find("   7  link_3         6       -          -  fault       0.900  fault (open wire)\n"),
+      std::string::npos)
+      << text.out;
+
+  const CommandResult watch = run("spots --watch --count 2 --json --socket " + socket(), dir_);
+  ASSERT_EQ(watch.exit_code, 0) << watch.out << watch.err;
+  EXPECT_EQ(std::count(watch.out.begin(), watch.out.end(), '\n'), 2) << watch.out;
+}
+
 TEST_F(CliControlTest, SocketFromTheEnvironment) {
   start({[] { return testing::sample_status(); }, nullptr, nullptr});
   const CommandResult r = run("status --json", dir_, "CELLGUARD_SOCKET=" + socket() + " ");
@@ -148,7 +189,7 @@ TEST_F(CliControlTest, ResetRefusedPrintsTheReasonAndExitsOne) {
 
 TEST_F(CliControlTest, UnreachableDaemonIsOneClearLineAndExitOne) {
   const std::string missing = dir_.file("nobody.sock");
-  for (const char* command : {"status", "reload", "reset"}) {
+  for (const char* command : {"status", "spots", "reload", "reset"}) {
     const CommandResult r = run(std::string(command) + " --socket " + missing, dir_);
     EXPECT_EQ(r.exit_code, 1) << command;
     EXPECT_TRUE(r.out.empty()) << r.out;
@@ -166,7 +207,7 @@ TEST_F(CliControlTest, DaemonErrorIsReported) {
 }
 
 TEST_F(CliControlTest, HelpNamesTheOptions) {
-  for (const char* command : {"status", "reload", "reset"}) {
+  for (const char* command : {"status", "spots", "reload", "reset"}) {
     const CommandResult r = run(std::string(command) + " --help", dir_);
     EXPECT_EQ(r.exit_code, 0) << command;
     EXPECT_NE(r.out.find("--socket"), std::string::npos) << r.out;

@@ -24,10 +24,12 @@ inline DaemonStatus sample_status() {
   s.f = 0.625;
   s.override_reason = "none";
   s.override_spot = -1;
-  s.spots.push_back({1, "valid", "none", 0.412, 0.004});
-  s.spots.push_back({7, "fault", "open wire", std::numeric_limits<double>::quiet_NaN(),
-                     std::numeric_limits<double>::quiet_NaN()});
-  s.spots.push_back({20, "nothing in range", "beyond maximum range", 1.6, 0.012});
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double none = std::numeric_limits<double>::infinity();
+  s.spots.push_back({1, "link_2", 0, "valid", "none", 1.25, 0.412, 0.004, "cell", 0.418});
+  s.spots.push_back({7, "link_3", 6, "fault", "open wire", nan, nan, nan, "fault", 0.9});
+  s.spots.push_back(
+      {20, "link_6", 19, "nothing in range", "beyond maximum range", 0.41, 1.6, 0.012, "none", none});
   ThreadTiming control;
   control.name = "control";
   control.cycles = 900001;

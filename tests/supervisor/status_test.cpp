@@ -59,6 +59,16 @@ TEST(StatusJson, RoundTripKeepsEveryMember) {
     } else {
       EXPECT_DOUBLE_EQ(r.spots[i].distance_m, s.spots[i].distance_m);
       EXPECT_DOUBLE_EQ(r.spots[i].age_s, s.spots[i].age_s);
+      EXPECT_DOUBLE_EQ(r.spots[i].volts, s.spots[i].volts);
+    }
+    EXPECT_EQ(r.spots[i].link, s.spots[i].link);
+    EXPECT_EQ(r.spots[i].channel, s.spots[i].channel);
+    EXPECT_EQ(r.spots[i].fate, s.spots[i].fate);
+    // Nothing expected within range travels as null and reads back as unknown.
+    if (std::isfinite(s.spots[i].expected_m)) {
+      EXPECT_DOUBLE_EQ(r.spots[i].expected_m, s.spots[i].expected_m);
+    } else {
+      EXPECT_TRUE(std::isnan(r.spots[i].expected_m));
     }
   }
   ASSERT_EQ(r.threads.size(), s.threads.size());

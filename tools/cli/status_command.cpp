@@ -2,24 +2,20 @@
 
 #include <CLI/CLI.hpp>
 
-#include <unistd.h>
-
 #include <chrono>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <thread>
 
-#include "daemon/supervisor/control_client.hpp"
 #include "daemon/supervisor/control_protocol.hpp"
 #include "daemon/supervisor/status_json.hpp"
 #include "tools/cli/control_socket_options.hpp"
+#include "tools/cli/daemon_status_request.hpp"
+#include "tools/cli/each_second.hpp"
 
 namespace cellguard::tools {
 namespace {
-
-constexpr int kExitUnreachable = 1;
 
 struct StatusOptions {
   std::string socket = supervisor::kDefaultSocketPath;
@@ -30,14 +26,7 @@ struct StatusOptions {
 };
 
 void show_status(const StatusOptions& options, bool clear_screen) {
-  supervisor::DaemonStatus status;
-  try {
-    status = supervisor::request_status(
-        options.socket, std::chrono::milliseconds(static_cast<long long>(options.timeout_s * 1000.0)));
-  } catch (const supervisor::ControlClientError& e) {
-    std::cerr << "cellguard: " << e.what() << '\n';
-    throw CLI::RuntimeError(kExitUnreachable);
-  }
+  const supervisor::DaemonStatus status = request_daemon_status(options.socket, options.timeout_s);
   if (options.json) {
     // One object per line while watching (JSON lines), indented otherwise.
     std::cout << supervisor::status_to_json(status).dump(options.watch ? -1 : 2) << std::endl;
@@ -48,19 +37,8 @@ void show_status(const StatusOptions& options, bool clear_screen) {
 }
 
 void run_status(const StatusOptions& options) {
-  if (!options.watch) {
-    show_status(options, false);
-    return;
-  }
-  // Once a second, on absolute times so that the updates do not drift; Ctrl-C ends it.
-  const bool terminal = ::isatty(STDOUT_FILENO) == 1;
-  auto next = std::chrono::steady_clock::now();
-  for (int shown = 0; options.count == 0 || shown < options.count; ++shown) {
-    if (shown > 0) std::this_thread::sleep_until(next);
-    show_status(options, terminal && !options.json);
-    if (!terminal && !options.json && (options.count == 0 || shown + 1 < options.count)) std::cout << '\n';
-    next += std::chrono::seconds(1);
-  }
+  show_each_second(options.watch, options.count, options.json,
+                   [&options](bool clear_screen) { show_status(options, clear_screen); });
 }
 
 }  // namespace
