@@ -20,8 +20,6 @@ using orca::StatusBit;
 
 constexpr std::int64_t kSecondUs = 1'000'000;
 constexpr std::int64_t kHelloRetryUs = 100'000;
-// Commands are collected between ticks at this granularity, so the round trip is measured to 0.5 ms.
-constexpr std::int64_t kPollUs = 500;
 constexpr std::size_t kMaxDrainPerWake = 64;
 
 static_assert(labcomm::max_packet_size<orca::RobotState>() <= 512);
@@ -31,15 +29,6 @@ std::int64_t monotonic_us() noexcept {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);
   return static_cast<std::int64_t>(ts.tv_sec) * kSecondUs + ts.tv_nsec / 1000;
-}
-
-// Absolute sleeps: the period does not drift with the time spent computing.
-void sleep_until_us(std::int64_t t_us) noexcept {
-  timespec ts{};
-  ts.tv_sec = static_cast<time_t>(t_us / kSecondUs);
-  ts.tv_nsec = static_cast<long>((t_us % kSecondUs) * 1000);
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-  }
 }
 
 bool all_finite(const JointVector& v) noexcept {
@@ -124,8 +113,9 @@ ControllerStats SimulatedController::run() {
       }
     }
     now = monotonic_us();
-    const std::int64_t wake = std::min({next_tick, next_release_us(), now + kPollUs, end});
-    sleep_until_us(wake);
+    // Woken by a command as soon as it is queued, so that the round trip is timed to the arrival.
+    const std::int64_t wake = std::min({next_tick, next_release_us(), end});
+    socket_.wait_readable_until(wake * 1000);
   }
   // Tell the daemon the session is over (a best effort: it may be lost like any datagram).
   if (session_id_ != 0) {
@@ -386,6 +376,8 @@ void SimulatedController::handle_command(const orca::JointCommand& c, std::int64
     second_rtt_max_us_ = std::max(second_rtt_max_us_, rtt);
     rtt_sum_us_ += static_cast<double>(rtt);
     ++rtt_count_;
+    std::vector<std::int64_t>* samples = config_.rtt_samples;
+    if (samples != nullptr && samples->size() < samples->capacity()) samples->push_back(rtt);
   }
   if (awaiting_ && c.echo_state_seq == awaiting_seq_) {
     ++stats_.commands_on_time;

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <iosfwd>
 #include <random>
+#include <vector>
 
 #include "drivers/labcomm/labcomm.hpp"
 #include "drivers/orca/samples.hpp"
@@ -52,6 +53,9 @@ struct ControllerConfig {
   ServoParameters servo;
   FaultPlan faults;
   std::ostream* report = nullptr;  // per-second statistics; nullptr: silent
+  // Every round trip in us, in order, while the vector's reserved capacity lasts (it never grows here):
+  // for percentiles. nullptr: only the min, mean and max of ControllerStats.
+  std::vector<std::int64_t>* rtt_samples = nullptr;
 };
 
 // Controller-side totals over the whole run.
