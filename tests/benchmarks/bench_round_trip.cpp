@@ -60,6 +60,7 @@ const std::string kScenario = kSource + "/config/scenarios/pick-and-place.yaml";
 constexpr std::int64_t kPeriodUs = 4000;
 constexpr int kClientPriority = 10;  // the simulated IRC5's scheduling in the daemon tests
 constexpr int kLinkPriority = 80;    // daemon.threads.link.priority of config/cellguard.yaml
+constexpr double kEndMargin_s = 0.3;
 const std::vector<std::string> kRealtimeThreads{"cg-sensor", "cg-link", "cg-control"};
 
 struct Options {
@@ -241,13 +242,15 @@ Json run_daemon(const Options& o, const std::string& dir, std::size_t expected_s
   const std::map<std::string, Faults> faults_before = thread_faults();
   const long rss_start_kb = status_kb("VmRSS");
   ThreadAllocationCounter::arm({"cg-sensor", "cg-link", "cg-control"});
-  controller_thread.join();
+  // The window ends shortly before the simulated IRC5 ends its session, so that it is all commanding.
+  std::this_thread::sleep_for(std::chrono::duration<double>(std::max(0.1, o.seconds - kEndMargin_s)));
   ThreadAllocationCounter::disarm();
   const std::map<std::string, Faults> faults_after = thread_faults();
   const supervisor::DaemonStatus status = daemon.status();
   const long rss_end_kb = status_kb("VmRSS");
   const long hwm_kb = status_kb("VmHWM");
   const long locked_kb = status_kb("VmLck");
+  controller_thread.join();
   daemon.request_stop();
   daemon_thread.join();
 
@@ -260,6 +263,7 @@ Json run_daemon(const Options& o, const std::string& dir, std::size_t expected_s
   out["commands"] = stats.commands;
   out["commands_on_time"] = stats.commands_on_time;
   out["link_state"] = status.link.state;
+  out["window_s"] = std::max(0.1, o.seconds - kEndMargin_s);
   out["exit_code"] = exit_code;
   out["memory"] = {{"rss_start_kb", rss_start_kb},
                    {"rss_end_kb", rss_end_kb},
