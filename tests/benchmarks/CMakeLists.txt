@@ -30,7 +30,7 @@ target_link_libraries(bench_round_trip PRIVATE cellguard_daemon cellguard_sim_co
 target_compile_definitions(bench_round_trip PRIVATE CELLGUARD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 add_executable(bench_scale bench_scale.cpp)
-target_link_libraries(bench_scale PRIVATE cellguard_config cellguard_simulation cellguard_cyclelog
+target_link_libraries(bench_scale PRIVATE cellguard_config cellguard_simulation cellguard_cyclelog cellguard_rt
                                           nlohmann_json::nlohmann_json cellguard_flags)
 target_compile_definitions(bench_scale PRIVATE CELLGUARD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 

@@ -11,7 +11,12 @@
 //
 //   bench_scale --cycles 100000 --scale-cycles 20000 [--part step|scale|all]
 //
+// The timing runs as the daemon's control thread does where the system allows it: memory locked, SCHED_FIFO
+// at the control thread's priority, on one CPU (--cpu), so that ordinary work on the machine does not
+// preempt it; the scheduling it got is part of the output.
+//
 // Prints one JSON object on stdout; tools/bench turns it into table rows.
+#include <sched.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -29,6 +34,7 @@
 
 #include "control/safety_controller.hpp"
 #include "daemon/config/controller_config.hpp"
+#include "daemon/rt/realtime_setup.hpp"
 #include "drivers/cyclelog/cycle_record_fill.hpp"
 #include "drivers/cyclelog/log_writer.hpp"
 #include "tools/simulation/start_pose.hpp"
@@ -44,6 +50,7 @@ const std::string kScenario = kSource + "/config/scenarios/pick-and-place.yaml";
 constexpr double kPeriodS = 0.004;
 constexpr std::array<int, 5> kTableSizes{10, 20, 32, 40, 64};  // 32: control::kMaxSpots
 constexpr int kLogRecords = 2000;
+constexpr int kControlPriority = 75;  // daemon.threads.control.priority of config/cellguard.yaml
 
 std::int64_t now_ns() {
   timespec ts{};
@@ -174,6 +181,7 @@ int main(int argc, char** argv) {
   int cycles = 100000;
   int scale_cycles = 20000;
   std::string part = "all";
+  int cpu = -1;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string arg = argv[i];
     if (arg == "--cycles") {
@@ -182,8 +190,11 @@ int main(int argc, char** argv) {
       scale_cycles = std::atoi(argv[i + 1]);
     } else if (arg == "--part") {
       part = argv[i + 1];
+    } else if (arg == "--cpu") {
+      cpu = std::atoi(argv[i + 1]);
     } else {
-      std::fprintf(stderr, "usage: bench_scale [--cycles N] [--scale-cycles N] [--part step|scale|all]\n");
+      std::fprintf(stderr,
+                   "usage: bench_scale [--cycles N] [--scale-cycles N] [--part step|scale|all] [--cpu N]\n");
       return 2;
     }
   }
@@ -198,9 +209,26 @@ int main(int argc, char** argv) {
   if (made == nullptr) return 1;
   const std::string dir = made;
 
+  rt::SetupReport setup = rt::lock_memory(true);
+  rt::ThreadPolicy policy;
+  policy.name = "cg-bench-step";
+  policy.priority = kControlPriority;
+  if (cpu >= 0) policy.cpus = {cpu};
+  setup.merge(rt::apply_to_current_thread(policy, true));
+  if (setup.must_stop) {
+    std::fprintf(stderr, "bench_scale: %s", setup.message().c_str());
+    return 1;
+  }
+
   const control::ControllerConfig base = config::load_controller_config(kConfig, kScenario);
   const control::JointVector q0 = sim::solve_start_pose(base, sim::default_seed()).q;
-  Json out{{"max_spots", control::kMaxSpots}, {"step", Json::array()}, {"scale", Json::array()}};
+  Json out{{"max_spots", control::kMaxSpots},
+           {"scheduling", sched_getscheduler(0) == SCHED_FIFO ? "SCHED_FIFO" : "SCHED_OTHER"},
+           {"priority", kControlPriority},
+           {"cpu", cpu},
+           {"setup_issues", setup.message()},
+           {"step", Json::array()},
+           {"scale", Json::array()}};
 
   // The figures the period has to absorb: the 20-spot table with 0, 5 and 20 spots detecting.
   const control::ControllerConfig table20 = config_with_spots(base, 20);
