@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -143,6 +144,60 @@ TEST_F(CliControlTest, SpotsShowsWhatEachSpotSeesAndWhatTheModelExpects) {
   const CommandResult watch = run("spots --watch --count 2 --json --socket " + socket(), dir_);
   ASSERT_EQ(watch.exit_code, 0) << watch.out << watch.err;
   EXPECT_EQ(std::count(watch.out.begin(), watch.out.end(), '\n'), 2) << watch.out;
+}
+
+// `cellguard calibrate --record`: the spot's live volts averaged over the time given, appended as one pair
+// to the CSV (created with its header), which the fit then reads; a faulty or unknown spot records nothing.
+TEST_F(CliControlTest, CalibrateRecordAppendsTheAveragedPair) {
+  std::atomic<int> asked{0};
+  start({[&asked] {
+           DaemonStatus s = testing::sample_status();
+           s.spots[0].volts = ++asked % 2 == 0 ? 1.20 : 1.30;  // averages to 1.25
+           return s;
+         },
+         nullptr, nullptr});
+  const std::string pairs = dir_.file("spot1.csv");
+  const CommandResult r =
+      run("calibrate --record --spot 1 --distance 0.4 --seconds 1 --pairs " + pairs + " --socket " + socket(),
+          dir_);
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_GE(asked.load(), 8);
+  std::ifstream in(pairs);
+  std::string header, row, extra;
+  std::getline(in, header);
+  std::getline(in, row);
+  EXPECT_EQ(header, "distance_m,volts");
+  ASSERT_EQ(row.substr(0, 7), "0.4000,");
+  EXPECT_NEAR(std::stod(row.substr(7)), 1.25, 0.0061) << row;  // an odd count of samples leaves 1/n off
+  EXPECT_FALSE(std::getline(in, extra)) << extra;
+  // A second distance goes below it.
+  ASSERT_EQ(run("calibrate --record --spot 1 --distance 0.6 --seconds 0.5 --pairs " + pairs + " --socket " +
+                    socket(),
+                dir_)
+                .exit_code,
+            0);
+  std::ifstream again(pairs);
+  int lines = 0;
+  for (std::string line; std::getline(again, line);) ++lines;
+  EXPECT_EQ(lines, 3);
+
+  const CommandResult fault = run(
+      "calibrate --record --spot 7 --distance 0.4 --seconds 0.5 --pairs " + pairs + " --socket " + socket(),
+      dir_);
+  EXPECT_EQ(fault.exit_code, 1);
+  EXPECT_NE(fault.err.find("usable samples"), std::string::npos) << fault.err;
+  const CommandResult unknown = run(
+      "calibrate --record --spot 3 --distance 0.4 --seconds 0.5 --pairs " + pairs + " --socket " + socket(),
+      dir_);
+  EXPECT_EQ(unknown.exit_code, 1);
+  EXPECT_NE(unknown.err.find("spot 3 is not in the daemon's spot table"), std::string::npos) << unknown.err;
+  const CommandResult no_distance =
+      run("calibrate --record --spot 1 --pairs " + pairs + " --socket " + socket(), dir_);
+  EXPECT_EQ(no_distance.exit_code, 2);
+  std::ifstream last(pairs);
+  lines = 0;
+  for (std::string line; std::getline(last, line);) ++lines;
+  EXPECT_EQ(lines, 3) << "a refused recording appends nothing";
 }
 
 TEST_F(CliControlTest, SocketFromTheEnvironment) {

@@ -2,6 +2,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -10,22 +11,33 @@
 #include <sstream>
 #include <string>
 
+#include "daemon/supervisor/control_protocol.hpp"
 #include "drivers/sensing/calibration_fit.hpp"
 #include "drivers/sensing/calibration_pairs_csv.hpp"
 #include "drivers/sensing/calibration_yaml.hpp"
 #include "drivers/sensing/sensing_config.hpp"
 #include "drivers/sensing/spot_count.hpp"
+#include "tools/cli/calibration_recording.hpp"
+#include "tools/cli/control_socket_options.hpp"
 
 namespace cellguard::tools {
 namespace {
 
 constexpr int kExitBadInput = 2;
 
+constexpr int kExitUnusable = 1;  // --record: the daemon or the spot gave nothing usable
+
 struct CalibrateOptions {
   int spot = -1;
   std::string pairs_path;
   std::string out_path;
   sensing::FitOptions fit;
+  // --record
+  bool record = false;
+  double distance_m = 0.0;
+  double seconds = 3.0;
+  std::string socket = supervisor::kDefaultSocketPath;
+  double timeout_s = 10.0;
 };
 
 [[noreturn]] void refuse(const std::string& message) {
@@ -61,11 +73,46 @@ void print_report(const CalibrateOptions& options, const sensing::FitResult& fit
   }
 }
 
+// One pair from the running daemon: the spot's volts averaged while the target stands at --distance.
+void run_record(const CalibrateOptions& options) {
+  if (!(options.distance_m > 0.0 && options.distance_m <= 3.0)) {
+    refuse("--distance " + fixed(options.distance_m, 3) + ": give the target's distance in metres, (0, 3]");
+  }
+  if (!(options.seconds >= 0.5 && options.seconds <= 600.0)) refuse("--seconds must be 0.5 to 600");
+  if (!options.out_path.empty()) refuse("--out fits a table; with --record give --pairs only, then fit");
+  RecordingRequest request;
+  request.socket = options.socket;
+  request.timeout_s = options.timeout_s;
+  request.spot = options.spot;
+  request.seconds = options.seconds;
+  request.min_samples = std::max(3, static_cast<int>(options.seconds / request.sample_period_s / 2.0));
+  std::cout << "spot " << options.spot << " at " << fixed(options.distance_m, 3)
+            << " m: averaging its volts for " << fixed(options.seconds, 1) << " s\n";
+  try {
+    const RecordedVolts v = record_spot_volts(request, std::cout);
+    append_pair(options.pairs_path, options.distance_m, v.mean_v);
+    std::cout << "recorded " << fixed(options.distance_m, 4) << " m, " << fixed(v.mean_v, 4) << " V (sd "
+              << fixed(v.stddev_v * 1e3, 1) << " mV over " << v.samples << " samples"
+              << (v.faults > 0 ? ", " + std::to_string(v.faults) + " fault samples left out" : std::string())
+              << ") -> " << options.pairs_path << '\n'
+              << "next: another distance, or fit: cellguard calibrate --spot " << options.spot << " --pairs "
+              << options.pairs_path << " --out TABLE.yaml\n";
+  } catch (const RecordingError& e) {
+    std::cerr << "cellguard calibrate: " << e.what() << '\n';
+    throw CLI::RuntimeError(kExitUnusable);
+  }
+}
+
 void run_calibrate(const CalibrateOptions& options) {
   if (options.spot < 0 || options.spot > sensing::kMaxSpotId) {
     refuse("--spot " + std::to_string(options.spot) + " is not a spot id 0.." +
            std::to_string(sensing::kMaxSpotId) + " (the spot table's id)");
   }
+  if (options.record) {
+    run_record(options);
+    return;
+  }
+  if (options.out_path.empty()) refuse("--out: the calibration table to write is needed (or --record)");
   std::ifstream in(options.pairs_path);
   if (!in) {
     refuse(options.pairs_path + ": cannot be read");
@@ -125,7 +172,9 @@ void run_calibrate(const CalibrateOptions& options) {
 void add_calibrate_command(CLI::App& app) {
   auto options = std::make_shared<CalibrateOptions>();
   CLI::App* command = app.add_subcommand(
-      "calibrate", "Fit a spot's calibration table from measured (distance, voltage) pairs");
+      "calibrate",
+      "Fit a spot's calibration table from measured (distance, voltage) pairs; with --record, measure one "
+      "pair on the running daemon first");
   command
       ->add_option("--spot", options->spot,
                    "the spot's id, as in the spot table (the table is refused for any other spot)")
@@ -133,9 +182,14 @@ void add_calibrate_command(CLI::App& app) {
   command
       ->add_option("--pairs", options->pairs_path,
                    "CSV: a header naming the columns (distance_m,volts or volts,distance_m), then one row "
-                   "per measurement")
+                   "per measurement (--record appends to it, creating it with its header)")
       ->required();
-  command->add_option("--out", options->out_path, "Calibration table to write (YAML)")->required();
+  command->add_option("--out", options->out_path, "Calibration table to write (YAML)");
+  command->add_flag("--record", options->record,
+                    "Average the spot's live volts on the running daemon and append the pair to --pairs");
+  command->add_option("--distance", options->distance_m, "--record: the target's distance from the spot (m)");
+  command->add_option("--seconds", options->seconds, "--record: averaging time (s)")->capture_default_str();
+  add_control_socket_options(*command, options->socket, options->timeout_s);
   command
       ->add_option("--bin-width", options->fit.bin_width_m,
                    "Pairs within this distance (m) of each other are one setpoint")
