@@ -20,8 +20,6 @@ namespace {
 using orca::JointVector;
 
 constexpr std::int64_t kSecondUs = 1'000'000;
-// Replies are collected between ticks at this granularity, so the round trip is measured to 0.5 ms.
-constexpr std::int64_t kPollUs = 500;
 constexpr std::size_t kMaxDrainPerWake = 64;
 constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 constexpr double kRadPerDeg = std::numbers::pi / 180.0;
@@ -30,15 +28,6 @@ std::int64_t monotonic_us() noexcept {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);
   return static_cast<std::int64_t>(ts.tv_sec) * kSecondUs + ts.tv_nsec / 1000;
-}
-
-// Absolute sleeps: the period does not drift with the time spent computing.
-void sleep_until_us(std::int64_t t_us) noexcept {
-  timespec ts{};
-  ts.tv_sec = static_cast<time_t>(t_us / kSecondUs);
-  ts.tv_nsec = static_cast<long>((t_us % kSecondUs) * 1000);
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-  }
 }
 
 void check_probability(double p, const char* what) {
@@ -147,7 +136,9 @@ EgmControllerStats EgmController::run() {
       }
     }
     now = monotonic_us();
-    sleep_until_us(std::min({next_tick, pending_.next_release_us(), now + kPollUs, end}));
+    // Woken by a reply as soon as it is queued (the round trip is timed to its arrival), else at the next
+    // tick or delayed datagram, on absolute times: the period does not drift with the time spent computing.
+    socket_.wait_readable_until(std::min({next_tick, pending_.next_release_us(), end}) * 1000);
   }
   stats_.rtt_mean_us = rtt_count_ > 0 ? rtt_sum_us_ / static_cast<double>(rtt_count_) : 0.0;
   return stats_;
