@@ -91,6 +91,10 @@ daemon:
     ring_capacity: 8192        # records buffered between the control and the recorder thread (2^n)
   watchdog:
     enabled: true              # systemd's watchdog (WatchdogSec=), when the unit sets one
+  # Plant interfaces, off by default (docs/plant.md): Prometheus text on http://address:port/metrics, and
+  # retained JSON topics <topic_prefix>/{state,danger,stops,link,threads} on an MQTT broker.
+  metrics: {enabled: false, address: 127.0.0.1, port: 9467}
+  mqtt: {enabled: false, host: 127.0.0.1, port: 1883, topic_prefix: cellguard, client_id: cellguardd, qos: 1}
 
 # Safety controller (paper Sec. IV; values of Sec. VI). Optional: a key left out keeps its built-in default.
 controller:

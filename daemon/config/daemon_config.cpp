@@ -277,6 +277,33 @@ int LinkSettings::timeout_periods() const {
   return static_cast<int>(std::ceil(comm_timeout / period - 1e-9));
 }
 
+namespace {
+
+void read_metrics(const YamlNode& node, MetricsSettings& metrics) {
+  node.expect_keys({"enabled", "address", "port"});
+  metrics.enabled = node.get_bool("enabled", metrics.enabled);
+  if (node.has("address")) metrics.address = ipv4_address(node["address"]);
+  if (node.has("port")) metrics.port = static_cast<std::uint16_t>(node["port"].as_int_in(1, 65535));
+}
+
+void read_mqtt(const YamlNode& node, MqttSettings& mqtt) {
+  node.expect_keys({"enabled", "host", "port", "topic_prefix", "client_id", "qos"});
+  mqtt.enabled = node.get_bool("enabled", mqtt.enabled);
+  if (node.has("host")) mqtt.host = node["host"].as_string();
+  if (node.has("port")) mqtt.port = static_cast<std::uint16_t>(node["port"].as_int_in(1, 65535));
+  if (node.has("topic_prefix")) {
+    mqtt.topic_prefix = node["topic_prefix"].as_string();
+    if (mqtt.topic_prefix.empty() || mqtt.topic_prefix.find_first_of("+#") != std::string::npos ||
+        mqtt.topic_prefix.back() == '/') {
+      node["topic_prefix"].fail("must be a topic without wildcards (+, #) or a trailing /");
+    }
+  }
+  if (node.has("client_id")) mqtt.client_id = node["client_id"].as_string();
+  if (node.has("qos")) mqtt.qos = node["qos"].as_int_in(0, 2);
+}
+
+}  // namespace
+
 DaemonConfig load_daemon_config(const std::string& path) {
   DaemonConfig config;
 
@@ -284,7 +311,7 @@ DaemonConfig load_daemon_config(const std::string& path) {
   if (root.is_map() && root.has("daemon")) {
     const YamlNode section = root["daemon"];
     section.expect_keys({"threads", "allow_degraded", "lock_memory", "task", "link", "daq", "control_socket",
-                         "recorder", "watchdog"});
+                         "recorder", "watchdog", "metrics", "mqtt"});
     // The robot's task: a file with a `task:` section (the scenarios' format; only that section is read).
     if (section.has("task")) config.task = existing_file(section["task"], path);
     // The DAQ first: the source decides the default of allow_degraded.
@@ -302,6 +329,8 @@ DaemonConfig load_daemon_config(const std::string& path) {
       watchdog.expect_keys({"enabled"});
       config.watchdog.enabled = watchdog.get_bool("enabled", config.watchdog.enabled);
     }
+    if (section.has("metrics")) read_metrics(section["metrics"], config.metrics);
+    if (section.has("mqtt")) read_mqtt(section["mqtt"], config.mqtt);
   }
   if (config.recorder.folder.empty()) config.recorder.folder = default_log_folder();
   return config;

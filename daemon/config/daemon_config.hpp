@@ -90,6 +90,22 @@ struct WatchdogSettings {
   bool enabled = true;  // pings systemd's watchdog (WatchdogSec= of the unit) while the cycle runs
 };
 
+// Plant interfaces (docs/plant.md), off by default: the cell's state for the plant, from the supervisor.
+struct MetricsSettings {
+  bool enabled = false;
+  std::string address = "127.0.0.1";  // a local port: expose it through the plant's own proxy if needed
+  std::uint16_t port = 9467;
+};
+
+struct MqttSettings {
+  bool enabled = false;
+  std::string host = "127.0.0.1";  // the broker
+  std::uint16_t port = 1883;
+  std::string topic_prefix = "cellguard";
+  std::string client_id = "cellguardd";
+  int qos = 1;
+};
+
 struct DaemonConfig {
   ThreadsSettings threads;
   // Run with ordinary scheduling when SCHED_FIFO or mlockall is refused (warned and reported in the
@@ -104,6 +120,8 @@ struct DaemonConfig {
   ControlSocketSettings control_socket;
   RecorderSettings recorder;
   WatchdogSettings watchdog;
+  MetricsSettings metrics;
+  MqttSettings mqtt;
 };
 
 // Reads the `daemon:` section of the configuration file at `path` (defaults when it has none). Relative

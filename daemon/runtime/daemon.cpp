@@ -22,6 +22,9 @@
 #include "daemon/handoff/latest_value.hpp"
 #include "daemon/handoff/snapshot.hpp"
 #include "daemon/handoff/spsc_ring.hpp"
+#include "daemon/plant/metrics_server.hpp"
+#include "daemon/plant/mqtt_publisher.hpp"
+#include "daemon/plant/prometheus_text.hpp"
 #include "daemon/rt/monotonic_clock.hpp"
 #include "daemon/rt/realtime_setup.hpp"
 #include "daemon/rt/thread_stats.hpp"
@@ -35,13 +38,13 @@
 #include "daemon/runtime/recorder.hpp"
 #include "daemon/runtime/sensor_loop.hpp"
 #include "daemon/supervisor/control_protocol.hpp"
-#include "drivers/cyclelog/log_codes.hpp"
 #include "daemon/supervisor/control_server.hpp"
 #include "daemon/supervisor/reload.hpp"
 #include "daemon/supervisor/signal_set.hpp"
 #include "daemon/supervisor/supervisor_loop.hpp"
 #include "daemon/supervisor/systemd_notifier.hpp"
 #include "daemon/supervisor/watchdog.hpp"
+#include "drivers/cyclelog/log_codes.hpp"
 #include "drivers/daq/comedi_scan_source.hpp"
 #include "drivers/daq/comedilib_api.hpp"
 #include "drivers/daq/replay_scan_source.hpp"
@@ -188,6 +191,9 @@ struct Daemon::Impl {
   std::unique_ptr<supervisor::ControlServer> server;
   supervisor::SystemdNotifier notifier;
   std::unique_ptr<supervisor::Watchdog> watchdog;
+  // Plant interfaces (daemon.metrics, daemon.mqtt): fed by the supervisor's tick once a second.
+  std::unique_ptr<plant::MetricsServer> metrics;
+  std::unique_ptr<plant::MqttPublisher> mqtt;
 
   std::atomic<bool> stop_requested{false};
   std::atomic<bool> stop_sensor{false}, stop_link{false}, stop_control{false}, stop_recorder{false};
@@ -239,9 +245,10 @@ void Daemon::Impl::load_configuration() {
                               "e.g. one of the scenarios), or give --scenario");
   }
   loaded = supervisor::load_config(options.config_path);
-  restart_policy.main_keys.insert(restart_policy.main_keys.end(),
-                                  {"daemon.threads", "daemon.control_socket", "daemon.recorder",
-                                   "daemon.lock_memory", "daemon.allow_degraded"});
+  restart_policy.main_keys.insert(
+      restart_policy.main_keys.end(),
+      {"daemon.threads", "daemon.control_socket", "daemon.recorder", "daemon.lock_memory",
+       "daemon.allow_degraded", "daemon.metrics", "daemon.mqtt"});
   auto config = config::load_controller_config(options.config_path, task_path);
   first_config = std::make_shared<const control::ControllerConfig>(config);
   published_config_version = controller_config.publish(std::move(config));
@@ -355,6 +362,27 @@ void Daemon::Impl::open_devices() {
       ControlLoopIo{robot, state_ready, sensor, command, command_ready, controller_config, *records, *events,
                     control_status, heartbeat, daq_lost, control_recorder},
       rt::system_monotonic_clock(), static_cast<std::int64_t>(std::llround(config.params.period_s * 1e9)));
+  if (daemon_config.metrics.enabled) {
+    try {
+      metrics =
+          std::make_unique<plant::MetricsServer>(daemon_config.metrics.address, daemon_config.metrics.port);
+    } catch (const plant::PlantError& e) {
+      throw DeviceError(std::string("daemon.metrics: ") + e.what());
+    }
+  }
+  if (daemon_config.mqtt.enabled) {
+    plant::MqttSettings mqtt_settings;
+    mqtt_settings.host = daemon_config.mqtt.host;
+    mqtt_settings.port = daemon_config.mqtt.port;
+    mqtt_settings.topic_prefix = daemon_config.mqtt.topic_prefix;
+    mqtt_settings.client_id = daemon_config.mqtt.client_id;
+    mqtt_settings.qos = daemon_config.mqtt.qos;
+    try {
+      mqtt = std::make_unique<plant::MqttPublisher>(mqtt_settings);
+    } catch (const plant::PlantError& e) {
+      throw DeviceError(std::string("daemon.mqtt: ") + e.what());
+    }
+  }
   watchdog = std::make_unique<supervisor::Watchdog>(
       notifier, heartbeat,
       daemon_config.watchdog.enabled ? supervisor::SystemdNotifier::watchdog_interval() : std::nullopt);
@@ -622,6 +650,12 @@ int Daemon::run() {
   d.notifier.ready();
   d.log->info("running: config {}, log {}, control socket {}, link {}", d.options.config_path, d.log_path,
               d.server->path(), udp::to_string(d.socket->local_address()));
+  if (d.metrics)
+    d.log->info("metrics: http://{}:{}/metrics", d.daemon_config.metrics.address, d.metrics->port());
+  if (d.mqtt) {
+    d.log->info("mqtt: retained topics {}/... on {}:{}", d.daemon_config.mqtt.topic_prefix,
+                d.daemon_config.mqtt.host, d.daemon_config.mqtt.port);
+  }
 
   auto last_status = Clock::now() - std::chrono::seconds(10);
   supervisor::SupervisorHooks hooks;
@@ -638,7 +672,10 @@ int Daemon::run() {
     const auto now = Clock::now();
     if (now - last_status >= std::chrono::seconds(1)) {
       last_status = now;
-      d.notifier.status(supervisor::format_notify_status(d.status()));
+      const supervisor::DaemonStatus status = d.status();
+      d.notifier.status(supervisor::format_notify_status(status));
+      if (d.metrics) d.metrics->publish(plant::prometheus_text(status));
+      if (d.mqtt) d.mqtt->publish(status);
     }
   };
   const auto tick = d.watchdog->enabled()

@@ -143,6 +143,18 @@ TEST_F(DaemonConfigFile, ProtocolAndSourceChangeTheirDependentDefaults) {
   EXPECT_DOUBLE_EQ(tuned.link.speed_filter, 0.02);
   EXPECT_FALSE(tuned.link.send_speed_ref);
 
+  // The plant interfaces are off unless enabled.
+  EXPECT_FALSE(egm.metrics.enabled);
+  EXPECT_FALSE(egm.mqtt.enabled);
+  const DaemonConfig plant =
+      load_daemon_config(write("daemon:\n  metrics: {enabled: true, port: 9100}\n  mqtt: {enabled: true, "
+                               "host: broker.plant, qos: 0}\n"));
+  EXPECT_TRUE(plant.metrics.enabled);
+  EXPECT_EQ(plant.metrics.port, 9100);
+  EXPECT_EQ(plant.mqtt.host, "broker.plant");
+  EXPECT_EQ(plant.mqtt.qos, 0);
+  EXPECT_EQ(plant.mqtt.topic_prefix, "cellguard");
+
   // The real board refuses to run without real-time privileges unless told otherwise.
   EXPECT_FALSE(load_daemon_config(write("daemon:\n  daq: {source: comedi}\n")).allow_degraded);
   EXPECT_TRUE(
@@ -200,6 +212,8 @@ TEST_F(DaemonConfigFile, ErrorsNameFileLineAndKey) {
   expect_error("daemon:\n  realtime: true\n", 2, "daemon.realtime", "unknown key");
   expect_error("daemon:\n  allow_degraded: maybe\n", 2, "daemon.allow_degraded", "true or false");
   expect_error("daemon:\n  link:\n    protocol: rsi\n", 3, "daemon.link.protocol", "not a protocol");
+  expect_error("daemon:\n  mqtt:\n    topic_prefix: plant/#\n", 3, "daemon.mqtt.topic_prefix", "wildcards");
+  expect_error("daemon:\n  metrics:\n    address: localhost\n", 3, "daemon.metrics.address", "not an IPv4");
   expect_error("daemon:\n  link:\n    speed_filter: 0.01\n", 3, "daemon.link.speed_filter",
                "only the egm protocol uses speed_filter");
   expect_error("daemon:\n  link:\n    protocol: egm\n    speed_filter: 2\n", 4, "daemon.link.speed_filter",
