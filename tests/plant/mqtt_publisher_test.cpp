@@ -18,13 +18,13 @@
 #include <thread>
 
 #include "daemon/plant/mqtt_publisher.hpp"
-#include "tests/plant/shell.hpp"
 #include "tests/supervisor/sample_status.hpp"
+#include "tests/support/run_command.hpp"
 
 namespace cellguard::plant {
 namespace {
 
-using test::shell;
+using cellguard::testing::run_shell;
 
 std::uint16_t free_tcp_port() {
   const int s = ::socket(AF_INET, SOCK_STREAM, 0);
@@ -95,8 +95,9 @@ class Broker {
 
 // The retained messages under `prefix`, topic -> JSON, as a subscriber that connects now receives them.
 std::map<std::string, nlohmann::json> retained(std::uint16_t port, const std::string& prefix, int count) {
-  const test::Shell r = shell("mosquitto_sub -h 127.0.0.1 -p " + std::to_string(port) + " -t '" + prefix +
-                              "/#' -v -W 5 -C " + std::to_string(count) + " 2>&1");
+  const cellguard::testing::CommandResult r =
+      run_shell("mosquitto_sub -h 127.0.0.1 -p " + std::to_string(port) + " -t '" + prefix +
+                "/#' -v -W 5 -C " + std::to_string(count) + " 2>&1");
   std::map<std::string, nlohmann::json> topics;
   std::istringstream lines(r.out);
   for (std::string line; std::getline(lines, line);) {

@@ -1,7 +1,7 @@
 #pragma once
 
-// Runs a command of the build tree (bin/<program>) through the shell and collects its exit code and its
-// output (stdout and stderr together), for tests of the command-line contract.
+// Runs a command of the build tree (bin/<program>), or any command line, through the shell and collects its
+// exit code and its output, for tests of the command-line contract and of real clients (curl, ...).
 #include <sys/wait.h>
 
 #include <array>
@@ -15,11 +15,8 @@ struct CommandResult {
   std::string out;
 };
 
-// `environment` (e.g. "PATH=/nowhere") is put in front of the command line.
-inline CommandResult run_program(const std::string& program, const std::string& args,
-                                 const std::string& environment = "") {
-  const std::string command =
-      environment + " " + std::string(CELLGUARD_BINARY_DIR) + "/bin/" + program + " " + args + " 2>&1";
+// Any shell command line: its exit code and its standard output (add 2>&1 for stderr too).
+inline CommandResult run_shell(const std::string& command) {
   CommandResult r;
   FILE* pipe = popen(command.c_str(), "r");
   if (pipe == nullptr) return r;
@@ -29,6 +26,13 @@ inline CommandResult run_program(const std::string& program, const std::string& 
   const int status = pclose(pipe);
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+// `environment` (e.g. "PATH=/nowhere") is put in front of the command line.
+inline CommandResult run_program(const std::string& program, const std::string& args,
+                                 const std::string& environment = "") {
+  return run_shell(environment + " " + std::string(CELLGUARD_BINARY_DIR) + "/bin/" + program + " " + args +
+                   " 2>&1");
 }
 
 }  // namespace cellguard::testing
