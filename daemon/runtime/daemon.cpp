@@ -115,6 +115,27 @@ orca::LinkConfig link_config(const config::LinkSettings& settings, const control
   return c;
 }
 
+// The board scans daemon.daq.channels in order and the i-th sample is read as the i-th spot of the table:
+// a table that says a spot is wired to another channel would put one spot's distance on another's beam.
+void check_wiring(const control::SpotTable& table, const std::vector<unsigned>& channels,
+                  const std::string& config_path) {
+  if (channels.size() != table.spots.size()) {
+    throw config::ConfigError(config_path + ": daemon.daq.channels: " + std::to_string(channels.size()) +
+                              " channels for the spot table's " + std::to_string(table.spots.size()) +
+                              " spots");
+  }
+  for (std::size_t i = 0; i < channels.size(); ++i) {
+    const control::Spot& spot = table.spots[i];
+    if (spot.channel < 0 || static_cast<unsigned>(spot.channel) != channels[i]) {
+      throw config::ConfigError(config_path + ": daemon.daq.channels: position " + std::to_string(i + 1) +
+                                " scans channel " + std::to_string(channels[i]) + ", but spot " +
+                                std::to_string(spot.id) + " (position " + std::to_string(i + 1) +
+                                " of the spot table) is wired to channel " + std::to_string(spot.channel) +
+                                ": list the channels in the order of the spot table");
+    }
+  }
+}
+
 daq::DaqConfig comedi_config(const config::DaqSettings& settings) {
   daq::DaqConfig c;
   c.device = settings.device;
@@ -280,6 +301,7 @@ void Daemon::Impl::open_devices() {
         break;
       }
       case config::DaqSource::comedi: {
+        check_wiring(config.cell.spots, daemon_config.daq.channels, options.config_path);
         auto comedi = std::make_unique<daq::ComediScanSource>(comedi_config(daemon_config.daq),
                                                               daq::make_comedilib_api());
         if (comedi->open() != daq::DaqError::ok) {

@@ -270,6 +270,35 @@ TEST(CellguarddProcessTest, TheCellPcConfigurationWithoutTheBoardExitsFourNaming
   EXPECT_EQ(std::count(message.begin(), message.end(), '\n'), 1) << "one line, nothing else:\n" << message;
 }
 
+// With the board, the i-th channel scanned is read as the i-th spot: a wiring list that disagrees with the
+// spot table's channels is a configuration error (exit 2, naming the spot), before the device is opened.
+TEST(CellguarddProcessTest, ChannelsOutOfTheSpotTablesOrderAreRefused) {
+  TempDir dir;
+  std::string text = read_text(source_path("config/cell-pc.yaml"));
+  // The file's relative paths (robots/..., spots/..., ...) made absolute: the copy lives elsewhere.
+  for (const std::string folder : {"robots/", "spots/", "scenarios/", "thresholds/"}) {
+    const std::string absolute = source_path("config/" + folder);
+    std::size_t at = 0;
+    while ((at = text.find(": " + folder, at)) != std::string::npos) {
+      text.replace(at + 2, folder.size(), absolute);
+      at += absolute.size();
+    }
+  }
+  ASSERT_TRUE(replace_once(text, "channels: [0, 1, 2,", "channels: [0, 2, 1,"));
+  const std::string config = dir.file("cell-pc.yaml");
+  write_text(config, text);
+  const Refusal r = run_to_refusal(
+      {kDaemon, "--config", config, "--socket", dir.file("cg.sock"), "--log", dir.file("run.log")},
+      dir.file("cellguardd.out"));
+  ASSERT_TRUE(r.exit_code.has_value()) << r.message;
+  EXPECT_EQ(*r.exit_code, 2) << r.message;
+  EXPECT_NE(
+      r.message.find("daemon.daq.channels: position 2 scans channel 2, but spot 2 (position 2 of the spot "
+                     "table) is wired to channel 1"),
+      std::string::npos)
+      << r.message;
+}
+
 // --log and --socket name files in folders that exist: a missing folder is refused (exit 4, naming it)
 // instead of being created.
 TEST(CellguarddProcessTest, AMissingFolderForLogOrSocketIsRefusedNotCreated) {
