@@ -43,6 +43,8 @@ constexpr int kKinkGradingLevels = 10;
 constexpr double kKinkGradingFloor = 1e-7;
 constexpr int kMaxBreaks = 3 + 2 * kKinkGradingLevels;
 
+constexpr double kThird = 1.0 / 3.0;
+
 // Integrals over one same-sign piece [a, b] (0 <= a < b) of the functions of x below, r = sqrt(x^2 + h^2).
 struct PieceIntegrals {
   double s0 = 0;  // int 1/r
@@ -55,39 +57,36 @@ struct PieceIntegrals {
   double j3 = 0;  // int x^3/r^5
 };
 
-PieceIntegrals piece_integrals(double a, double b, double width, double h) {
+// ra = sqrt(a^2 + h^2) is the caller's (it is h, exactly, for a piece that starts at the foot).
+PieceIntegrals piece_integrals(double a, double b, double width, double h, double ra) {
   const double h2 = h * h;
-  const double ra = std::sqrt(a * a + h2);
   const double rb = std::sqrt(b * b + h2);
+  const double inv_ra = 1.0 / ra;
+  const double inv_rb = 1.0 / rb;
+  const double inv_ra_rb = inv_ra * inv_rb;
   const double sum = a + b;
+  const double sum_over_r_sum = sum / (ra + rb);
   PieceIntegrals out;
   // asinh(b/h) - asinh(a/h) = log((b + rb) / (a + ra)), written as log1p of a positive increment.
-  out.s0 = std::log1p(width * (1.0 + sum / (ra + rb)) / (a + ra));
-  const double dr = width * sum / (ra + rb);  // rb - ra
-  out.i1 = dr / (ra * rb);
+  out.s0 = std::log1p(width * (1.0 + sum_over_r_sum) / (a + ra));
+  const double dr = width * sum_over_r_sum;  // rb - ra
+  out.i1 = dr * inv_ra_rb;
   // (b/rb - a/ra) / h^2 without the division by h^2.
-  const double delta_s = width * sum / ((b * ra + a * rb) * ra * rb);
+  const double delta_s = width * sum / (b * ra + a * rb) * inv_ra_rb;
   out.i0 = delta_s;
-  const double sa = a / ra;
-  const double sb = b / rb;
+  const double sa = a * inv_ra;
+  const double sb = b * inv_rb;
   out.i2 = out.s0 - h2 * delta_s;
-  out.j0 = delta_s / 3.0 *
-           (1.0 / (rb * rb) + 1.0 / (ra * ra) + (a * a + b * b + h2) / ((ra * rb + a * b) * ra * rb));
-  const double ra3 = ra * ra * ra;
-  const double rb3 = rb * rb * rb;
-  out.j1 = dr * (rb * rb + rb * ra + ra * ra) / (3.0 * ra3 * rb3);
-  out.j2 = delta_s * (sb * sb + sb * sa + sa * sa) / 3.0;
+  out.j0 = delta_s * kThird *
+           (inv_rb * inv_rb + inv_ra * inv_ra + (a * a + b * b + h2) / (ra * rb + a * b) * inv_ra_rb);
+  out.j1 = dr * (rb * rb + rb * ra + ra * ra) * kThird * (inv_ra_rb * inv_ra_rb * inv_ra_rb);
+  out.j2 = delta_s * (sb * sb + sb * sa + sa * sa) * kThird;
   out.j3 = out.i1 - h2 * out.j1;
   return out;
 }
 
-struct SpeedIntegral {
-  double value = 0;                    // int |v| / r^2 dx
-  Vector3 gradient = Vector3::Zero();  // int -2 |v| p / r^4 dx
-};
-
-// The speed along the segment's line: |v(x)| = sqrt(|g|^2 (x - x_k)^2 + v_min^2), written around its minimum
-// so that it is accurate where v passes near zero.
+// The speed along the segment's line at one point: |v(x)| = sqrt(|g|^2 (x - x_k)^2 + v_min^2), written
+// around its minimum so that it is accurate where v passes near zero.
 struct SpeedProfile {
   double g2 = 0;      // |g|^2
   double x_kink = 0;  // signed x of the minimum (meaningful when g2 > 0)
@@ -95,42 +94,77 @@ struct SpeedProfile {
   double e = 0;       // distance in x over which the minimum is rounded: v_min / |g|
 };
 
-SpeedProfile speed_profile(const Vector3& v_c, const Vector3& g) {
-  SpeedProfile s;
-  s.g2 = g.squaredNorm();
-  if (s.g2 > 0.0) {
-    s.x_kink = -v_c.dot(g) / s.g2;
-    s.v_min2 = (v_c + s.x_kink * g).squaredNorm();
-    s.e = std::sqrt(s.v_min2 / s.g2);
-  } else {
-    s.v_min2 = v_c.squaredNorm();
-  }
-  return s;
+// The Gauss-Legendre rule split at its centre: it is symmetric, so the nodes below the centre are the
+// mirror images of those above and e^(-d) is the reciprocal of e^d.
+struct HalfRule {
+  static constexpr int kHalf = kQuadratureNodes / 2;
+  using Half = Eigen::Array<double, kHalf, 1>;
+  Half node;    // the positive nodes
+  Half weight;  // their weights (the mirrored nodes have the same)
+};
+static_assert(kQuadratureNodes % 2 == 0, "the mirrored evaluation needs an even rule");
+
+const HalfRule& half_rule() {
+  static const HalfRule rule = [] {
+    const GaussLegendreRule<kQuadratureNodes>& full = gauss_legendre_rule<kQuadratureNodes>();
+    HalfRule half;
+    for (int i = 0; i < HalfRule::kHalf; ++i) {
+      // The rule's nodes are sorted from +1 down to -1.
+      half.node[i] = full.node[static_cast<std::size_t>(i)];
+      half.weight[i] = full.weight[static_cast<std::size_t>(i)];
+    }
+    return half;
+  }();
+  return rule;
 }
 
-// Integrates |v| / r over one y interval with panels of the N-point rule, all nodes of a panel at once
-// (fixed-size arrays vectorise). Adds to the value and to the two sums that make up the gradient,
-// -2 w |v| (h_vec - x s_hat) / r^3.
-template <int N>
-void integrate_interval(double y0, double y1, int panels, double c_start, double h2, double sign,
-                        const SpeedProfile& speed, double& value, double& sum_k, double& sum_kx) {
-  using Nodes = Eigen::Array<double, N, 1>;
-  const GaussLegendreRule<N>& rule = gauss_legendre_rule<N>();
-  const Nodes node = Eigen::Map<const Nodes>(rule.node.data());
+// Per-node sums of the speed part over every panel of one segment, reduced once at the end.
+struct QuadratureSums {
+  using Nodes = Eigen::Array<double, kQuadratureNodes, 1>;
+  Nodes value = Nodes::Zero();  // w |v| / r
+  Nodes k = Nodes::Zero();      // 2 w |v| / r^3
+  Nodes kx = Nodes::Zero();     // 2 w |v| x / r^3
+};
+
+// Integrates |v| / r over one y interval with panels of the rule, all nodes of a panel at once (fixed-size
+// arrays vectorise). The value and the two sums make up the gradient, -2 w |v| (h_vec - x s_hat) / r^3.
+// With c = C e^d at a node d from the panel's centre (C there) and h^2 / c = (h^2 / C) e^-d, the interval
+// takes one vector exp: e^d at the nodes is the same in every panel, and C steps by e^(panel width).
+void integrate_interval(const HalfRule& rule, double y0, double y1, int panels, double c_start, double h2,
+                        double sign, const SpeedProfile& speed, QuadratureSums& sums) {
+  using Nodes = QuadratureSums::Nodes;
+  constexpr int kHalf = HalfRule::kHalf;
   const double panel_width = (y1 - y0) / panels;
   const double half = 0.5 * panel_width;
-  const Nodes weight = half * Eigen::Map<const Nodes>(rule.weight.data());
-  for (int p = 0; p < panels; ++p) {
-    const Nodes c = c_start * (y0 + (p + 0.5) * panel_width + half * node).exp();
-    const Nodes hc = h2 * c.inverse();
-    const Nodes x = (0.5 * sign) * (c - hc);
+  // The exponents: the nodes from the centre, the first panel's centre, the step between centres.
+  Eigen::Array<double, kHalf + 2, 1> exponent;
+  exponent.head<kHalf>() = half * rule.node;
+  exponent[kHalf] = y0 + half;
+  exponent[kHalf + 1] = panel_width;
+  const Eigen::Array<double, kHalf + 2, 1> exponential = exponent.exp();
+  const HalfRule::Half up = exponential.head<kHalf>();
+  const HalfRule::Half down = up.inverse();
+  Nodes weight;
+  weight.head<kHalf>() = half * rule.weight;
+  weight.tail<kHalf>() = weight.head<kHalf>();
+  const double x_scale = 0.5 * sign;
+  double centre = c_start * exponential[kHalf];
+  for (int p = 0; p < panels; ++p, centre *= exponential[kHalf + 1]) {
+    const double h2_over_centre = h2 / centre;
+    Nodes c;
+    Nodes hc;
+    c.head<kHalf>() = centre * up;
+    c.tail<kHalf>() = centre * down;
+    hc.head<kHalf>() = h2_over_centre * down;
+    hc.tail<kHalf>() = h2_over_centre * up;
+    const Nodes x = x_scale * (c - hc);
     const Nodes inv_r = 2.0 * (c + hc).inverse();
     const Nodes v = (speed.g2 * (x - speed.x_kink).square() + speed.v_min2).sqrt();
     const Nodes wv_r = weight * v * inv_r;
-    value += wv_r.sum();
+    sums.value += wv_r;
     const Nodes k2 = 2.0 * wv_r * inv_r.square();
-    sum_k += k2.sum();
-    sum_kx += (k2 * x).sum();
+    sums.k += k2;
+    sums.kx += k2 * x;
   }
 }
 
@@ -156,15 +190,17 @@ struct QuadratureMap {
 
 // Speed part over [y_lo, y_hi], which maps to the signed x range [x_lo, x_hi].
 void add_speed_integral(const QuadratureMap& map, double x_lo, double x_hi, double y_lo, double y_hi,
-                        const SpeedProfile& speed, SpeedIntegral& acc, double& sum_k, double& sum_kx) {
+                        const SpeedProfile& speed, QuadratureSums& sums) {
   // Breakpoints in x: the point of minimum speed (a kink of |v| when v passes through zero) and, around it, a
-  // geometric grading on the scale e, which resolves the branch points of |v| at x_k +- i e.
-  std::array<double, kMaxBreaks> x_breaks{};
-  int n_breaks = 0;
+  // geometric grading on the scale e, which resolves the branch points of |v| at x_k +- i e. Held as y,
+  // between the interval's ends.
+  std::array<double, kMaxBreaks + 2> breaks;
+  int n = 0;
+  breaks[n++] = y_lo;
   // Where |v| is rounded over more than kSmoothKink of the range, it is smooth enough without breakpoints.
   if (speed.g2 > 0.0 && speed.e < kSmoothKink * (x_hi - x_lo)) {
     auto add = [&](double x) {
-      if (x > x_lo && x < x_hi && n_breaks < kMaxBreaks) x_breaks[n_breaks++] = x;
+      if (x > x_lo && x < x_hi && n <= kMaxBreaks) breaks[n++] = map.y_of(x);
     };
     add(speed.x_kink);
     const double width = x_hi - x_lo;
@@ -177,21 +213,18 @@ void add_speed_integral(const QuadratureMap& map, double x_lo, double x_hi, doub
     }
   }
   // y increases with sign * x.
-  std::array<double, kMaxBreaks + 2> breaks{};
-  for (int k = 0; k < n_breaks; ++k) breaks[k + 1] = map.y_of(x_breaks[k]);
-  breaks[0] = y_lo;
-  breaks[n_breaks + 1] = y_hi;
-  std::sort(breaks.begin() + 1, breaks.begin() + n_breaks + 1);
+  if (n > 2) std::sort(breaks.begin() + 1, breaks.begin() + n);
+  breaks[n++] = y_hi;
 
+  const HalfRule& rule = half_rule();
   const double h2 = map.h * map.h;
-  for (int k = 0; k < n_breaks + 1; ++k) {
+  for (int k = 0; k + 1 < n; ++k) {
     const double y0 = breaks[k];
     const double y1 = breaks[k + 1];
     if (!(y1 > y0)) continue;
     const int panels =
         std::clamp(static_cast<int>(std::ceil((y1 - y0) / kMaxPanelWidth)), 1, kMaxPanelsPerPiece);
-    integrate_interval<kQuadratureNodes>(y0, y1, panels, map.c_start, h2, map.sign, speed, acc.value, sum_k,
-                                         sum_kx);
+    integrate_interval(rule, y0, y1, panels, map.c_start, h2, map.sign, speed, sums);
   }
 }
 
@@ -223,14 +256,42 @@ SegmentField point_element_field(const Vector3& position, const Vector3& velocit
 
 }  // namespace
 
-SegmentField segment_field(const FieldSegment& segment, const Vector3& point_in) {
+PreparedSegment prepare_segment(const FieldSegment& segment) {
+  PreparedSegment out;
+  out.radius = segment.radius;
   const Vector3 s = segment.p1 - segment.p0;
   const double length = s.norm();
   if (length < kPointElementLength) {
-    return point_element_field(0.5 * (segment.p0 + segment.p1), 0.5 * (segment.v0 + segment.v1), point_in,
-                               segment.radius);
+    out.point_element = true;
+    out.p0 = 0.5 * (segment.p0 + segment.p1);
+    out.v0 = 0.5 * (segment.v0 + segment.v1);
+    return out;
   }
-  const Vector3 s_hat = s / length;
+  out.p0 = segment.p0;
+  out.v0 = segment.v0;
+  out.length = length;
+  out.inv_length = 1.0 / length;
+  out.s_hat = s / length;
+  out.g = (segment.v1 - segment.v0) / length;
+  out.g2 = out.g.squaredNorm();
+  if (out.g2 > 0.0) {
+    out.t_kink = -segment.v0.dot(out.g) / out.g2;
+    out.v_min2 = (segment.v0 + out.t_kink * out.g).squaredNorm();
+    out.kink_width = std::sqrt(out.v_min2 / out.g2);
+  } else {
+    out.v_min2 = segment.v0.squaredNorm();
+  }
+  // A segment at rest (the base) has no speed part.
+  out.at_rest = out.g2 == 0.0 && out.v_min2 == 0.0;
+  return out;
+}
+
+SegmentField segment_field(const PreparedSegment& segment, const Vector3& point_in) {
+  if (segment.point_element) {
+    return point_element_field(segment.p0, segment.v0, point_in, segment.radius);
+  }
+  const Vector3& s_hat = segment.s_hat;
+  const double length = segment.length;
 
   Vector3 w = point_in - segment.p0;
   double t0 = w.dot(s_hat);
@@ -256,33 +317,29 @@ SegmentField segment_field(const FieldSegment& segment, const Vector3& point_in)
   const double x0 = -t0;
   const double x1 = length - t0;
 
-  const Vector3 g = (segment.v1 - segment.v0) / length;
+  const Vector3& g = segment.g;
   const Vector3 v_c = segment.v0 + t0 * g;
 
-  // Pieces of one sign of x, mirrored to [a, b] with 0 <= a < b.
+  // Pieces of one sign of x, mirrored to [a, b] with 0 <= a < b; ra = sqrt(a^2 + h^2).
   struct Piece {
-    double a, b, width, sign;
+    double a, b, width, sign, ra;
   };
   std::array<Piece, 2> pieces{};
   int n_pieces = 0;
   if (x0 >= 0.0) {
-    pieces[n_pieces++] = {x0, x1, length, 1.0};
+    pieces[n_pieces++] = {x0, x1, length, 1.0, std::sqrt(x0 * x0 + h * h)};
   } else if (x1 <= 0.0) {
-    pieces[n_pieces++] = {-x1, -x0, length, -1.0};
+    pieces[n_pieces++] = {-x1, -x0, length, -1.0, std::sqrt(x1 * x1 + h * h)};
   } else {
-    pieces[n_pieces++] = {0.0, -x0, -x0, -1.0};
-    pieces[n_pieces++] = {0.0, x1, x1, 1.0};
+    pieces[n_pieces++] = {0.0, -x0, -x0, -1.0, h};
+    pieces[n_pieces++] = {0.0, x1, x1, 1.0, h};
   }
 
   PieceIntegrals total;
-  SpeedIntegral speed;
-  const SpeedProfile profile = speed_profile(v_c, g);
-  double sum_k = 0.0;
-  double sum_kx = 0.0;
   double s0_by_piece[2] = {0.0, 0.0};
   for (int k = 0; k < n_pieces; ++k) {
     const Piece& pc = pieces[k];
-    const PieceIntegrals pi = piece_integrals(pc.a, pc.b, pc.width, h);
+    const PieceIntegrals pi = piece_integrals(pc.a, pc.b, pc.width, h, pc.ra);
     s0_by_piece[k] = pi.s0;
     // Odd powers of x change sign under the mirror.
     total.s0 += pi.s0;
@@ -294,47 +351,63 @@ SegmentField segment_field(const FieldSegment& segment, const Vector3& point_in)
     total.j2 += pi.j2;
     total.j3 += pc.sign * pi.j3;
   }
-  QuadratureMap map;
-  map.h = h;
-  // A segment at rest (the base) has no speed part.
-  const bool at_rest = profile.g2 == 0.0 && profile.v_min2 == 0.0;
-  if (!at_rest && n_pieces == 2) {
-    map.straddles_foot = true;
-    map.c_start = h;
-    add_speed_integral(map, x0, x1, -s0_by_piece[0], s0_by_piece[1], profile, speed, sum_k, sum_kx);
-  } else if (!at_rest) {
-    map.sign = pieces[0].sign;
-    map.a = pieces[0].a;
-    map.ra = std::sqrt(map.a * map.a + h * h);
-    map.c_start = map.a + map.ra;
-    add_speed_integral(map, x0, x1, 0.0, s0_by_piece[0], profile, speed, sum_k, sum_kx);
+  double speed_value = 0.0;
+  Vector3 speed_gradient = Vector3::Zero();
+  if (!segment.at_rest) {
+    SpeedProfile profile;
+    profile.g2 = segment.g2;
+    profile.x_kink = segment.t_kink - t0;
+    profile.v_min2 = segment.v_min2;
+    profile.e = segment.kink_width;
+    QuadratureMap map;
+    map.h = h;
+    QuadratureSums sums;
+    if (n_pieces == 2) {
+      map.straddles_foot = true;
+      map.c_start = h;
+      add_speed_integral(map, x0, x1, -s0_by_piece[0], s0_by_piece[1], profile, sums);
+    } else {
+      map.sign = pieces[0].sign;
+      map.a = pieces[0].a;
+      map.ra = pieces[0].ra;
+      map.c_start = map.a + map.ra;
+      add_speed_integral(map, x0, x1, 0.0, s0_by_piece[0], profile, sums);
+    }
+    speed_value = sums.value.sum();
+    speed_gradient = -(h_vec * sums.k.sum() - s_hat * sums.kx.sum());
   }
-  speed.gradient = -(h_vec * sum_k - s_hat * sum_kx);
 
   // v(x).p(x) = c0 + c1 x + c2 x^2
   const double c0 = v_c.dot(h_vec);
   const double c1 = g.dot(h_vec) - v_c.dot(s_hat);
   const double c2 = -g.dot(s_hat);
 
-  const double inv_length = 1.0 / length;
+  const double inv_length = segment.inv_length;
   SegmentField out;
   out.static_part = total.s0 * inv_length;
   out.static_gradient = -(h_vec * total.i0 - s_hat * total.i1) * inv_length;
   const double directional = c0 * total.i0 + c1 * total.i1 + c2 * total.i2;
-  out.kinetic_part = (speed.value + directional) * inv_length;
+  out.kinetic_part = (speed_value + directional) * inv_length;
   const Vector3 directional_gradient =
       (v_c * total.i0 + g * total.i1) - 3.0 * (h_vec * (c0 * total.j0 + c1 * total.j1 + c2 * total.j2) -
                                                s_hat * (c0 * total.j1 + c1 * total.j2 + c2 * total.j3));
-  out.kinetic_gradient = (speed.gradient + directional_gradient) * inv_length;
+  out.kinetic_gradient = (speed_gradient + directional_gradient) * inv_length;
   return out;
 }
 
-FieldSample danger_field(std::span<const FieldSegment> segments, const Vector3& point,
-                         const DangerFieldGains& gains) {
+SegmentField segment_field(const FieldSegment& segment, const Vector3& point) {
+  return segment_field(prepare_segment(segment), point);
+}
+
+namespace {
+
+template <class Segment>
+FieldSample sum_field(std::span<const Segment> segments, const Vector3& point,
+                      const DangerFieldGains& gains) {
   FieldSample out;
   Vector3 static_gradient = Vector3::Zero();
   Vector3 kinetic_gradient = Vector3::Zero();
-  for (const FieldSegment& segment : segments) {
+  for (const Segment& segment : segments) {
     const SegmentField f = segment_field(segment, point);
     out.static_part += f.static_part;
     out.kinetic_part += f.kinetic_part;
@@ -346,6 +419,18 @@ FieldSample danger_field(std::span<const FieldSegment> segments, const Vector3& 
   const double gradient_norm = out.gradient.norm();
   if (gradient_norm > 0.0) out.vector = out.gradient * (out.cdf / gradient_norm);
   return out;
+}
+
+}  // namespace
+
+FieldSample danger_field(std::span<const PreparedSegment> segments, const Vector3& point,
+                         const DangerFieldGains& gains) {
+  return sum_field(segments, point, gains);
+}
+
+FieldSample danger_field(std::span<const FieldSegment> segments, const Vector3& point,
+                         const DangerFieldGains& gains) {
+  return sum_field(segments, point, gains);
 }
 
 }  // namespace cellguard::control

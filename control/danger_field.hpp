@@ -40,10 +40,35 @@ struct SegmentField {
   Vector3 kinetic_gradient = Vector3::Zero();
 };
 
+// What the field of one segment needs that does not depend on the point: computed once per cycle and
+// shared by every point evaluated in it (see prepare_segment).
+struct PreparedSegment {
+  Vector3 p0 = Vector3::Zero();      // start point (the centre for a point element)
+  Vector3 v0 = Vector3::Zero();      // its velocity
+  Vector3 s_hat = Vector3::UnitX();  // unit axis
+  Vector3 g = Vector3::Zero();       // velocity gradient along the axis, (v1 - v0) / length
+  double length = 0.0;
+  double inv_length = 0.0;
+  double radius = 0.01;
+  // The speed along the line, |v(t)|^2 = g2 (t - t_kink)^2 + v_min2 with t measured from p0.
+  double g2 = 0.0;
+  double t_kink = 0.0;  // meaningful when g2 > 0
+  double v_min2 = 0.0;
+  double kink_width = 0.0;     // v_min / |g|: the distance over which the minimum of |v| is rounded
+  bool point_element = false;  // shorter than the point element length: p0, v0 are the centre's
+  bool at_rest = false;        // no speed anywhere: no speed integral
+};
+
+PreparedSegment prepare_segment(const FieldSegment& segment);
+
+SegmentField segment_field(const PreparedSegment& segment, const Vector3& point);
 SegmentField segment_field(const FieldSegment& segment, const Vector3& point);
 
 // Cumulative danger field of the whole robot at one point, eq. (5), with its gradient and eq. (6).
-// Allocation-free.
+// Allocation-free. The prepared form evaluates many points against the same segments without repeating
+// their invariants; both give bit-identical results.
+FieldSample danger_field(std::span<const PreparedSegment> segments, const Vector3& point,
+                         const DangerFieldGains& gains = {});
 FieldSample danger_field(std::span<const FieldSegment> segments, const Vector3& point,
                          const DangerFieldGains& gains = {});
 

@@ -125,6 +125,12 @@ void evaluate_detections(const CellModel& cell, const KinematicsData& data, cons
   const int n = std::min<int>(static_cast<int>(readings.size()), static_cast<int>(cell.spots.spots.size()));
   RobotEnvelope envelope;
   if (params.mode == DetectionMode::kModel) place_envelope(cell.robot, data, envelope);
+  // The segments' invariants once for every point of the cycle.
+  std::array<PreparedSegment, kMaxWireSegments> prepared;
+  const int segment_count = std::min(segments.count, kMaxWireSegments);
+  for (int s = 0; s < segment_count; ++s) prepared[s] = prepare_segment(segments.segment[s]);
+  const std::span<const PreparedSegment> field_segments(prepared.data(),
+                                                        static_cast<std::size_t>(segment_count));
   for (int i = 0; i < n; ++i) {
     const Spot& spot = cell.spots.spots[i];
     const SpotDistance& reading = readings[i];
@@ -153,7 +159,7 @@ void evaluate_detections(const CellModel& cell, const KinematicsData& data, cons
     p.position = reconstruct_point(data, spot, verdict.distance);
     p.forced = verdict.forced;
     if (verdict.forced && out.forced_spot < 0) out.forced_spot = i;
-    p.field = danger_field(segments.view(), p.position, params.gains);
+    p.field = danger_field(field_segments, p.position, params.gains);
     out.link_vector[spot.frame] += p.field.vector;
     const double magnitude = p.field.vector.norm();
     if (magnitude > out.cdf_n) {

@@ -1,5 +1,6 @@
 // Kinematics with all Jacobians against orocos KDL, and the danger field at 20 points against a naive
-// sampled integral. Prints the medians and their ratios, measured in the same run.
+// sampled integral and against the floor of its exact terms. Prints the medians and their ratios, measured
+// in the same run.
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
@@ -118,16 +119,31 @@ const FieldCase& field_case() {
   return c;
 }
 
+// One cycle's field as the detection evaluates it: the segments prepared once, then the 20 points.
+double cycle_field(std::span<const control::FieldSegment> segments, const std::array<Vector3, 20>& points) {
+  std::array<control::PreparedSegment, control::kMaxWireSegments> prepared;
+  for (std::size_t s = 0; s < segments.size(); ++s) prepared[s] = control::prepare_segment(segments[s]);
+  const std::span<const control::PreparedSegment> view(prepared.data(), segments.size());
+  double total = 0.0;
+  for (const Vector3& p : points) {
+    const control::FieldSample f = control::danger_field(view, p);
+    total += f.cdf + f.gradient.x();
+  }
+  return total;
+}
+
 void BM_Field20_Cellguard(benchmark::State& state) {
   const FieldCase& c = field_case();
-  for (auto _ : state) {
-    double total = 0.0;
-    for (const Vector3& p : c.points) {
-      const control::FieldSample f = control::danger_field(c.segments.view(), p);
-      total += f.cdf + f.gradient.x();
-    }
-    benchmark::DoNotOptimize(total);
-  }
+  for (auto _ : state) benchmark::DoNotOptimize(cycle_field(c.segments.view(), c.points));
+}
+
+// The floor of the exact terms: the same segments and points with the robot at rest, so that the field is
+// its closed forms alone (static part and the directional terms; no speed integral).
+void BM_Field20_ExactTerms(benchmark::State& state) {
+  const FieldCase& c = field_case();
+  control::WireSegments at_rest = c.segments;
+  for (control::FieldSegment& s : at_rest.segment) s.v0 = s.v1 = Vector3::Zero();
+  for (auto _ : state) benchmark::DoNotOptimize(cycle_field(at_rest.view(), c.points));
 }
 
 // The obvious alternative: the midpoint rule with n samples per segment, for the CDF and its gradient.
@@ -175,6 +191,7 @@ void BM_Field20_Sampled(benchmark::State& state) {
 BENCHMARK(BM_Kinematics_Cellguard)->Repetitions(5)->ReportAggregatesOnly(true);
 BENCHMARK(BM_Kinematics_KDL)->Repetitions(5)->ReportAggregatesOnly(true);
 BENCHMARK(BM_Field20_Cellguard)->Repetitions(5)->ReportAggregatesOnly(true);
+BENCHMARK(BM_Field20_ExactTerms)->Repetitions(5)->ReportAggregatesOnly(true);
 BENCHMARK(BM_Field20_Sampled)->Arg(64)->Arg(1024)->Repetitions(5)->ReportAggregatesOnly(true);
 
 // Keeps the medians to print the ratios after the run.
@@ -241,6 +258,7 @@ int main(int argc, char** argv) {
   const double ours_field = reporter.median("BM_Field20_Cellguard");
   const double sampled64 = reporter.median("BM_Field20_Sampled/64");
   const double sampled1024 = reporter.median("BM_Field20_Sampled/1024");
+  const double exact_terms = reporter.median("BM_Field20_ExactTerms");
   std::printf(
       "\nmedians (ns): kinematics+9 Jacobians %.0f (KDL %.0f), field 20 points %.0f (sampled 64: %.0f, 1024: "
       "%.0f)\n",
@@ -251,8 +269,12 @@ int main(int argc, char** argv) {
     std::printf("ratio sampled(64) / cellguard field: %.2f, sampled(1024) / cellguard: %.2f\n",
                 sampled64 / ours_field, sampled1024 / ours_field);
   }
+  if (ours_field > 0 && exact_terms > 0) {
+    std::printf("exact-terms floor (closed forms alone, robot at rest): %.1f us; cellguard / floor: %.2f\n",
+                exact_terms / 1000.0, ours_field / exact_terms);
+  }
   if (ours_field > 0)
-    std::printf("field for 20 points: %.1f us median (target <= 20 us)\n", ours_field / 1000.0);
+    std::printf("field for 20 points: %.1f us median (target <= 12 us)\n", ours_field / 1000.0);
   benchmark::Shutdown();
   return 0;
 }
