@@ -87,11 +87,13 @@ PieceIntegrals piece_integrals(double a, double b, double width, double h, doubl
 
 // The speed along the segment's line at one point: |v(x)| = sqrt(|g|^2 (x - x_k)^2 + v_min^2), written
 // around its minimum so that it is accurate where v passes near zero.
+// Like the other per-point work records below it has no default member values: arrays of them are not
+// cleared on every call.
 struct SpeedProfile {
-  double g2 = 0;      // |g|^2
-  double x_kink = 0;  // signed x of the minimum (meaningful when g2 > 0)
-  double v_min2 = 0;  // minimum speed squared
-  double e = 0;       // distance in x over which the minimum is rounded: v_min / |g|
+  double g2;      // |g|^2
+  double x_kink;  // signed x of the minimum (meaningful when g2 > 0)
+  double v_min2;  // minimum speed squared
+  double e;       // distance in x over which the minimum is rounded: v_min / |g|
 };
 
 // The Gauss-Legendre rule split at its centre: it is symmetric, so the nodes below the centre are the
@@ -121,20 +123,42 @@ const HalfRule& half_rule() {
 // Per-node sums of the speed part over every panel of one segment, reduced once at the end.
 struct QuadratureSums {
   using Nodes = Eigen::Array<double, kQuadratureNodes, 1>;
-  Nodes value = Nodes::Zero();  // w |v| / r
-  Nodes k = Nodes::Zero();      // 2 w |v| / r^3
-  Nodes kx = Nodes::Zero();     // 2 w |v| x / r^3
+  Nodes value;  // w |v| / r
+  Nodes k;      // w |v| / r^3
+  Nodes ku;     // w |v| sign x / r^3 (sign: of the segment's quadrature map)
+
+  void clear() {
+    value.setZero();
+    k.setZero();
+    ku.setZero();
+  }
+};
+
+// One interval of one segment's speed part: queued while the closed forms of all segments are evaluated,
+// integrated after them, so that the long chains of both (sqrt, log1p, exp, divisions) overlap.
+struct QueuedInterval {
+  double y0;
+  double y1;
+  double c_start;
+  double h2;
+  double sign;
+  SpeedProfile speed;
+  int panels;
+  int segment;  // index of the segment's sums
 };
 
 // Integrates |v| / r over one y interval with panels of the rule, all nodes of a panel at once (fixed-size
 // arrays vectorise). The value and the two sums make up the gradient, -2 w |v| (h_vec - x s_hat) / r^3.
 // With c = C e^d at a node d from the panel's centre (C there) and h^2 / c = (h^2 / C) e^-d, the interval
 // takes one vector exp: e^d at the nodes is the same in every panel, and C steps by e^(panel width).
-void integrate_interval(const HalfRule& rule, double y0, double y1, int panels, double c_start, double h2,
-                        double sign, const SpeedProfile& speed, QuadratureSums& sums) {
+void integrate_interval(const HalfRule& rule, const QueuedInterval& interval, QuadratureSums& sums) {
   using Nodes = QuadratureSums::Nodes;
   constexpr int kHalf = HalfRule::kHalf;
-  const double panel_width = (y1 - y0) / panels;
+  const double y0 = interval.y0;
+  const int panels = interval.panels;
+  const double h2 = interval.h2;
+  const SpeedProfile& speed = interval.speed;
+  const double panel_width = (interval.y1 - y0) / panels;
   const double half = 0.5 * panel_width;
   // The exponents: the nodes from the centre, the first panel's centre, the step between centres.
   Eigen::Array<double, kHalf + 2, 1> exponent;
@@ -147,24 +171,27 @@ void integrate_interval(const HalfRule& rule, double y0, double y1, int panels, 
   Nodes weight;
   weight.head<kHalf>() = half * rule.weight;
   weight.tail<kHalf>() = weight.head<kHalf>();
-  const double x_scale = 0.5 * sign;
-  double centre = c_start * exponential[kHalf];
-  for (int p = 0; p < panels; ++p, centre *= exponential[kHalf + 1]) {
-    const double h2_over_centre = h2 / centre;
+  // Exact rewrites that save a multiplication per node: c/2 and h^2/(2c) carry the 1/2 of x and r; the
+  // sign of x goes onto x_kink ((sign u - x_k)^2 = (u - sign x_k)^2) and, with the 2 of the gradient's
+  // sums, into finish().
+  const double x_kink = interval.sign * speed.x_kink;
+  double half_centre = 0.5 * interval.c_start * exponential[kHalf];
+  for (int p = 0; p < panels; ++p, half_centre *= exponential[kHalf + 1]) {
+    const double half_h2_over_centre = 0.25 * h2 / half_centre;
     Nodes c;
     Nodes hc;
-    c.head<kHalf>() = centre * up;
-    c.tail<kHalf>() = centre * down;
-    hc.head<kHalf>() = h2_over_centre * down;
-    hc.tail<kHalf>() = h2_over_centre * up;
-    const Nodes x = x_scale * (c - hc);
-    const Nodes inv_r = 2.0 * (c + hc).inverse();
-    const Nodes v = (speed.g2 * (x - speed.x_kink).square() + speed.v_min2).sqrt();
+    c.head<kHalf>() = half_centre * up;
+    c.tail<kHalf>() = half_centre * down;
+    hc.head<kHalf>() = half_h2_over_centre * down;
+    hc.tail<kHalf>() = half_h2_over_centre * up;
+    const Nodes u = c - hc;  // sign * x
+    const Nodes inv_r = (c + hc).inverse();
+    const Nodes v = (speed.g2 * (u - x_kink).square() + speed.v_min2).sqrt();
     const Nodes wv_r = weight * v * inv_r;
     sums.value += wv_r;
-    const Nodes k2 = 2.0 * wv_r * inv_r.square();
-    sums.k += k2;
-    sums.kx += k2 * x;
+    const Nodes k = wv_r * inv_r.square();
+    sums.k += k;
+    sums.ku += k * u;
   }
 }
 
@@ -188,9 +215,35 @@ struct QuadratureMap {
   }
 };
 
-// Speed part over [y_lo, y_hi], which maps to the signed x range [x_lo, x_hi].
-void add_speed_integral(const QuadratureMap& map, double x_lo, double x_hi, double y_lo, double y_hi,
-                        const SpeedProfile& speed, QuadratureSums& sums) {
+constexpr int kMaxIntervalsPerSegment = kMaxBreaks + 1;
+
+// The queue of intervals, integrated in order into each segment's sums when it is full and at the end.
+class IntervalQueue {
+ public:
+  static constexpr int kCapacity = 4 * kMaxIntervalsPerSegment;
+
+  // Room for one more segment's intervals (integrates what is queued otherwise).
+  void reserve_segment(std::span<QuadratureSums> sums) {
+    if (count_ + kMaxIntervalsPerSegment > kCapacity) integrate(sums);
+  }
+  void push(const QueuedInterval& interval) { queue_[count_++] = interval; }
+  void integrate(std::span<QuadratureSums> sums) {
+    const HalfRule& rule = half_rule();
+    for (int i = 0; i < count_; ++i) {
+      const QueuedInterval& interval = queue_[i];
+      integrate_interval(rule, interval, sums[interval.segment]);
+    }
+    count_ = 0;
+  }
+
+ private:
+  std::array<QueuedInterval, kCapacity> queue_;
+  int count_ = 0;
+};
+
+// Speed part over [y_lo, y_hi], which maps to the signed x range [x_lo, x_hi]: its intervals, queued.
+void queue_speed_integral(const QuadratureMap& map, double x_lo, double x_hi, double y_lo, double y_hi,
+                          const SpeedProfile& speed, int segment, IntervalQueue& queue) {
   // Breakpoints in x: the point of minimum speed (a kink of |v| when v passes through zero) and, around it, a
   // geometric grading on the scale e, which resolves the branch points of |v| at x_k +- i e. Held as y,
   // between the interval's ends.
@@ -216,15 +269,19 @@ void add_speed_integral(const QuadratureMap& map, double x_lo, double x_hi, doub
   if (n > 2) std::sort(breaks.begin() + 1, breaks.begin() + n);
   breaks[n++] = y_hi;
 
-  const HalfRule& rule = half_rule();
-  const double h2 = map.h * map.h;
+  QueuedInterval interval;
+  interval.c_start = map.c_start;
+  interval.h2 = map.h * map.h;
+  interval.sign = map.sign;
+  interval.speed = speed;
+  interval.segment = segment;
   for (int k = 0; k + 1 < n; ++k) {
-    const double y0 = breaks[k];
-    const double y1 = breaks[k + 1];
-    if (!(y1 > y0)) continue;
-    const int panels =
-        std::clamp(static_cast<int>(std::ceil((y1 - y0) / kMaxPanelWidth)), 1, kMaxPanelsPerPiece);
-    integrate_interval(rule, y0, y1, panels, map.c_start, h2, map.sign, speed, sums);
+    interval.y0 = breaks[k];
+    interval.y1 = breaks[k + 1];
+    if (!(interval.y1 > interval.y0)) continue;
+    interval.panels = std::clamp(static_cast<int>(std::ceil((interval.y1 - interval.y0) / kMaxPanelWidth)), 1,
+                                 kMaxPanelsPerPiece);
+    queue.push(interval);
   }
 }
 
@@ -286,9 +343,33 @@ PreparedSegment prepare_segment(const FieldSegment& segment) {
   return out;
 }
 
-SegmentField segment_field(const PreparedSegment& segment, const Vector3& point_in) {
+namespace {
+
+// The closed forms of one segment at one point, before its speed part is integrated. For a point element
+// the kinetic members are its whole kinetic field; otherwise the directional terms, not yet divided by the
+// length.
+struct SegmentTerms {
+  double static_part;
+  double kinetic_part;
+  Vector3 static_gradient;
+  Vector3 kinetic_gradient;
+  Vector3 h_vec;
+  double sign;  // of the quadrature map (see QuadratureSums::ku)
+  bool has_speed;
+};
+
+// Phase one: the closed forms; the speed part's intervals go to the queue (sums index `index`).
+SegmentTerms closed_forms(const PreparedSegment& segment, const Vector3& point_in, int index,
+                          IntervalQueue& queue) {
+  SegmentTerms terms;
+  terms.has_speed = false;
   if (segment.point_element) {
-    return point_element_field(segment.p0, segment.v0, point_in, segment.radius);
+    const SegmentField f = point_element_field(segment.p0, segment.v0, point_in, segment.radius);
+    terms.static_part = f.static_part;
+    terms.kinetic_part = f.kinetic_part;
+    terms.static_gradient = f.static_gradient;
+    terms.kinetic_gradient = f.kinetic_gradient;
+    return terms;
   }
   const Vector3& s_hat = segment.s_hat;
   const double length = segment.length;
@@ -351,9 +432,8 @@ SegmentField segment_field(const PreparedSegment& segment, const Vector3& point_
     total.j2 += pi.j2;
     total.j3 += pc.sign * pi.j3;
   }
-  double speed_value = 0.0;
-  Vector3 speed_gradient = Vector3::Zero();
   if (!segment.at_rest) {
+    terms.has_speed = true;
     SpeedProfile profile;
     profile.g2 = segment.g2;
     profile.x_kink = segment.t_kink - t0;
@@ -361,20 +441,19 @@ SegmentField segment_field(const PreparedSegment& segment, const Vector3& point_
     profile.e = segment.kink_width;
     QuadratureMap map;
     map.h = h;
-    QuadratureSums sums;
     if (n_pieces == 2) {
       map.straddles_foot = true;
       map.c_start = h;
-      add_speed_integral(map, x0, x1, -s0_by_piece[0], s0_by_piece[1], profile, sums);
+      terms.sign = map.sign;
+      queue_speed_integral(map, x0, x1, -s0_by_piece[0], s0_by_piece[1], profile, index, queue);
     } else {
       map.sign = pieces[0].sign;
       map.a = pieces[0].a;
       map.ra = pieces[0].ra;
       map.c_start = map.a + map.ra;
-      add_speed_integral(map, x0, x1, 0.0, s0_by_piece[0], profile, sums);
+      terms.sign = map.sign;
+      queue_speed_integral(map, x0, x1, 0.0, s0_by_piece[0], profile, index, queue);
     }
-    speed_value = sums.value.sum();
-    speed_gradient = -(h_vec * sums.k.sum() - s_hat * sums.kx.sum());
   }
 
   // v(x).p(x) = c0 + c1 x + c2 x^2
@@ -383,15 +462,86 @@ SegmentField segment_field(const PreparedSegment& segment, const Vector3& point_
   const double c2 = -g.dot(s_hat);
 
   const double inv_length = segment.inv_length;
-  SegmentField out;
+  SegmentTerms& out = terms;
   out.static_part = total.s0 * inv_length;
   out.static_gradient = -(h_vec * total.i0 - s_hat * total.i1) * inv_length;
-  const double directional = c0 * total.i0 + c1 * total.i1 + c2 * total.i2;
-  out.kinetic_part = (speed_value + directional) * inv_length;
-  const Vector3 directional_gradient =
+  out.kinetic_part = c0 * total.i0 + c1 * total.i1 + c2 * total.i2;
+  out.kinetic_gradient =
       (v_c * total.i0 + g * total.i1) - 3.0 * (h_vec * (c0 * total.j0 + c1 * total.j1 + c2 * total.j2) -
                                                s_hat * (c0 * total.j1 + c1 * total.j2 + c2 * total.j3));
-  out.kinetic_gradient = (speed_gradient + directional_gradient) * inv_length;
+  terms.h_vec = h_vec;
+  return terms;
+}
+
+// Phase two done: adds the integrated speed part to the closed forms.
+SegmentField finish(const PreparedSegment& segment, const SegmentTerms& terms, const QuadratureSums& sums) {
+  SegmentField out;
+  out.static_part = terms.static_part;
+  out.static_gradient = terms.static_gradient;
+  out.kinetic_part = terms.kinetic_part;
+  out.kinetic_gradient = terms.kinetic_gradient;
+  if (segment.point_element) return out;
+  double speed_value = 0.0;
+  Vector3 speed_gradient = Vector3::Zero();
+  if (terms.has_speed) {
+    speed_value = sums.value.sum();
+    speed_gradient =
+        -(terms.h_vec * (2.0 * sums.k.sum()) - segment.s_hat * (2.0 * terms.sign * sums.ku.sum()));
+  }
+  out.kinetic_part = (speed_value + out.kinetic_part) * segment.inv_length;
+  out.kinetic_gradient = (speed_gradient + out.kinetic_gradient) * segment.inv_length;
+  return out;
+}
+
+// Segments evaluated together: their closed forms first, then all their queued intervals.
+constexpr std::size_t kBatch = 16;
+
+// Calls add(field) for each segment, in order. `segments` are prepared ones; `prepare` gives segment k.
+template <class Prepare, class Add>
+void evaluate_batches(std::size_t count, const Vector3& point, Prepare&& prepare, Add&& add) {
+  std::array<const PreparedSegment*, kBatch> batch;
+  std::array<SegmentTerms, kBatch> terms;
+  std::array<QuadratureSums, kBatch> sums;
+  IntervalQueue queue;
+  for (std::size_t start = 0; start < count; start += kBatch) {
+    const std::size_t n = std::min(kBatch, count - start);
+    const std::span<QuadratureSums> batch_sums(sums.data(), n);
+    for (std::size_t k = 0; k < n; ++k) {
+      batch[k] = &prepare(start + k, k);
+      sums[k].clear();
+      queue.reserve_segment(batch_sums);
+      terms[k] = closed_forms(*batch[k], point, static_cast<int>(k), queue);
+    }
+    queue.integrate(batch_sums);
+    for (std::size_t k = 0; k < n; ++k) add(finish(*batch[k], terms[k], sums[k]));
+  }
+}
+
+template <class Add>
+void evaluate_segments(std::span<const PreparedSegment> segments, const Vector3& point, Add&& add) {
+  evaluate_batches(
+      segments.size(), point,
+      [&](std::size_t i, std::size_t) -> const PreparedSegment& { return segments[i]; }, add);
+}
+
+template <class Add>
+void evaluate_segments(std::span<const FieldSegment> segments, const Vector3& point, Add&& add) {
+  std::array<PreparedSegment, kBatch> scratch;
+  evaluate_batches(
+      segments.size(), point,
+      [&](std::size_t i, std::size_t k) -> const PreparedSegment& {
+        scratch[k] = prepare_segment(segments[i]);
+        return scratch[k];
+      },
+      add);
+}
+
+}  // namespace
+
+SegmentField segment_field(const PreparedSegment& segment, const Vector3& point) {
+  SegmentField out;
+  evaluate_segments(std::span<const PreparedSegment>(&segment, 1), point,
+                    [&](const SegmentField& f) { out = f; });
   return out;
 }
 
@@ -407,13 +557,12 @@ FieldSample sum_field(std::span<const Segment> segments, const Vector3& point,
   FieldSample out;
   Vector3 static_gradient = Vector3::Zero();
   Vector3 kinetic_gradient = Vector3::Zero();
-  for (const Segment& segment : segments) {
-    const SegmentField f = segment_field(segment, point);
+  evaluate_segments(segments, point, [&](const SegmentField& f) {
     out.static_part += f.static_part;
     out.kinetic_part += f.kinetic_part;
     static_gradient += f.static_gradient;
     kinetic_gradient += f.kinetic_gradient;
-  }
+  });
   out.cdf = gains.static_gain * out.static_part + gains.kinetic_gain * out.kinetic_part;
   out.gradient = gains.static_gain * static_gradient + gains.kinetic_gain * kinetic_gradient;
   const double gradient_norm = out.gradient.norm();
