@@ -11,19 +11,56 @@ struct Hit {
   BeamTarget target = BeamTarget::kNothing;
 };
 
+// What the rays of one beam share: their origin's relation to every capsule and every obstacle plane.
+// Obstacles with more planes than fit are cast plane by plane from the origin instead.
+constexpr std::size_t kMaxBeamPlanes = 256;
+
+struct BeamOrigin {
+  Vector3 origin;
+  std::array<CapsuleOrigin, kMaxEnvelopeCapsules> capsule;
+  std::array<double, kMaxBeamPlanes> plane_distance;
+};
+
+void prepare_origin(const RobotEnvelope& envelope, std::span<const ConvexPolytope> obstacles,
+                    std::uint32_t host_mask, const Vector3& origin, BeamOrigin& out) noexcept {
+  out.origin = origin;
+  for (int c = 0; c < envelope.count; ++c) {
+    if ((host_mask & (1u << c)) != 0) continue;
+    out.capsule[c] =
+        capsule_origin(origin, envelope.a[c], envelope.b[c], envelope.axis[c], envelope.radius[c]);
+  }
+  std::size_t k = 0;
+  for (const ConvexPolytope& obstacle : obstacles) {
+    if (k + obstacle.planes.size() > kMaxBeamPlanes) break;
+    for (const Eigen::Vector4d& plane : obstacle.planes)
+      out.plane_distance[k++] = plane.head<3>().dot(origin) + plane[3];
+  }
+}
+
 Hit cast_ray(const RobotEnvelope& envelope, std::span<const ConvexPolytope> obstacles,
-             std::uint32_t host_mask, const Ray& ray, double max_range) noexcept {
+             std::uint32_t host_mask, const BeamOrigin& from, const Vector3& direction,
+             double max_range) noexcept {
   Hit best;
   best.range = max_range;
   for (int c = 0; c < envelope.count; ++c) {
     if ((host_mask & (1u << c)) != 0) continue;
-    const double t = ray_capsule(ray, envelope.a[c], envelope.b[c], envelope.radius[c]);
+    const double t = ray_capsule(from.capsule[c], envelope.axis[c], envelope.radius[c], direction);
     // The link capsules are a conservative envelope: a spot near a joint can lie inside a neighbouring
     // link's capsule without touching the link, and a ray starting inside one does not see it.
     if (t > 0.0 && t < best.range) best = {t, BeamTarget::kRobot};
   }
+  std::size_t k = 0;
   for (const ConvexPolytope& obstacle : obstacles) {
-    const double t = ray_halfspaces(ray, obstacle.planes);
+    const std::size_t planes = obstacle.planes.size();
+    double t = 0.0;
+    if (k + planes <= kMaxBeamPlanes) {
+      t = ray_halfspaces(direction, obstacle.planes,
+                         std::span<const double>(&from.plane_distance[k], planes));
+      k += planes;
+    } else {
+      k = kMaxBeamPlanes;
+      t = ray_halfspaces(Ray{from.origin, direction}, obstacle.planes);
+    }
     if (t < best.range) best = {t, BeamTarget::kObstacle};
   }
   if (best.target == BeamTarget::kNothing) best.range = kNoHit;
@@ -68,6 +105,7 @@ void place_envelope(const RobotModel& robot, const KinematicsData& data, RobotEn
     out.a[c] = frame * capsule.a;
     out.b[c] = frame * capsule.b;
     out.radius[c] = capsule.radius;
+    out.axis[c] = capsule_axis(out.a[c], out.b[c]);
   }
 }
 
@@ -86,15 +124,14 @@ ExpectedBeam expect_beam(const RobotModel& robot, const RobotEnvelope& envelope,
   const double c = std::cos(params.half_angle_rad);
   const std::array<Vector3, kBeamRays> local{Vector3(0.0, 0.0, 1.0), Vector3(s, 0.0, c), Vector3(-s, 0.0, c),
                                              Vector3(0.0, s, c), Vector3(0.0, -s, c)};
-  Ray ray;
-  ray.origin = spot_origin(data, spot);
   const std::uint32_t host_mask = host_capsules(robot, spot);
+  BeamOrigin from;
+  prepare_origin(envelope, obstacles, host_mask, spot_origin(data, spot), from);
 
   ExpectedBeam beam;
   beam.farthest_m = 0.0;
   for (int r = 0; r < kBeamRays; ++r) {
-    ray.direction = axes * local[r];
-    const Hit hit = cast_ray(envelope, obstacles, host_mask, ray, params.cast_range_m);
+    const Hit hit = cast_ray(envelope, obstacles, host_mask, from, axes * local[r], params.cast_range_m);
     beam.range[r] = hit.range;
     beam.target[r] = hit.target;
     if (hit.range < beam.nearest_m) {

@@ -52,6 +52,7 @@ struct RobotEnvelope {
   std::array<Vector3, kMaxEnvelopeCapsules> a{};
   std::array<Vector3, kMaxEnvelopeCapsules> b{};
   std::array<double, kMaxEnvelopeCapsules> radius{};
+  std::array<CapsuleAxis, kMaxEnvelopeCapsules> axis{};  // of a -> b, for casting many rays
   int count = 0;
 };
 

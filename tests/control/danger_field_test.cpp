@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <vector>
 
 #include "field_reference.hpp"
 
@@ -102,13 +103,53 @@ TEST(DangerField, MatchesAdaptiveQuadratureOnRandomCases) {
     worst_cdf = std::max(worst_cdf, e_cdf);
     worst_gradient = std::max(worst_gradient, e_grad);
     ASSERT_LT(e_cdf, 1e-6) << "trial " << trial << " cdf " << cdf << " ref " << cdf_ref;
-    ASSERT_LT(e_grad, 1e-5) << "trial " << trial << " grad " << grad.transpose() << " ref "
+    ASSERT_LT(e_grad, 1e-6) << "trial " << trial << " grad " << grad.transpose() << " ref "
                             << grad_ref.transpose();
     ASSERT_LT(relative_error(f.static_part, ref.static_part), 1e-9) << "trial " << trial;
   }
   RecordProperty("worst_cdf_relative_error", std::to_string(worst_cdf));
   RecordProperty("worst_gradient_relative_error", std::to_string(worst_gradient));
   std::printf("worst relative error: cdf %.3g, gradient %.3g\n", worst_cdf, worst_gradient);
+}
+
+// The prepared segments (the controller's path, invariants once per cycle) and the plain ones give the same
+// bits, and many segments at once (batches, a full interval queue) the same as one at a time.
+TEST(DangerField, PreparedAndBatchedEvaluationMatchOneSegmentAtATime) {
+  std::mt19937_64 rng(77);
+  std::vector<FieldSegment> segments;
+  std::vector<PreparedSegment> prepared;
+  // 40 segments, rotating about a point on them (a kink in |v|: many quadrature intervals each), and a
+  // zero-length one (a point element).
+  for (int i = 0; i < 40; ++i) {
+    RandomCase c = random_case(rng);
+    const Vector3 omega = random_unit(rng) * 2.0;
+    c.segment.v0 = omega.cross(c.segment.p0 - 0.5 * (c.segment.p0 + c.segment.p1));
+    c.segment.v1 = omega.cross(c.segment.p1 - 0.5 * (c.segment.p0 + c.segment.p1));
+    if (i == 17) c.segment.p1 = c.segment.p0;
+    segments.push_back(c.segment);
+    prepared.push_back(prepare_segment(c.segment));
+  }
+  for (int trial = 0; trial < 20; ++trial) {
+    const Vector3 point = random_case(rng).point;
+    const FieldSample plain = danger_field(segments, point);
+    const FieldSample from_prepared = danger_field(prepared, point);
+    EXPECT_EQ(plain.cdf, from_prepared.cdf);
+    EXPECT_EQ(plain.gradient, from_prepared.gradient);
+    double static_part = 0.0;
+    double kinetic_part = 0.0;
+    Vector3 gradient = Vector3::Zero();
+    Vector3 kinetic_gradient = Vector3::Zero();
+    for (const FieldSegment& s : segments) {
+      const SegmentField f = segment_field(s, point);
+      static_part += f.static_part;
+      kinetic_part += f.kinetic_part;
+      gradient += f.static_gradient;
+      kinetic_gradient += f.kinetic_gradient;
+    }
+    EXPECT_EQ(plain.static_part, static_part);
+    EXPECT_EQ(plain.kinetic_part, kinetic_part);
+    EXPECT_EQ(plain.gradient, Vector3(gradient + kinetic_gradient));
+  }
 }
 
 }  // namespace
