@@ -22,10 +22,10 @@ struct BeamOrigin {
 };
 
 void prepare_origin(const RobotEnvelope& envelope, std::span<const ConvexPolytope> obstacles,
-                    std::uint32_t host_mask, const Vector3& origin, BeamOrigin& out) noexcept {
+                    std::uint32_t skipped, const Vector3& origin, BeamOrigin& out) noexcept {
   out.origin = origin;
   for (int c = 0; c < envelope.count; ++c) {
-    if ((host_mask & (1u << c)) != 0) continue;
+    if ((skipped & (1u << c)) != 0) continue;
     out.capsule[c] =
         capsule_origin(origin, envelope.a[c], envelope.b[c], envelope.axis[c], envelope.radius[c]);
   }
@@ -38,12 +38,12 @@ void prepare_origin(const RobotEnvelope& envelope, std::span<const ConvexPolytop
 }
 
 Hit cast_ray(const RobotEnvelope& envelope, std::span<const ConvexPolytope> obstacles,
-             std::uint32_t host_mask, const BeamOrigin& from, const Vector3& direction,
+             std::uint32_t skipped, const BeamOrigin& from, const Vector3& direction,
              double max_range) noexcept {
   Hit best;
   best.range = max_range;
   for (int c = 0; c < envelope.count; ++c) {
-    if ((host_mask & (1u << c)) != 0) continue;
+    if ((skipped & (1u << c)) != 0) continue;
     const double t = ray_capsule(from.capsule[c], envelope.axis[c], envelope.radius[c], direction);
     // The link capsules are a conservative envelope: a spot near a joint can lie inside a neighbouring
     // link's capsule without touching the link, and a ray starting inside one does not see it.
@@ -97,6 +97,33 @@ BeamTarget ExpectedBeam::target_near(double distance) const noexcept {
   return best;
 }
 
+namespace {
+
+// Clearance below which a capsule counts as touching the beam (far above the rounding of the test).
+constexpr double kBeamClearance = 1e-6;  // m
+
+// The envelope's capsules that no ray of the beam can meet within the cast range. Up to that range every
+// ray of the cone lies within the capsule of radius range * sin(half angle) around the beam's axis; a
+// capsule whose bounding sphere keeps clear of it would give each ray nothing in range, so its casts are
+// skipped (bit c: envelope capsule c). Wide cones (half angle beyond 90 degrees) skip nothing.
+std::uint32_t out_of_beam(const RobotEnvelope& envelope, const Vector3& origin, const Vector3& axis,
+                          const BeamParams& params) noexcept {
+  const double reach = params.cast_range_m;
+  if (!(std::cos(params.half_angle_rad) >= 0.0) || !std::isfinite(reach) || !(reach >= 0.0)) return 0;
+  const double beam_radius = reach * std::abs(std::sin(params.half_angle_rad));
+  std::uint32_t mask = 0;
+  for (int c = 0; c < envelope.count; ++c) {
+    const Vector3 to_centre = 0.5 * (envelope.a[c] + envelope.b[c]) - origin;
+    const double bound = 0.5 * envelope.axis[c].length + envelope.radius[c];
+    const double along = std::clamp(to_centre.dot(axis), 0.0, reach);
+    const double gap = (to_centre - along * axis).norm() - beam_radius - bound;
+    if (gap > kBeamClearance) mask |= 1u << c;
+  }
+  return mask;
+}
+
+}  // namespace
+
 void place_envelope(const RobotModel& robot, const KinematicsData& data, RobotEnvelope& out) noexcept {
   out.count = static_cast<int>(std::min<std::size_t>(robot.capsules.size(), kMaxEnvelopeCapsules));
   for (int c = 0; c < out.count; ++c) {
@@ -124,14 +151,16 @@ ExpectedBeam expect_beam(const RobotModel& robot, const RobotEnvelope& envelope,
   const double c = std::cos(params.half_angle_rad);
   const std::array<Vector3, kBeamRays> local{Vector3(0.0, 0.0, 1.0), Vector3(s, 0.0, c), Vector3(-s, 0.0, c),
                                              Vector3(0.0, s, c), Vector3(0.0, -s, c)};
-  const std::uint32_t host_mask = host_capsules(robot, spot);
+  const Vector3 origin = spot_origin(data, spot);
+  const std::uint32_t skipped =
+      host_capsules(robot, spot) | out_of_beam(envelope, origin, axes * local[0], params);
   BeamOrigin from;
-  prepare_origin(envelope, obstacles, host_mask, spot_origin(data, spot), from);
+  prepare_origin(envelope, obstacles, skipped, origin, from);
 
   ExpectedBeam beam;
   beam.farthest_m = 0.0;
   for (int r = 0; r < kBeamRays; ++r) {
-    const Hit hit = cast_ray(envelope, obstacles, host_mask, from, axes * local[r], params.cast_range_m);
+    const Hit hit = cast_ray(envelope, obstacles, skipped, from, axes * local[r], params.cast_range_m);
     beam.range[r] = hit.range;
     beam.target[r] = hit.target;
     if (hit.range < beam.nearest_m) {
