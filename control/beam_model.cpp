@@ -37,9 +37,8 @@ void prepare_origin(const RobotEnvelope& envelope, std::span<const ConvexPolytop
   }
 }
 
-Hit cast_ray(const RobotEnvelope& envelope, std::span<const ConvexPolytope> obstacles,
-             std::uint32_t skipped, const BeamOrigin& from, const Vector3& direction,
-             double max_range) noexcept {
+Hit cast_ray(const RobotEnvelope& envelope, std::span<const ConvexPolytope> obstacles, std::uint32_t skipped,
+             const BeamOrigin& from, const Vector3& direction, double max_range) noexcept {
   Hit best;
   best.range = max_range;
   for (int c = 0; c < envelope.count; ++c) {
