@@ -53,4 +53,20 @@ std::unique_ptr<sensing::SpotProcessor> make_spot_processor(const control::CellM
   }
 }
 
+bool same_sensing_chain(const control::CellModel& a, const control::CellModel& b) {
+  if (!(make_sensing_config(a) == make_sensing_config(b))) return false;
+  const std::vector<sensing::CalibrationTable> ta = load_calibration_tables(a.spots);
+  const std::vector<sensing::CalibrationTable> tb = load_calibration_tables(b.spots);
+  if (ta.size() != tb.size()) return false;
+  for (std::size_t i = 0; i < ta.size(); ++i) {
+    if (ta[i].size() != tb[i].size()) return false;
+    for (std::size_t k = 0; k < ta[i].size(); ++k) {
+      const sensing::CalibrationPoint p = ta[i].point(k);
+      const sensing::CalibrationPoint q = tb[i].point(k);
+      if (p.distance_m != q.distance_m || p.volts != q.volts) return false;
+    }
+  }
+  return true;
+}
+
 }  // namespace cellguard::config

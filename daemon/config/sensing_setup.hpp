@@ -18,6 +18,10 @@ sensing::SensingConfig make_sensing_config(const control::CellModel& cell);
 // Throws ConfigError naming the spot and its calibration file when a table cannot be read.
 std::vector<sensing::CalibrationTable> load_calibration_tables(const control::SpotTable& spots);
 
+// True when both cells convert readings the same way: the same sensing thresholds and, spot by spot, the
+// same calibration table (by content, not by file name). Throws ConfigError as load_calibration_tables.
+bool same_sensing_chain(const control::CellModel& a, const control::CellModel& b);
+
 // The processor is large (see SpotProcessor): built once, on the heap.
 std::unique_ptr<sensing::SpotProcessor> make_spot_processor(const control::CellModel& cell);
 

@@ -498,6 +498,16 @@ supervisor::ReloadOutcome Daemon::Impl::reload() {
   }
   try {
     auto config = config::load_controller_config(options.config_path, task_path);
+    // The sensor thread converts readings with the chain it was started with; a reload that changed it
+    // would be reported as applied while the distances still came from the old tables.
+    if (!config::same_sensing_chain(first_config->cell, config.cell)) {
+      const std::string why = options.config_path +
+                              ": the sensing chain (a spot's calibration table or the sensing thresholds) "
+                              "changed; the sensor thread reads it at start only; this needs a restart of "
+                              "cellguardd";
+      log->warn("reload rejected: {}", why);
+      return supervisor::ReloadOutcome::rejected(why);
+    }
     published_config_version = controller_config.publish(std::move(config));
   } catch (const std::exception& e) {
     log->warn("reload rejected: {}", e.what());

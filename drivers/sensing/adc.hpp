@@ -13,6 +13,7 @@ struct AdcRange {
   double min_v = 0.0;
   double max_v = 5.0;
   std::uint16_t maxdata = 4095;  // largest code (2^bits - 1)
+  friend bool operator==(const AdcRange&, const AdcRange&) = default;
 };
 
 // Linear code-to-volts mapping, the same formula as comedi_to_phys: min + code * (max - min) / maxdata.

@@ -41,6 +41,8 @@ struct SensingConfig {
   // table's slope, and the calibration's relative error (a spot's fitted table against its true curve).
   double range_noise_v = 0.005;
   double calibration_error = 0.02;
+
+  friend bool operator==(const SensingConfig&, const SensingConfig&) = default;
 };
 
 }  // namespace cellguard::sensing

@@ -207,6 +207,18 @@ TEST_F(DaemonRuntimeTest, ReloadAppliesAValidFileAndRejectsATypoWhileCommanding)
   EXPECT_NE(rejected.reason.find("epsilonn"), std::string::npos) << rejected.reason;
   EXPECT_EQ(d.daemon().status().config_hash, hash1) << "a rejected file replaced the running configuration";
 
+  // The sensing chain is the sensor thread's, read at start: a changed conversion is refused, not applied
+  // to the controller alone.
+  std::string sensing = text;
+  ASSERT_TRUE(replace_once(sensing, "range_noise_v: 0.005", "range_noise_v: 0.008"));
+  write_text(config, sensing);
+  const supervisor::ReloadOutcome refused = d.daemon().reload();
+  EXPECT_FALSE(refused.is_applied());
+  EXPECT_NE(refused.reason.find("the sensing chain"), std::string::npos) << refused.reason;
+  EXPECT_NE(refused.reason.find("needs a restart"), std::string::npos) << refused.reason;
+  EXPECT_EQ(d.daemon().status().config_hash, hash1);
+  write_text(config, text);
+
   // The daemon kept commanding through both.
   const std::uint64_t cycles = control_cycles(d.daemon().status());
   std::this_thread::sleep_for(1200ms);
