@@ -4,6 +4,7 @@ include("${CMAKE_SOURCE_DIR}/cmake/RealtimePlatform.cmake")
 
 add_library(cellguard_rt STATIC
   latency_histogram.cpp
+  mode_switches.cpp
   periodic_pacer.cpp
   realtime_setup.cpp
   thread_stats.cpp

@@ -120,6 +120,17 @@ void apply_in_thread(const ThreadPolicy& policy, bool allow_degraded, const Posi
     pthread_setname_np(pthread_self(), name.c_str());
   }
   prefault_stack(policy.prefault_stack);
+  if (policy.mode_switches != nullptr) {
+    count_mode_switches_of_this_thread(policy.mode_switches);
+    if (const int error = warn_on_mode_switches_of_this_thread(); error != 0) {
+      report.issues.push_back({"pthread_setmode_np",
+                               "PTHREAD_WARNSW",
+                               error,
+                               {},
+                               true,
+                               "mode switches of this thread are not counted"});
+    }
+  }
 }
 
 // Shared between the creator and the new thread until the handshake is over.
@@ -288,6 +299,13 @@ RealtimeThread::StartResult RealtimeThread::start(const ThreadPolicy& policy, bo
                                                   std::function<void()> body, const PosixCalls& calls) {
   StartResult result;
   if (!check_policy(policy, result.report)) return result;
+
+  if (policy.mode_switches != nullptr) {
+    if (const int error = prepare_mode_switch_counting(); error != 0) {
+      result.report.issues.push_back(
+          {"sigaction", "SIGDEBUG", error, {}, true, "mode switches are not counted"});
+    }
+  }
 
   auto context = std::make_unique<StartContext>();
   context->policy = policy;

@@ -9,12 +9,14 @@
 #include <string>
 #include <vector>
 
+#include "daemon/rt/mode_switches.hpp"
+
 // Real-time set-up of the process and its threads, done once at start-up and plainly:
 //   1. lock_memory(): mlockall(MCL_CURRENT | MCL_FUTURE), so that no page of the process is paged out
 //      or faulted in lazily later (new thread stacks and heap growth are locked as they are mapped);
 //   2. RealtimeThread::start(): a thread created with explicit attributes (stack size,
 //      PTHREAD_EXPLICIT_SCHED, SCHED_FIFO and its priority), which then pins itself to its CPUs, names
-//      itself and touches its stack before the loop body runs.
+//      itself, touches its stack and (Xenomai) asks for mode-switch notifications before the body runs.
 // Every failure is reported as a SetupIssue naming the call, what was asked, the error and the limits
 // that explain it. Permission and resource failures (EPERM, EACCES, ENOMEM, EAGAIN) are what an
 // unprivileged or development host produces: with allow_degraded the caller may continue (the thread runs
@@ -28,6 +30,9 @@ struct ThreadPolicy {
   std::vector<int> cpus;                    // CPU affinity; empty: any CPU
   std::size_t stack_size = 512 * 1024;      // bytes; 0: the system default
   std::size_t prefault_stack = 256 * 1024;  // bytes of stack touched at thread start (< stack_size - 64 KiB)
+  // Where the thread's switches to Cobalt's secondary mode are counted (mode_switches.hpp); nullptr: not
+  // counted. Under Xenomai the thread asks for PTHREAD_WARNSW as the last step of its set-up.
+  ModeSwitchCounter* mode_switches = nullptr;
 };
 
 struct SetupIssue {

@@ -6,6 +6,7 @@
 
 #include "daemon/handoff/latest_value.hpp"
 #include "daemon/rt/latency_histogram.hpp"
+#include "daemon/rt/mode_switches.hpp"
 
 // Per-thread timing and loss statistics of a real-time loop. The loop owns a ThreadStatsRecorder and
 // updates its private ThreadStats every cycle without allocating; every N cycles it publishes a copy
@@ -28,6 +29,9 @@ struct ThreadStats {
   std::uint64_t missed_messages = 0;  // expected input that did not arrive in time
   std::uint64_t dropped_records = 0;  // records the ring to the recorder had no room for
   std::int64_t last_cycle_ns = 0;     // release time of the last recorded cycle
+  // Switches to Cobalt's secondary mode (mode_switches.hpp); 0 where they are not counted.
+  std::uint64_t mode_switches = 0;
+  ModeSwitchReason last_mode_switch = ModeSwitchReason::none;
 };
 
 // Written by the real-time thread only. Every function is noexcept and allocation-free.
@@ -62,25 +66,35 @@ class ThreadStatsRecorder {
 
   // Publishes now (e.g. when the loop stops), timestamped now_ns.
   void publish(std::int64_t now_ns) noexcept {
+    stats_.mode_switches = mode_switches_.switches.load(std::memory_order_relaxed);
+    stats_.last_mode_switch =
+        static_cast<ModeSwitchReason>(mode_switches_.last_reason.load(std::memory_order_relaxed));
     out_.publish(stats_, now_ns);
     since_publish_ = 0;
   }
 
   [[nodiscard]] const ThreadStats& stats() const noexcept { return stats_; }
 
+  // Where the SIGDEBUG handler counts this loop's thread (ThreadPolicy::mode_switches); publish() copies it.
+  [[nodiscard]] ModeSwitchCounter& mode_switch_counter() noexcept { return mode_switches_; }
+
  private:
   handoff::LatestValue<ThreadStats>& out_;
   std::uint32_t publish_every_;
   std::uint32_t since_publish_ = 0;
   ThreadStats stats_;
+  ModeSwitchCounter mode_switches_;
 };
 
 // A status report of one thread, for the supervisor (allocates; never on the real-time path):
 //   control: 12500 cycles, overruns 2 (3 releases skipped, at most 1 in a row), missed messages 0, dropped
-//   records 0
+//   records 0, mode switches 0
 //     wake-up latency us: min 2.1  mean 8.4  p50 <= 10  p99 <= 40  p99.9 <= 60  max 57.3
 //     compute us:         min ...
 std::string format_thread_stats(std::string_view thread_name, const ThreadStats& stats);
+
+// "n/a (posix)" where switches are not counted, else e.g. "3 (last: syscall)".
+std::string mode_switches_text(const ThreadStats& stats);
 
 // One histogram's line, as in format_thread_stats ("min .. max" in microseconds).
 std::string format_histogram_us(const LatencyHistogram& histogram);

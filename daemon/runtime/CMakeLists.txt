@@ -23,5 +23,6 @@ if(TARGET cellguard_rt AND TARGET cellguard_supervisor AND TARGET cellguard_hand
     PRIVATE cellguard_flags)
 
   add_executable(cellguardd ${CMAKE_SOURCE_DIR}/daemon/cellguardd.cpp)
-  target_link_libraries(cellguardd PRIVATE cellguard_daemon CLI11::CLI11 cellguard_flags)
+  # The one Cobalt application of a Xenomai build (cmake/RealtimePlatform.cmake).
+  target_link_libraries(cellguardd PRIVATE cellguard_daemon CLI11::CLI11 cellguard_flags cellguard_rt_application)
 endif()

@@ -398,8 +398,17 @@ void Daemon::Impl::start_threads(std::vector<rt::RealtimeThread>& threads, std::
   }
   sensor_health.last_scan_ns.store(rt::system_monotonic_clock().now_ns(), std::memory_order_relaxed);
   recorder_thread = std::thread([this] { recorder->run(stop_recorder); });
+  // Each thread's switches to Cobalt's secondary mode are counted in its statistics.
+  const auto mode_switch_counter_of = [this](std::string_view name) {
+    return &(name == "cg-sensor" ? sensor_recorder
+             : name == "cg-link" ? link_recorder
+                                 : control_recorder)
+                .mode_switch_counter();
+  };
   auto start = [&](const char* name, const config::ThreadSettings& settings, std::function<void()> body) {
-    auto result = rt::RealtimeThread::start(policy(name, settings), degraded_ok, std::move(body));
+    rt::ThreadPolicy thread_policy = policy(name, settings);
+    thread_policy.mode_switches = mode_switch_counter_of(name);
+    auto result = rt::RealtimeThread::start(thread_policy, degraded_ok, std::move(body));
     realtime.merge(result.report);
     if (result.thread.joinable()) threads.push_back(std::move(result.thread));
     return !result.report.must_stop;
@@ -522,6 +531,7 @@ supervisor::DaemonStatus Daemon::Impl::status() const {
   s.pid = static_cast<int>(::getpid());
   s.uptime_s = std::chrono::duration<double>(Clock::now() - started).count();
   s.version = build_info().version;
+  s.realtime_platform = rt::realtime_platform_name();
   s.config_path = options.config_path;
   {
     const std::lock_guard<std::mutex> lock(loaded_mutex);
@@ -600,6 +610,10 @@ supervisor::DaemonStatus Daemon::Impl::status() const {
       t.overruns = sample.value.overruns;
       t.missed_messages = sample.value.missed_messages;
       t.dropped_records = sample.value.dropped_records;
+      if (rt::mode_switches_counted()) {
+        t.mode_switches = sample.value.mode_switches;
+        t.last_mode_switch = rt::to_string(sample.value.last_mode_switch);
+      }
     }
     s.threads.push_back(t);
   };

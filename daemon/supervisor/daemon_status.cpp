@@ -92,16 +92,24 @@ std::string format_status(const DaemonStatus& s) {
 
   out += "threads:  " + std::to_string(s.threads.size()) + "\n";
   if (!s.threads.empty()) {
-    out += printf_string("  %-10s %10s  %-27s  %-27s %9s %7s %8s\n", "name", "cycles",
+    out += printf_string("  %-10s %10s  %-27s  %-27s %9s %7s %8s %8s\n", "name", "cycles",
                          "wake-up us min/mean/p99/max", "compute us min/mean/p99/max", "overruns", "missed",
-                         "dropped");
+                         "dropped", "mode-sw");
+    std::string last_switches;
     for (const ThreadTiming& t : s.threads) {
-      out += printf_string("  %-10s %10llu  %-27s  %-27s %9llu %7llu %8llu\n", t.name.c_str(),
+      const std::string switches = t.mode_switches ? std::to_string(*t.mode_switches) : "n/a";
+      out += printf_string("  %-10s %10llu  %-27s  %-27s %9llu %7llu %8llu %8s\n", t.name.c_str(),
                            static_cast<unsigned long long>(t.cycles), stats_us(t.wakeup_latency).c_str(),
                            stats_us(t.compute).c_str(), static_cast<unsigned long long>(t.overruns),
                            static_cast<unsigned long long>(t.missed_messages),
-                           static_cast<unsigned long long>(t.dropped_records));
+                           static_cast<unsigned long long>(t.dropped_records), switches.c_str());
+      if (t.mode_switches && *t.mode_switches > 0) {
+        last_switches += (last_switches.empty() ? "; last: " : ", ") + t.name + " " + t.last_mode_switch;
+      }
     }
+    out += s.realtime_platform == "xenomai"
+               ? "  mode switches: to secondary mode since start (SIGDEBUG)" + last_switches + "\n"
+               : "  mode switches: n/a (" + s.realtime_platform + ")\n";
   }
   return out;
 }

@@ -56,6 +56,10 @@ struct ThreadTiming {
   std::uint64_t overruns = 0;
   std::uint64_t missed_messages = 0;
   std::uint64_t dropped_records = 0;
+  // Switches to Xenomai Cobalt's secondary mode (SIGDEBUG); nullopt where they are not counted (the POSIX
+  // platform, threads that are not real-time such as the recorder).
+  std::optional<std::uint64_t> mode_switches;
+  std::string last_mode_switch;  // reason of the last one: "signal", "syscall", "fault"; "none"; empty: n/a
 };
 
 struct DaemonStatus {
@@ -63,7 +67,8 @@ struct DaemonStatus {
   std::string state_detail;  // why a fault or a stop, free text; empty otherwise
   int pid = 0;
   double uptime_s = 0.0;
-  std::string version;  // of the daemon's build
+  std::string version;                      // of the daemon's build
+  std::string realtime_platform = "posix";  // "posix" or "xenomai" (rt::realtime_platform_name)
 
   std::string config_path;
   std::string config_hash;  // fingerprint of every file the configuration was read from

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 namespace cellguard::supervisor {
@@ -62,6 +63,15 @@ class Reader {
     return v.get<Int>();
   }
 
+  // An integer or null (nullopt).
+  template <typename Int>
+  std::optional<Int> optional_integer(const std::string& key) const {
+    if (member(key).is_null()) return std::nullopt;
+    return integer<Int>(key);
+  }
+
+  bool has(const std::string& key) const { return j_.contains(key); }
+
   Reader object(const std::string& key) const { return Reader(member(key), name(key)); }
 
   const json& array(const std::string& key) const {
@@ -105,7 +115,9 @@ json status_to_json(const DaemonStatus& s) {
                        {"compute", stats_to_json(t.compute)},
                        {"overruns", t.overruns},
                        {"missed_messages", t.missed_messages},
-                       {"dropped_records", t.dropped_records}});
+                       {"dropped_records", t.dropped_records},
+                       {"mode_switches", t.mode_switches ? json(*t.mode_switches) : json(nullptr)},
+                       {"last_mode_switch", t.last_mode_switch}});
   }
   const LinkSummary& l = s.link;
   return {{"schema", kStatusSchema},
@@ -114,6 +126,7 @@ json status_to_json(const DaemonStatus& s) {
           {"pid", s.pid},
           {"uptime_s", real(s.uptime_s)},
           {"version", s.version},
+          {"realtime_platform", s.realtime_platform},
           {"config", {{"path", s.config_path}, {"hash", s.config_hash}}},
           {"link",
            {{"protocol", l.protocol},
@@ -148,6 +161,7 @@ DaemonStatus status_from_json(const json& j) {
   s.pid = r.integer<int>("pid");
   s.uptime_s = r.real("uptime_s");
   s.version = r.text("version");
+  if (r.has("realtime_platform")) s.realtime_platform = r.text("realtime_platform");
 
   const Reader config = r.object("config");
   s.config_path = config.text("path");
@@ -199,6 +213,9 @@ DaemonStatus status_from_json(const json& j) {
     t.overruns = e.integer<std::uint64_t>("overruns");
     t.missed_messages = e.integer<std::uint64_t>("missed_messages");
     t.dropped_records = e.integer<std::uint64_t>("dropped_records");
+    // Members added within schema 1: absent in an older daemon's document, which counted no switches.
+    if (e.has("mode_switches")) t.mode_switches = e.optional_integer<std::uint64_t>("mode_switches");
+    if (e.has("last_mode_switch")) t.last_mode_switch = e.text("last_mode_switch");
     s.threads.push_back(std::move(t));
   }
   return s;

@@ -32,6 +32,9 @@ cellguard_add_test(daemon_process_test TIMING
   SOURCES cellguardd_process_test.cpp
   LIBS ${_daemon_test_libs} nlohmann_json::nlohmann_json)
 add_dependencies(daemon_process_test cellguardd cellguard)
+if(CELLGUARD_RT_XENOMAI)
+  target_compile_definitions(daemon_process_test PRIVATE CELLGUARD_DAEMON_IS_COBALT_APPLICATION=1)
+endif()
 
 
 # An EGM controller written from ABB's field numbers in Python (its own wire routines, no generated code)

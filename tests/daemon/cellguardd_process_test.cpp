@@ -163,7 +163,19 @@ std::uint16_t port_from(const std::string& output) {
   return static_cast<std::uint16_t>(std::stoi(m[1]));
 }
 
-TEST(CellguarddProcessTest, NotifiesAnswersReloadsAndStopsCleanlyOnSigterm) {
+// In a CELLGUARD_RT=xenomai build cellguardd is a Cobalt application: it starts only on a Cobalt kernel.
+class CellguarddProcessTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+#if defined(CELLGUARD_DAEMON_IS_COBALT_APPLICATION)
+    if (::access("/proc/xenomai", F_OK) != 0) {
+      GTEST_SKIP() << "cellguardd is a Cobalt application and this kernel has no Cobalt core";
+    }
+#endif
+  }
+};
+
+TEST_F(CellguarddProcessTest, NotifiesAnswersReloadsAndStopsCleanlyOnSigterm) {
   TempDir dir;
   const std::string notify_path = dir.file("notify");
   NotifySocket notify(notify_path);
@@ -236,7 +248,7 @@ Refusal run_to_refusal(const std::vector<std::string>& args, const std::string& 
   return r;
 }
 
-TEST(CellguarddProcessTest, BadConfigurationExitsWithCode2NamingFileLineAndKey) {
+TEST_F(CellguarddProcessTest, BadConfigurationExitsWithCode2NamingFileLineAndKey) {
   TempDir dir;
   std::string text = absolute_config_text();
   ASSERT_TRUE(replace_once(text, "max_bad_in_a_row: 3", "max_bad_in_row: 3"));
@@ -256,7 +268,7 @@ TEST(CellguarddProcessTest, BadConfigurationExitsWithCode2NamingFileLineAndKey) 
 
 // The shipped cell-PC configuration, as the service starts it, on a machine without the board: it gets as
 // far as the DAQ (its task comes from daemon.task, not from the simulator) and exits 4 naming the device.
-TEST(CellguarddProcessTest, TheCellPcConfigurationWithoutTheBoardExitsFourNamingTheDevice) {
+TEST_F(CellguarddProcessTest, TheCellPcConfigurationWithoutTheBoardExitsFourNamingTheDevice) {
   if (std::filesystem::exists("/dev/comedi0"))
     GTEST_SKIP() << "/dev/comedi0 exists: this machine has a board";
   TempDir dir;
@@ -272,7 +284,7 @@ TEST(CellguarddProcessTest, TheCellPcConfigurationWithoutTheBoardExitsFourNaming
 
 // --log and --socket name files in folders that exist: a missing folder is refused (exit 4, naming it)
 // instead of being created.
-TEST(CellguarddProcessTest, AMissingFolderForLogOrSocketIsRefusedNotCreated) {
+TEST_F(CellguarddProcessTest, AMissingFolderForLogOrSocketIsRefusedNotCreated) {
   TempDir dir;
   const std::string missing = dir.file("no-such-folder");
   for (const bool log : {true, false}) {

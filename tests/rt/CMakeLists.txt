@@ -5,6 +5,7 @@ cellguard_add_test(handoff_test
 
 cellguard_add_test(rt_test
   SOURCES periodic_pacer_test.cpp thread_stats_test.cpp realtime_setup_test.cpp wake_signal_test.cpp
+          mode_switches_test.cpp
   LIBS cellguard_rt)
 
 # Separate binary: it replaces the global allocation functions to count heap allocations.

@@ -14,6 +14,7 @@ inline DaemonStatus sample_status() {
   s.pid = 4242;
   s.uptime_s = 3725.5;
   s.version = "0.1.0";
+  s.realtime_platform = "xenomai";
   s.config_path = "/etc/cellguard/cellguard.yaml";
   s.config_hash = "0123456789abcdef";
   s.link = {"orca", "commanding", "none", "good", 0.97, 0.0012, 17, 3};
@@ -38,12 +39,16 @@ inline DaemonStatus sample_status() {
   control.overruns = 2;
   control.missed_messages = 5;
   control.dropped_records = 11;
+  control.mode_switches = 3;
+  control.last_mode_switch = "syscall";
   s.threads.push_back(control);
   ThreadTiming sensor;
   sensor.name = "sensor";
   sensor.cycles = 899990;
   sensor.wakeup_latency = {3e-6, 9e-6, 70e-6, 30e-6};
   sensor.compute = {10e-6, 12e-6, 40e-6, 20e-6};
+  sensor.mode_switches = 0;
+  sensor.last_mode_switch = "none";
   s.threads.push_back(sensor);
   return s;
 }

@@ -30,6 +30,7 @@ TEST(StatusJson, RoundTripKeepsEveryMember) {
   EXPECT_EQ(r.pid, s.pid);
   EXPECT_DOUBLE_EQ(r.uptime_s, s.uptime_s);
   EXPECT_EQ(r.version, s.version);
+  EXPECT_EQ(r.realtime_platform, s.realtime_platform);
   EXPECT_EQ(r.config_path, s.config_path);
   EXPECT_EQ(r.config_hash, s.config_hash);
   EXPECT_EQ(r.link.protocol, s.link.protocol);
@@ -80,7 +81,34 @@ TEST(StatusJson, RoundTripKeepsEveryMember) {
     EXPECT_EQ(r.threads[i].overruns, s.threads[i].overruns);
     EXPECT_EQ(r.threads[i].missed_messages, s.threads[i].missed_messages);
     EXPECT_EQ(r.threads[i].dropped_records, s.threads[i].dropped_records);
+    EXPECT_EQ(r.threads[i].mode_switches, s.threads[i].mode_switches);
+    EXPECT_EQ(r.threads[i].last_mode_switch, s.threads[i].last_mode_switch);
   }
+}
+
+TEST(StatusJson, ModeSwitchesThatAreNotCountedAreNullAndADocumentWithoutThemReadsAsPosix) {
+  DaemonStatus s = testing::sample_status();
+  s.realtime_platform = "posix";
+  s.threads[0].mode_switches.reset();
+  s.threads[0].last_mode_switch.clear();
+  json j = status_to_json(s);
+  EXPECT_TRUE(j["threads"][0]["mode_switches"].is_null());
+  EXPECT_EQ(j["threads"][1]["mode_switches"], 0);
+  EXPECT_FALSE(status_from_json(j).threads[0].mode_switches.has_value());
+
+  // A daemon from before the mode-switch members.
+  j.erase("realtime_platform");
+  for (json& thread : j["threads"]) {
+    thread.erase("mode_switches");
+    thread.erase("last_mode_switch");
+  }
+  const DaemonStatus r = status_from_json(j);
+  EXPECT_EQ(r.realtime_platform, "posix");
+  for (const ThreadTiming& t : r.threads) EXPECT_FALSE(t.mode_switches.has_value()) << t.name;
+
+  json wrong = status_to_json(testing::sample_status());
+  wrong["threads"][0]["mode_switches"] = "three";
+  EXPECT_THROW(status_from_json(wrong), StatusFormatError);
 }
 
 TEST(StatusJson, HasTheDocumentedShape) {
@@ -142,9 +170,33 @@ TEST(StatusFormat, HumanFormatShowsTheEssentials) {
         "medium", "open wire", "control", "sensor", "900001"}) {
     EXPECT_NE(text.find(expected), std::string::npos) << expected << " missing in\n" << text;
   }
-  // One line per spot and per thread, plus the headers.
+  // One line per spot and per thread, plus the headers and the mode-switch line.
   const auto lines = std::count(text.begin(), text.end(), '\n');
-  EXPECT_EQ(lines, 7 + 1 + static_cast<long>(s.spots.size()) + 1 + static_cast<long>(s.threads.size()));
+  EXPECT_EQ(lines, 7 + 1 + static_cast<long>(s.spots.size()) + 1 + static_cast<long>(s.threads.size()) + 1);
+}
+
+TEST(StatusFormat, ModeSwitchesAreCountedUnderXenomaiAndNotApplicableOnPosix) {
+  DaemonStatus s = testing::sample_status();
+  const std::string xenomai = format_status(s);
+  EXPECT_NE(xenomai.find("mode-sw"), std::string::npos) << xenomai;
+  EXPECT_NE(xenomai.find("mode switches: to secondary mode since start (SIGDEBUG); last: control syscall\n"),
+            std::string::npos)
+      << xenomai;
+  // The control thread's row ends in its count.
+  const auto control_row = xenomai.find("  control ");
+  ASSERT_NE(control_row, std::string::npos);
+  const std::string row = xenomai.substr(control_row, xenomai.find('\n', control_row) - control_row);
+  EXPECT_EQ(row.back(), '3') << row;
+
+  s.realtime_platform = "posix";
+  for (ThreadTiming& t : s.threads) t.mode_switches.reset();
+  const std::string posix = format_status(s);
+  EXPECT_NE(posix.find("mode switches: n/a (posix)\n"), std::string::npos) << posix;
+  EXPECT_EQ(posix.find("last:"), std::string::npos) << posix;
+  const auto sensor_row = posix.find("  sensor ");
+  ASSERT_NE(sensor_row, std::string::npos);
+  const std::string sensor = posix.substr(sensor_row, posix.find('\n', sensor_row) - sensor_row);
+  EXPECT_EQ(sensor.substr(sensor.size() - 3), "n/a") << sensor;
 }
 
 // Spots are named by their id, as in the spot table, the export's columns and the calibration files.

@@ -29,3 +29,20 @@ cellguard_add_test(output_comparison_test SOURCES output_comparison_test.cpp LIB
 cellguard_add_test(sim_controller_command_test SOURCES sim_controller_command_test.cpp LIBS cellguard_config)
 add_dependencies(sim_controller_command_test cellguard)
 target_include_directories(sim_controller_command_test PRIVATE ${CMAKE_SOURCE_DIR})
+
+# tools/xenomai-build-check needs a Xenomai source tree and is run by hand; here only its --help and its
+# refusal of a missing or wrong source tree, which need no Xenomai.
+set(_xenomai_check "${CMAKE_SOURCE_DIR}/tools/xenomai-build-check")
+add_test(NAME xenomai_build_check.help COMMAND bash "${_xenomai_check}" --help)
+set_tests_properties(xenomai_build_check.help PROPERTIES
+  PASS_REGULAR_EXPRESSION "Usage: tools/xenomai-build-check \\[options\\] XENOMAI_SOURCE_DIR")
+add_test(NAME xenomai_build_check.missing_source
+  COMMAND bash -c "out=$(bash \"$0\" \"$1\" 2>&1); rc=$?; echo \"exit $rc: $out\"; [ $rc -eq 2 ]"
+          "${_xenomai_check}" "${CMAKE_CURRENT_BINARY_DIR}/no-such-xenomai")
+set_tests_properties(xenomai_build_check.missing_source PROPERTIES
+  PASS_REGULAR_EXPRESSION "exit 2: tools/xenomai-build-check: .*/no-such-xenomai: not a directory")
+add_test(NAME xenomai_build_check.not_a_xenomai_tree
+  COMMAND bash -c "out=$(bash \"$0\" \"$1\" 2>&1); rc=$?; echo \"exit $rc: $out\"; [ $rc -eq 2 ]"
+          "${_xenomai_check}" "${CMAKE_SOURCE_DIR}/docs")
+set_tests_properties(xenomai_build_check.not_a_xenomai_tree PROPERTIES
+  PASS_REGULAR_EXPRESSION "exit 2: .*/docs: not a Xenomai source tree")

@@ -25,13 +25,17 @@ elseif(CASE STREQUAL "invalid_value")
   set(_expect "CELLGUARD_RT must be posix or xenomai, not 'rtai'")
 elseif(CASE STREQUAL "posix")
   set(_expect_failure FALSE)
-  set(_expect "platform: xenomai=OFF daq=comedi")
+  set(_expect "platform: xenomai=OFF daq=comedi" "application link libraries: _libraries-NOTFOUND")
 elseif(CASE STREQUAL "fake_sdk")
   list(APPEND _args -DCELLGUARD_RT=xenomai "-DXENOMAI_ROOT_DIR=${_project}/fake_xenomai")
   set(_expect_failure FALSE)
   set(_expect "platform: xenomai=ON daq=analogy"
               "platform compile options: -I/opt/fake-xenomai/include/cobalt;-D_GNU_SOURCE;-D__COBALT__"
-              "platform link libraries: -Wl,--wrap=main;-L/opt/fake-xenomai/lib;-lcobalt;-lpthread")
+              "application link libraries: -Wl,--wrap=main;-L/opt/fake-xenomai/lib;-lcobalt;-lpthread"
+              "application link options: -Wl,-rpath,/opt/fake-xenomai/lib"
+              # Only cellguardd is a Cobalt application: the library everything else links carries no
+              # Cobalt link flags.
+              "platform library link libraries: _platform_libraries-NOTFOUND")
 else()
   message(FATAL_ERROR "unknown CASE '${CASE}'")
 endif()
