@@ -29,13 +29,13 @@ struct LinkSummary {
 
 struct SpotHealth {
   int id = 0;
-  std::string link;         // the robot link carrying the spot
-  int channel = -1;         // DAQ analog input channel
-  std::string status;       // sensing::to_string(SpotStatus): "valid", "fault" ...
-  std::string reason;       // sensing::to_string(SpotReason): "none", "open wire" ...
-  double volts = 0.0;       // filtered voltage; NaN when unknown
-  double distance_m = 0.0;  // NaN for a fault
-  double age_s = 0.0;       // NaN when unknown (a fault)
+  std::string link;            // the robot link carrying the spot
+  int channel = -1;            // DAQ analog input channel
+  std::string status;          // sensing::to_string(SpotStatus): "valid", "fault" ...
+  std::string reason;          // sensing::to_string(SpotReason): "none", "open wire" ...
+  double volts = 0.0;          // filtered voltage; NaN when unknown
+  double distance_m = 0.0;     // NaN for a fault
+  double age_s = 0.0;          // NaN when unknown (a fault)
   std::string fate = "fault";  // what the cell model made of the reading: person, cell, self, none, fault
   double expected_m = 0.0;     // the range the cell model expects; +inf: nothing within range; NaN: no model
 };
