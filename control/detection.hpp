@@ -63,7 +63,7 @@ struct DetectedPoint {
 struct DetectionResult {
   std::array<DetectedPoint, kMaxSpots> point{};  // the counted points, [0, count)
   int count = 0;
-  std::array<PointFate, kMaxSpots> fate{};        // per spot
+  std::array<PointFate, kMaxSpots> fate{};  // per spot
   // Per spot, the range the cell model expects along the beam's axis ray (kNoHit: nothing within range;
   // NaN in paper mode, which has no model): what `cellguard spots` shows beside the reading.
   std::array<double, kMaxSpots> expected_m{};

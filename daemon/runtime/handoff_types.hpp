@@ -68,7 +68,7 @@ struct ControlStatus {
   std::uint64_t config_version = 0;
   std::array<sensing::SpotReading, sensing::kMaxSpots> spots{};
   std::array<control::PointFate, sensing::kMaxSpots> fate{};  // what the cell model made of each reading
-  std::array<double, sensing::kMaxSpots> expected_m{};          // its expected range per spot (inf: none)
+  std::array<double, sensing::kMaxSpots> expected_m{};        // its expected range per spot (inf: none)
   std::uint32_t spot_count = 0;
 };
 
