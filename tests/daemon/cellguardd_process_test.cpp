@@ -284,7 +284,7 @@ TEST_F(CellguarddProcessTest, TheCellPcConfigurationWithoutTheBoardExitsFourNami
 
 // With the board, the i-th channel scanned is read as the i-th spot: a wiring list that disagrees with the
 // spot table's channels is a configuration error (exit 2, naming the spot), before the device is opened.
-TEST(CellguarddProcessTest, ChannelsOutOfTheSpotTablesOrderAreRefused) {
+TEST_F(CellguarddProcessTest, ChannelsOutOfTheSpotTablesOrderAreRefused) {
   TempDir dir;
   std::string text = read_text(source_path("config/cell-pc.yaml"));
   // The file's relative paths (robots/..., spots/..., ...) made absolute: the copy lives elsewhere.
