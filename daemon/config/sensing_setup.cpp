@@ -44,29 +44,35 @@ std::vector<sensing::CalibrationTable> load_calibration_tables(const control::Sp
   return tables;
 }
 
-std::unique_ptr<sensing::SpotProcessor> make_spot_processor(const control::CellModel& cell) {
-  const auto tables = load_calibration_tables(cell.spots);
+SensingChain load_sensing_chain(const control::CellModel& cell) {
+  return {make_sensing_config(cell), load_calibration_tables(cell.spots)};
+}
+
+bool same_sensing_chain(const SensingChain& a, const SensingChain& b) noexcept {
+  if (!(a.config == b.config) || a.tables.size() != b.tables.size()) return false;
+  for (std::size_t i = 0; i < a.tables.size(); ++i) {
+    const sensing::CalibrationTable& ta = a.tables[i];
+    const sensing::CalibrationTable& tb = b.tables[i];
+    if (ta.size() != tb.size()) return false;
+    for (std::size_t k = 0; k < ta.size(); ++k) {
+      const sensing::CalibrationPoint p = ta.point(k);
+      const sensing::CalibrationPoint q = tb.point(k);
+      if (p.distance_m != q.distance_m || p.volts != q.volts) return false;
+    }
+  }
+  return true;
+}
+
+std::unique_ptr<sensing::SpotProcessor> make_spot_processor(const SensingChain& chain) {
   try {
-    return std::make_unique<sensing::SpotProcessor>(make_sensing_config(cell), tables);
+    return std::make_unique<sensing::SpotProcessor>(chain.config, chain.tables);
   } catch (const std::invalid_argument& e) {
     throw ConfigError(std::string("sensing: ") + e.what());
   }
 }
 
-bool same_sensing_chain(const control::CellModel& a, const control::CellModel& b) {
-  if (!(make_sensing_config(a) == make_sensing_config(b))) return false;
-  const std::vector<sensing::CalibrationTable> ta = load_calibration_tables(a.spots);
-  const std::vector<sensing::CalibrationTable> tb = load_calibration_tables(b.spots);
-  if (ta.size() != tb.size()) return false;
-  for (std::size_t i = 0; i < ta.size(); ++i) {
-    if (ta[i].size() != tb[i].size()) return false;
-    for (std::size_t k = 0; k < ta[i].size(); ++k) {
-      const sensing::CalibrationPoint p = ta[i].point(k);
-      const sensing::CalibrationPoint q = tb[i].point(k);
-      if (p.distance_m != q.distance_m || p.volts != q.volts) return false;
-    }
-  }
-  return true;
+std::unique_ptr<sensing::SpotProcessor> make_spot_processor(const control::CellModel& cell) {
+  return make_spot_processor(load_sensing_chain(cell));
 }
 
 }  // namespace cellguard::config

@@ -18,11 +18,20 @@ sensing::SensingConfig make_sensing_config(const control::CellModel& cell);
 // Throws ConfigError naming the spot and its calibration file when a table cannot be read.
 std::vector<sensing::CalibrationTable> load_calibration_tables(const control::SpotTable& spots);
 
-// True when both cells convert readings the same way: the same sensing thresholds and, spot by spot, the
-// same calibration table (by content, not by file name). Throws ConfigError as load_calibration_tables.
-bool same_sensing_chain(const control::CellModel& a, const control::CellModel& b);
+// What converts a cell's readings: its sensing thresholds and, spot by spot, the calibration table as read
+// from its file (by content: a table rewritten in place under the same name is a different chain).
+struct SensingChain {
+  sensing::SensingConfig config;
+  std::vector<sensing::CalibrationTable> tables;
+};
+
+// Throws ConfigError as load_calibration_tables.
+SensingChain load_sensing_chain(const control::CellModel& cell);
+
+bool same_sensing_chain(const SensingChain& a, const SensingChain& b) noexcept;
 
 // The processor is large (see SpotProcessor): built once, on the heap.
+std::unique_ptr<sensing::SpotProcessor> make_spot_processor(const SensingChain& chain);
 std::unique_ptr<sensing::SpotProcessor> make_spot_processor(const control::CellModel& cell);
 
 }  // namespace cellguard::config

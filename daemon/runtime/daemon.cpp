@@ -199,6 +199,7 @@ struct Daemon::Impl {
   daq::ScanSource* configured_source = nullptr;  // owned_source or options.scan_source
   std::unique_ptr<FaultInjectingSource> source;  // the one the sensor thread reads: configured_source
   const simdaq::SimulatedScanSource* simulated = nullptr;
+  config::SensingChain sensing_chain;  // the sensor thread's, from start-up on
   std::unique_ptr<sensing::SpotProcessor> processor;
   std::unique_ptr<udp::UdpSocket> socket;
   std::unique_ptr<SensorLoop> sensor_loop;
@@ -331,7 +332,9 @@ void Daemon::Impl::open_devices() {
     configured_source = owned_source.get();
   }
   source = std::make_unique<FaultInjectingSource>(*configured_source);
-  processor = config::make_spot_processor(config.cell);
+  // Kept as read now: a reload compares against what the sensor thread really converts with.
+  sensing_chain = config::load_sensing_chain(config.cell);
+  processor = config::make_spot_processor(sensing_chain);
 
   // A file named on the command line goes into a folder that exists: a typo must not make a new tree.
   // The configured folders (daemon.recorder.folder, the control socket's) are the daemon's own and are
@@ -509,7 +512,7 @@ supervisor::ReloadOutcome Daemon::Impl::reload() {
     auto config = config::load_controller_config(options.config_path, task_path);
     // The sensor thread converts readings with the chain it was started with; a reload that changed it
     // would be reported as applied while the distances still came from the old tables.
-    if (!config::same_sensing_chain(first_config->cell, config.cell)) {
+    if (!config::same_sensing_chain(sensing_chain, config::load_sensing_chain(config.cell))) {
       const std::string why = options.config_path +
                               ": the sensing chain (a spot's calibration table or the sensing thresholds) "
                               "changed; the sensor thread reads it at start only; this needs a restart of "

@@ -174,6 +174,19 @@ TEST_F(DaemonRuntimeTest, StartsCommandsSteadilyAndRecordsItsCycles) {
 TEST_F(DaemonRuntimeTest, ReloadAppliesAValidFileAndRejectsATypoWhileCommanding) {
   const std::string config = dir_.file("cellguard.yaml");
   std::string text = absolute_config_text();
+  // Spot 7 on its own calibration table, a copy that the test rewrites in place below.
+  const std::string table = dir_.file("spot-07.yaml");
+  const std::string table_text = read_text(source_path("config/calibration/spot-07.yaml"));
+  write_text(table, table_text);
+  std::string spots = read_text(source_path("config/spots/irb140-20.yaml"));
+  const std::size_t spot7 = spots.find("{id: 7,");
+  ASSERT_NE(spot7, std::string::npos);
+  const std::size_t nominal = spots.find("calibration: nominal", spot7);
+  ASSERT_NE(nominal, std::string::npos);
+  spots.replace(nominal, std::string("calibration: nominal").size(), "calibration: " + table);
+  write_text(dir_.file("spots.yaml"), spots);
+  ASSERT_TRUE(replace_once(text, "spots: " + source_path("config/spots/irb140-20.yaml"),
+                           "spots: " + dir_.file("spots.yaml")));
   write_text(config, text);
   DaemonThread d(options(config));
   ASSERT_TRUE(d.wait_ready());
@@ -218,6 +231,15 @@ TEST_F(DaemonRuntimeTest, ReloadAppliesAValidFileAndRejectsATypoWhileCommanding)
   EXPECT_NE(refused.reason.find("needs a restart"), std::string::npos) << refused.reason;
   EXPECT_EQ(d.daemon().status().config_hash, hash1);
   write_text(config, text);
+  // The same for a table rewritten under its old name, as `cellguard calibrate --out` does.
+  std::string refitted = table_text;
+  ASSERT_TRUE(
+      replace_once(refitted, "{distance_m: 0.3000, volts: 2.13828}", "{distance_m: 0.3000, volts: 2.13000}"));
+  write_text(table, refitted);
+  const supervisor::ReloadOutcome table_refused = d.daemon().reload();
+  EXPECT_FALSE(table_refused.is_applied());
+  EXPECT_NE(table_refused.reason.find("the sensing chain"), std::string::npos) << table_refused.reason;
+  write_text(table, table_text);
 
   // The daemon kept commanding through both.
   const std::uint64_t cycles = control_cycles(d.daemon().status());
