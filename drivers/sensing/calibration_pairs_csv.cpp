@@ -35,9 +35,14 @@ std::optional<double> parse_number(const std::string& field) {
 }  // namespace
 
 std::vector<MeasuredPair> parse_pairs_csv(std::istream& in, const std::string& source_name) {
-  std::vector<MeasuredPair> pairs;
-  bool seen_header = false;
-  bool volts_first = false;  // the header's column order
+  return read_pairs_csv(in, source_name).pairs;
+}
+
+PairsCsv read_pairs_csv(std::istream& in, const std::string& source_name) {
+  PairsCsv file;
+  std::vector<MeasuredPair>& pairs = file.pairs;
+  bool& seen_header = file.has_header;
+  bool& volts_first = file.volts_first;  // the header's column order
   int line_number = 0;
   for (std::string raw; std::getline(in, raw);) {
     ++line_number;
@@ -86,7 +91,7 @@ std::vector<MeasuredPair> parse_pairs_csv(std::istream& in, const std::string& s
   if (in.bad()) {
     throw PairsFileError(source_name + ": read error");
   }
-  return pairs;
+  return file;
 }
 
 }  // namespace cellguard::sensing

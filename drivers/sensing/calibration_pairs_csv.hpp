@@ -26,4 +26,13 @@ class PairsFileError : public std::runtime_error {
 // volts in (0, 5.5] V. Throws PairsFileError naming source_name and the line.
 std::vector<MeasuredPair> parse_pairs_csv(std::istream& in, const std::string& source_name);
 
+// The same, with what the file says about itself: whether it has its header yet (an empty file has none)
+// and the header's column order, for a writer that appends to it (`cellguard calibrate --record`).
+struct PairsCsv {
+  std::vector<MeasuredPair> pairs;
+  bool has_header = false;
+  bool volts_first = false;
+};
+PairsCsv read_pairs_csv(std::istream& in, const std::string& source_name);
+
 }  // namespace cellguard::sensing

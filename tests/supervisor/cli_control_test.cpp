@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -180,6 +181,31 @@ TEST_F(CliControlTest, CalibrateRecordAppendsTheAveragedPair) {
   int lines = 0;
   for (std::string line; std::getline(again, line);) ++lines;
   EXPECT_EQ(lines, 3);
+
+  // A file whose header has the volts first gets its rows that way round; one with another header none.
+  const std::string swapped = dir_.file("swapped.csv");
+  std::ofstream(swapped) << "# spot 1\nvolts,distance_m\n";
+  ASSERT_EQ(run("calibrate --record --spot 1 --distance 0.5 --seconds 0.5 --pairs " + swapped + " --socket " +
+                    socket(),
+                dir_)
+                .exit_code,
+            0);
+  std::ifstream swapped_in(swapped);
+  std::string comment, swapped_header, swapped_row;
+  std::getline(swapped_in, comment);
+  std::getline(swapped_in, swapped_header);
+  std::getline(swapped_in, swapped_row);
+  EXPECT_EQ(swapped_row.substr(swapped_row.find(',')), ",0.5000") << swapped_row;
+  const std::string other = dir_.file("other.csv");
+  std::ofstream(other) << "d,v\n";
+  EXPECT_EQ(run("calibrate --record --spot 1 --distance 0.5 --seconds 0.5 --pairs " + other + " --socket " +
+                    socket(),
+                dir_)
+                .exit_code,
+            1);
+  std::ifstream other_in(other);
+  const std::string other_text((std::istreambuf_iterator<char>(other_in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(other_text, "d,v\n") << "nothing appended to a file with another header";
 
   const CommandResult fault = run(
       "calibrate --record --spot 7 --distance 0.4 --seconds 0.5 --pairs " + pairs + " --socket " + socket(),

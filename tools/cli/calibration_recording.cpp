@@ -22,12 +22,6 @@ const supervisor::SpotHealth* find_spot(const supervisor::DaemonStatus& status, 
   return nullptr;
 }
 
-std::string trimmed(const std::string& line) {
-  const auto first = line.find_first_not_of(" \t\r");
-  if (first == std::string::npos) return {};
-  return line.substr(first, line.find_last_not_of(" \t\r") - first + 1);
-}
-
 }  // namespace
 
 RecordedVolts record_spot_volts(const RecordingRequest& request, std::ostream& progress) {
@@ -81,48 +75,24 @@ RecordedVolts record_spot_volts(const RecordingRequest& request, std::ostream& p
 }
 
 void append_pair(const std::string& path, double distance_m, double volts) {
-  bool volts_first = false;
-  bool needs_header = true;
+  sensing::PairsCsv existing;
   bool needs_newline = false;
-  std::ifstream in(path);
-  if (in) {
+  if (std::ifstream in(path); in) {
     const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     std::istringstream lines(text);
-    std::string header;
-    int rows = 0;
-    for (std::string line; std::getline(lines, line);) {
-      const std::string t = trimmed(line);
-      if (t.empty() || t[0] == '#') continue;
-      if (header.empty()) {
-        header = t;
-      } else {
-        ++rows;
-      }
-    }
-    if (!header.empty()) {
-      if (header != "distance_m,volts" && header != "volts,distance_m") {
-        throw RecordingError(path + ": the first line '" + header +
-                             "' is not the header distance_m,volts (nothing appended)");
-      }
-      if (rows > 0) {
-        std::istringstream again(text);
-        try {
-          (void)sensing::parse_pairs_csv(again, path);  // a file calibrate could not fit gets no more rows
-        } catch (const sensing::PairsFileError& e) {
-          throw RecordingError(std::string(e.what()) + " (nothing appended)");
-        }
-      }
-      volts_first = header == "volts,distance_m";
-      needs_header = false;
+    try {
+      existing = sensing::read_pairs_csv(lines, path);  // a file calibrate could not fit gets no more rows
+    } catch (const sensing::PairsFileError& e) {
+      throw RecordingError(std::string(e.what()) + " (nothing appended)");
     }
     needs_newline = !text.empty() && text.back() != '\n';
   }
   std::ofstream out(path, std::ios::app);
   if (needs_newline) out << '\n';
-  if (needs_header) out << "distance_m,volts\n";
+  if (!existing.has_header) out << "distance_m,volts\n";
   char row[64];
-  std::snprintf(row, sizeof row, "%.4f,%.4f\n", volts_first ? volts : distance_m,
-                volts_first ? distance_m : volts);
+  std::snprintf(row, sizeof row, "%.4f,%.4f\n", existing.volts_first ? volts : distance_m,
+                existing.volts_first ? distance_m : volts);
   out << row;
   out.close();
   if (!out) throw RecordingError(path + ": cannot be written");
