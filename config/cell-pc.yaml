@@ -60,7 +60,6 @@ daemon:
     peer_port: 0               # the controller may send from an ephemeral port
     period: 0.004
     comm_timeout: 0.020        # 5 periods
-    hold_periods: 2
     max_bad_in_a_row: 3
     max_late_answers: 3
   daq:

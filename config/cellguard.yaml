@@ -70,7 +70,6 @@ daemon:
     peer_port: 0               # 0: any source port
     period: 0.004              # s, the controller's clock (250 Hz)
     comm_timeout: 0.020        # s without a state: controlled stop, fault "comm timeout"
-    hold_periods: 2            # missing states for which the last reference is held
     max_bad_in_a_row: 3        # malformed / wrong-session / non-finite datagrams in a row: fault
     max_late_answers: 3        # states in a row the control step left unanswered: controlled stop
     # egm only: speed_filter: 0.008 (s, joint speeds differenced from the EgmRobot positions are filtered

@@ -110,8 +110,15 @@ void read_threads(const YamlNode& node, ThreadsSettings& threads) {
 }
 
 void read_link(const YamlNode& node, LinkSettings& link) {
+  // An earlier key that never had an effect: each answer is made for a state the controller sent, so there
+  // is no state to hold a reference over. Named here so that an old file gets the reason, not "unknown key".
+  if (node.has("hold_periods")) {
+    node["hold_periods"].fail(
+        "hold_periods was removed: the daemon answers each state the controller sends, so a missing state "
+        "has nothing to hold; comm_timeout bounds the silence (delete the line)");
+  }
   node.expect_keys({"protocol", "bind_address", "bind_port", "peer_address", "peer_port", "period",
-                    "comm_timeout", "hold_periods", "max_bad_in_a_row", "max_late_answers", "speed_filter",
+                    "comm_timeout", "max_bad_in_a_row", "max_late_answers", "speed_filter",
                     "send_speed_ref"});
   if (node.has("protocol")) {
     const std::string protocol = node["protocol"].as_string();
@@ -136,12 +143,6 @@ void read_link(const YamlNode& node, LinkSettings& link) {
     if (link.timeout_periods() < 2) node["comm_timeout"].fail("must be at least 2 periods");
   } else if (link.timeout_periods() < 2) {
     node["period"].fail("comm_timeout (" + std::to_string(link.comm_timeout) + " s) is under 2 periods");
-  }
-  if (node.has("hold_periods")) link.hold_periods = node["hold_periods"].as_int_in(1, 1000);
-  if (link.hold_periods >= link.timeout_periods()) {
-    const YamlNode where = node.has("hold_periods") ? node["hold_periods"] : node;
-    where.fail("hold_periods (" + std::to_string(link.hold_periods) + ") must be below comm_timeout (" +
-               std::to_string(link.timeout_periods()) + " periods)");
   }
   if (node.has("max_bad_in_a_row")) link.max_bad_in_a_row = node["max_bad_in_a_row"].as_int_in(1, 1000);
   if (node.has("max_late_answers")) link.max_late_answers = node["max_late_answers"].as_int_in(1, 1000);

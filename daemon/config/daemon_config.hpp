@@ -38,7 +38,6 @@ struct LinkSettings {
   std::uint16_t peer_port = 0;             // 0: any source port
   double period = 0.004;                   // s, the controller's period (250 Hz)
   double comm_timeout = 0.020;             // s without a robot state: controlled stop, fault "comm timeout"
-  int hold_periods = 2;                    // missing states for which the last reference is held
   int max_bad_in_a_row = 3;                // K malformed / wrong-session / non-finite datagrams: fault
   int max_late_answers = 3;                // states in a row the control step did not answer in time: fault
   // EGM only: EgmRobot carries no joint speeds, so they are differenced from the positions and filtered

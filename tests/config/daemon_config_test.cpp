@@ -103,7 +103,6 @@ TEST_F(DaemonConfigFile, DefaultsWithoutADaemonSection) {
   EXPECT_EQ(config.link.peer_port, 0);
   EXPECT_DOUBLE_EQ(config.link.comm_timeout, 0.020);
   EXPECT_EQ(config.link.timeout_periods(), 5);
-  EXPECT_EQ(config.link.hold_periods, 2);
   EXPECT_EQ(config.link.max_bad_in_a_row, 3);
   EXPECT_EQ(config.link.max_late_answers, 3);
 
@@ -169,7 +168,7 @@ TEST_F(DaemonConfigFile, ReadsSizesModesRangesAndFiles) {
             "  threads:\n"
             "    control: {priority: 90, cpu: 3, stack_size: 1MiB}\n"
             "    recorder: {cpu: 0, stack_size: 131072}\n"
-            "  link: {comm_timeout: 0.05, hold_periods: 4, max_late_answers: 5}\n"
+            "  link: {comm_timeout: 0.05, max_late_answers: 5}\n"
             "  daq: {source: simulated, range: 10, aref: diff, channels: [5, 3], scenario: people.yaml}\n"
             "  control_socket: {path: sock/cg.sock, mode: 0o640}\n"
             "  recorder: {max_file_size: 2GiB, ring_capacity: 1024, files_kept: 3}\n"
@@ -179,7 +178,6 @@ TEST_F(DaemonConfigFile, ReadsSizesModesRangesAndFiles) {
   EXPECT_EQ(config.threads.control.stack_size, 1024u * 1024u);
   EXPECT_EQ(config.threads.recorder.stack_size, 131072u);
   EXPECT_EQ(config.link.timeout_periods(), 13);  // 12.5 periods, rounded up
-  EXPECT_EQ(config.link.hold_periods, 4);
   EXPECT_EQ(config.link.max_late_answers, 5);
   EXPECT_EQ(config.daq.range_index, 10);
   EXPECT_EQ(config.daq.aref, DaqAref::diff);
@@ -223,8 +221,9 @@ TEST_F(DaemonConfigFile, ErrorsNameFileLineAndKey) {
   expect_error("daemon:\n  link:\n    bind_port: 0\n", 3, "daemon.link.bind_port", "out of range [1, 65535]");
   expect_error("daemon:\n  link:\n    comm_timeout: 0.004\n", 3, "daemon.link.comm_timeout",
                "at least 2 periods");
-  expect_error("daemon:\n  link:\n    comm_timeout: 0.012\n    hold_periods: 3\n", 4,
-               "daemon.link.hold_periods", "must be below comm_timeout (3 periods)");
+  // A key that never had an effect is refused with the reason, not as a typo.
+  expect_error("daemon:\n  link:\n    comm_timeout: 0.012\n    hold_periods: 2\n", 4,
+               "daemon.link.hold_periods", "hold_periods was removed");
   expect_error("daemon:\n  link:\n    max_bad_in_a_row: 0\n", 3, "daemon.link.max_bad_in_a_row",
                "out of range");
   expect_error("daemon:\n  link:\n    max_late_answers: 0\n", 3, "daemon.link.max_late_answers",
