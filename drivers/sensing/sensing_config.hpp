@@ -34,6 +34,11 @@ struct SensingConfig {
   double max_update_period_s = 0.0479;
   double jump_margin_m = 0.05;
   double jump_latch_s = 0.25;
+  // Distance of the sensor curve's maximum (13-15 cm for the GP2Y0A02YK0F; the upper end): only a body
+  // nearer than this reads farther than it is. One nearer than min_range_m but not than this reads
+  // "minimum range" itself, so a step away matters only from where a body could have got nearer than the
+  // peak within one update: fold_back_peak_m + the step above (0.296 m).
+  double fold_back_peak_m = 0.15;
 
   // The uncertainty of a reading (SpotReading::sigma_m), what the cell model compares readings with: the
   // voltage noise left after the median of three (the sensor's own noise, about 4 mV, is held with each

@@ -51,6 +51,8 @@ SpotProcessor::SpotProcessor(const SensingConfig& config, std::span<const Calibr
   require(positive(config.max_update_period_s), "max_update_period_s", "must be > 0");
   require(non_negative(config.jump_margin_m), "jump_margin_m", "must be >= 0");
   require(non_negative(config.jump_latch_s), "jump_latch_s", "must be >= 0");
+  require(positive(config.fold_back_peak_m) && config.fold_back_peak_m <= config.min_range_m,
+          "fold_back_peak_m", "must be > 0 and not above min_range_m");
   require(non_negative(config.range_noise_v), "range_noise_v", "must be >= 0");
   require(non_negative(config.calibration_error) && config.calibration_error < 1.0, "calibration_error",
           "must be in [0, 1)");
@@ -181,11 +183,12 @@ SpotReading SpotProcessor::process_spot(std::size_t spot, double raw_v, double t
   const bool fold_back = v >= cal.fold_back_v;
   const double distance = fold_back ? config_.min_range_m : cal.table.distance_at(v);
   if (fresh) {
-    // Only a step away from a detection that could have reached the fold-back zone since (at the same
-    // speed bound) matters: from farther away a body cannot get closer than min_range_m within one update,
-    // so a detection there that disappears (a person stepping out of the beam, a ray sliding off an edge
-    // as the robot moves) is what it looks like.
-    if (s.has_reference && s.reference_distance_m <= config_.min_range_m + max_step_m_ &&
+    // Only a step away from a detection that could have got nearer than the curve's peak since (at the
+    // same speed bound) matters: a body nearer than min_range_m but beyond the peak reads "minimum range"
+    // itself, and from farther away a body cannot pass the peak within one update, so a detection there
+    // that disappears (a person stepping out of the beam, a ray sliding off an edge as the robot moves) is
+    // what it looks like.
+    if (s.has_reference && s.reference_distance_m <= config_.fold_back_peak_m + max_step_m_ &&
         distance - s.reference_distance_m > max_step_m_) {
       s.jump_latched = true;
       s.jump_latched_until_s = time_s + config_.jump_latch_s;

@@ -223,8 +223,8 @@ TEST(SensingSpotProcessor, NoisyChannelIsNeverStuck) {
 
 TEST(SensingSpotProcessor, ImplausibleNearToFarJumpLatchesMinRange) {
   OneSpot spot;
-  spot.hold(volts_at(0.30), 10);
-  SpotReading r = spot.feed(volts_at(0.60));  // one sensor update later: 0.30 m farther
+  spot.hold(volts_at(0.28), 10);
+  SpotReading r = spot.feed(volts_at(0.60));  // one sensor update later: 0.32 m farther
   r = spot.feed(volts_at(0.60));              // the median now shows it
   expect_status(r, SpotStatus::kMinRange, SpotReason::kImplausibleJump);
   EXPECT_DOUBLE_EQ(r.distance_m, 0.20);
@@ -262,18 +262,26 @@ TEST(SensingSpotProcessor, FarToNearIsNotAJump) {
 
 TEST(SensingSpotProcessor, JumpFromANearDetectionToNothingIsAJump) {
   OneSpot spot;
-  spot.hold(volts_at(0.30), 10);
+  spot.hold(volts_at(0.28), 10);
   expect_status(spot.hold(0.30, 2), SpotStatus::kMinRange, SpotReason::kImplausibleJump);
 }
 
 TEST(SensingSpotProcessor, FarDetectionThatDisappearsIsNotAJump) {
-  // From 0.50 m nothing reaches the fold-back zone (< 0.20 m) within one sensor update at 2 m/s.
+  // From 0.50 m nothing gets nearer than the curve's peak (0.15 m, where readings start to fold back)
+  // within one sensor update at 2 m/s.
   OneSpot spot;
   spot.hold(volts_at(0.50), 10);
   expect_status(spot.hold(0.30, 2), SpotStatus::kNothingInRange, SpotReason::kBeyondMaxRange);
-  OneSpot near_bound;  // just within reach: 0.20 + 0.146 m
-  near_bound.hold(volts_at(0.34), 10);
+  OneSpot near_bound;  // just within reach: 0.15 + 0.146 m
+  near_bound.hold(volts_at(0.29), 10);
   expect_status(near_bound.hold(0.30, 2), SpotStatus::kMinRange, SpotReason::kImplausibleJump);
+  // Just out of reach: a body at 0.31 m is still beyond the peak one update later, so it would read
+  // "minimum range" itself, never far.
+  OneSpot out_of_reach;
+  out_of_reach.hold(volts_at(0.31), 10);
+  const SpotReading r = out_of_reach.hold(volts_at(0.60), 2);
+  expect_status(r, SpotStatus::kValid, SpotReason::kNone);
+  EXPECT_NEAR(r.distance_m, 0.60, 1e-9);
 }
 
 TEST(SensingSpotProcessor, ChangesBeyondMaxRangeAreNotJumps) {
@@ -398,6 +406,10 @@ TEST(SensingSpotProcessor, RefusesAnInconsistentConfiguration) {
   config = one_spot();
   EXPECT_THROW(SpotProcessor(config, std::vector<CalibrationTable>(2, nominal_table())),
                std::invalid_argument);
+  config = one_spot();
+  EXPECT_NO_THROW(SpotProcessor(config, one));
+  config.fold_back_peak_m = 0.25;  // beyond min_range_m (0.20): the peak lies inside the minimum range
+  EXPECT_THROW(SpotProcessor(config, one), std::invalid_argument);
 
   std::vector<CalibrationPoint> short_range;  // 0.30 .. 0.75 m does not cover 0.20 .. 0.80 m
   for (int i = 0; i < 10; ++i) {
