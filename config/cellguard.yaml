@@ -24,6 +24,8 @@ detection:
                                # paper: the paper's point filter (self_margin, obstacle_tolerance)
   k_sigma: 3.0                 # a reading within k_sigma * sqrt(sigma^2 + model_sigma^2) of the expected range
   model_sigma: 0.01            # m: the model's own uncertainty (spot poses, fixture positions)
+  reading_lag: 0.060           # s: how old a reading's value can be; the robot or a fixture expected within
+                               # d_min during that time still explains a minimum-range reading
   beam_half_angle: 0.03        # rad: the cone cast around each spot's axis (beam width, mounting tolerance)
   range_noise_v: 0.005         # V: noise left after the median of three, mapped through the table's slope
   calibration_error: 0.02      # relative error of a spot's calibration table

@@ -31,6 +31,10 @@ struct DetectionParams {
   // k_sigma * sqrt(sigma_reading^2 + model_sigma^2) of it (docs/sensing.md, "The cell model").
   double k_sigma = 3.0;
   double model_sigma = 0.01;  // m: the model's own uncertainty (spot poses, fixture positions, envelopes)
+  // s: how old a reading's value can be when the controller gets it (a sensor update, 47.9 ms at most, the
+  // median's scan and the hand-off): a reading is the blocker the model expected within d_min at any cycle
+  // within it (docs/sensing.md, "The cell model").
+  double reading_lag = 0.060;
   BeamParams beam;
   // The uncertainty of a reading (sensing::SensingConfig): voltage noise through the calibration's slope
   // and the calibration's relative error.

@@ -63,7 +63,33 @@ ReadingVerdict paper_verdict(const CellModel& cell, const KinematicsData& data, 
   return counted(reading.distance, false);
 }
 
+// Records this cycle's expected beam of spot `i` in the memory's ring.
+void remember(SpotMemory& memory, int i, const ExpectedBeam& beam) noexcept {
+  memory.nearest_m[i][memory.newest] = beam.nearest_m;
+  memory.nearest_target[i][memory.newest] = beam.nearest_target;
+}
+
+// The nearest range the model expected over the past cycles of the reading lag, and what it was.
+RecentNearest recent_nearest(const SpotMemory& memory, int i) noexcept {
+  RecentNearest recent;
+  const int past = std::min(memory.lag_cycles, memory.held - 1);
+  for (int k = 1; k <= past; ++k) {
+    const int at = (memory.newest - k + kExpectationHistory) % kExpectationHistory;
+    if (memory.nearest_m[i][at] < recent.range_m) {
+      recent.range_m = memory.nearest_m[i][at];
+      recent.target = memory.nearest_target[i][at];
+    }
+  }
+  return recent;
+}
+
 }  // namespace
+
+int reading_lag_cycles(double reading_lag_s, double period_s) noexcept {
+  if (!(reading_lag_s > 0.0) || !(period_s > 0.0)) return 0;
+  const double cycles = std::ceil(reading_lag_s / period_s - 1e-9);
+  return static_cast<int>(std::min<double>(cycles, kExpectationHistory - 1));
+}
 
 double explained_margin(const DetectionParams& params, double sigma) noexcept {
   const double s = std::isfinite(sigma) && sigma > 0.0 ? sigma : 0.0;
@@ -71,13 +97,18 @@ double explained_margin(const DetectionParams& params, double sigma) noexcept {
 }
 
 ReadingVerdict classify_reading(const DetectionParams& params, const SpotDistance& reading,
-                                const ExpectedBeam& beam, PointFate steady_fate) noexcept {
+                                const ExpectedBeam& beam, PointFate steady_fate,
+                                RecentNearest recent) noexcept {
   const double margin = explained_margin(params, reading.sigma);
-  // The model expects the robot or a fixture within the minimum range: whatever the sensor reads is that
-  // blocker (a fold-back alias reads like 0.3-0.6 m). Nothing behind it can be seen this cycle.
-  const bool blocked = beam.nearest_m <= params.d_min + margin;
+  // The model expects the robot or a fixture within the minimum range, now or within the reading's lag
+  // (the value may show the arm where it was): whatever the sensor reads is that blocker (a fold-back alias
+  // reads like 0.3-0.6 m). Nothing behind it can be seen this cycle.
+  const bool recent_is_nearer = recent.range_m < beam.nearest_m;
+  const double blocker_m = recent_is_nearer ? recent.range_m : beam.nearest_m;
+  const BeamTarget blocker_target = recent_is_nearer ? recent.target : beam.nearest_target;
+  const bool blocked = blocker_m <= params.d_min + margin;
   const PointFate blocker =
-      beam.nearest_target == BeamTarget::kRobot ? PointFate::kOccluded : PointFate::kKnownObstacle;
+      blocker_target == BeamTarget::kRobot ? PointFate::kOccluded : PointFate::kKnownObstacle;
   switch (reading.kind) {
     case ReadingKind::kFault:
       return {PointFate::kFault, 0.0, false};
@@ -125,7 +156,11 @@ void evaluate_detections(const CellModel& cell, const KinematicsData& data, cons
 
   const int n = std::min<int>(static_cast<int>(readings.size()), static_cast<int>(cell.spots.spots.size()));
   RobotEnvelope envelope;
-  if (params.mode == DetectionMode::kModel) place_envelope(cell.robot, data, envelope);
+  if (params.mode == DetectionMode::kModel) {
+    place_envelope(cell.robot, data, envelope);
+    memory.newest = (memory.newest + 1) % kExpectationHistory;
+    memory.held = std::min(memory.held + 1, kExpectationHistory);
+  }
   // The segments' invariants once for every point of the cycle.
   std::array<PreparedSegment, kMaxWireSegments> prepared;
   const int segment_count = std::min(segments.count, kMaxWireSegments);
@@ -141,7 +176,8 @@ void evaluate_detections(const CellModel& cell, const KinematicsData& data, cons
       out.expected_m[i] = std::numeric_limits<double>::quiet_NaN();
     } else {
       const ExpectedBeam beam = expect_beam(cell.robot, envelope, cell.obstacles, data, spot, params.beam);
-      verdict = classify_reading(params, reading, beam, memory.steady_fate[i]);
+      remember(memory, i, beam);
+      verdict = classify_reading(params, reading, beam, memory.steady_fate[i], recent_nearest(memory, i));
       out.expected_m[i] = beam.range[0];
     }
     if (reading.kind != ReadingKind::kImplausibleJump) {

@@ -38,11 +38,26 @@ enum class PointFate : std::uint8_t {
   kOccluded,       // the robot itself blocks the beam before the reading: no coverage this cycle
 };
 
+// How many cycles of expected beams the detection keeps per spot (128 ms at 250 Hz): enough for
+// detection.reading_lag at control periods down to 2 ms.
+inline constexpr int kExpectationHistory = 32;
+
 // What the detection remembers of each spot between cycles (part of the controller's state).
 struct SpotMemory {
   // The fate of the spot's last reading that was not a latched jump. A jump from a reading the cell
   // explained to one it explains is the cell's own edge, not a fold-back. Unknown counts as a person.
   std::array<PointFate, kMaxSpots> steady_fate = filled(PointFate::kCounted);
+
+  // The expected beams' nearest ranges of the last cycles, per spot (a ring; `newest` is the index of this
+  // cycle's). A reading's value is up to detection.reading_lag old when the controller gets it: a spot
+  // moving away from a table it nearly touched still reads "minimum range" for that long, which this
+  // cycle's kinematics alone would take for a person at d_min (a protective stop for nothing).
+  std::array<std::array<double, kExpectationHistory>, kMaxSpots> nearest_m{};
+  std::array<std::array<BeamTarget, kExpectationHistory>, kMaxSpots> nearest_target{};
+  int newest = 0;
+  int held = 0;  // cycles in the ring (at most kExpectationHistory)
+  // Past cycles that reading_lag spans, set by the owner from the control period (0: this cycle only).
+  int lag_cycles = 0;
 
  private:
   static constexpr std::array<PointFate, kMaxSpots> filled(PointFate fate) {
@@ -51,6 +66,10 @@ struct SpotMemory {
     return a;
   }
 };
+
+// The past cycles that a reading lag of `reading_lag_s` spans at control period `period_s`, at most
+// kExpectationHistory - 1.
+int reading_lag_cycles(double reading_lag_s, double period_s) noexcept;
 
 struct DetectedPoint {
   int spot = 0;   // index into the spot table
@@ -95,7 +114,17 @@ struct ReadingVerdict {
   double distance = 0.0;
   bool forced = false;  // counted at d_min: below d_min, fold-back or unexplained jump
 };
+// The nearest range the model expected along a beam over the past cycles of the reading lag (kNoHit:
+// nothing, or no past cycle kept), and what it met there.
+struct RecentNearest {
+  double range_m = kNoHit;
+  BeamTarget target = BeamTarget::kNothing;
+};
+// `recent` only widens the "blocked" rule: a reading whose value may be from a cycle in which the robot or a
+// fixture was expected within d_min is that blocker. The other rules compare with this cycle's beam, so
+// that a person in front of the cell is never taken for a range the cell had earlier.
 ReadingVerdict classify_reading(const DetectionParams& params, const SpotDistance& reading,
-                                const ExpectedBeam& beam, PointFate steady_fate) noexcept;
+                                const ExpectedBeam& beam, PointFate steady_fate,
+                                RecentNearest recent = {}) noexcept;
 
 }  // namespace cellguard::control

@@ -153,6 +153,11 @@ TEST_F(ConfigVariant, DetectionModeAndUncertaintyKeys) {
   load_variant("  mode: magic ", "  mode: model ");
   const std::string range = load_variant("  max_range: 0.80 ", "  max_range: 0.15 ");
   EXPECT_NE(range.find("max_range must be larger than d_min"), std::string::npos) << range;
+  load_variant("  max_range: 0.15 ", "  max_range: 0.80 ");
+  EXPECT_EQ(defaults.cell.detection.reading_lag, 0.060);
+  const std::string lag = load_variant("  reading_lag: 0.060 ", "  reading_lag: 0.5 ");
+  EXPECT_NE(lag.find("detection.reading_lag"), std::string::npos) << lag;
+  EXPECT_NE(lag.find("out of range"), std::string::npos) << lag;
 }
 
 TEST_F(ConfigVariant, OutOfRangeValueNamesTheKeyAndLine) {

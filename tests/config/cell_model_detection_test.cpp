@@ -118,6 +118,37 @@ TEST(ReadingRules, AnUnexplainedFoldBackCountsAtDmin) {
   }
 }
 
+TEST(ReadingRules, ABlockerOfTheReadingLagExplainsAMinimumRangeButNothingInFrontOfTheCell) {
+  const DetectionParams params = model_params();
+  const SpotDistance fold_back{ReadingKind::kMinimumRange, 0.20, 0.005};
+  const ExpectedBeam table = uniform_beam(0.30, BeamTarget::kObstacle);  // the arm has moved away
+  const RecentNearest touching{0.21, BeamTarget::kObstacle};             // a few cycles ago
+  EXPECT_EQ(classify_reading(params, fold_back, table, PointFate::kKnownObstacle).fate, PointFate::kCounted);
+  EXPECT_EQ(classify_reading(params, fold_back, table, PointFate::kKnownObstacle, touching).fate,
+            PointFate::kKnownObstacle);
+  EXPECT_EQ(classify_reading(params, fold_back, table, PointFate::kSelf, {0.10, BeamTarget::kRobot}).fate,
+            PointFate::kOccluded);
+  // A recent range beyond d_min + margin changes nothing, and the "in front of the cell" rule keeps
+  // comparing with this cycle's beam: a person at the range the table had before still counts.
+  EXPECT_EQ(
+      classify_reading(params, fold_back, table, PointFate::kKnownObstacle, {0.26, BeamTarget::kObstacle})
+          .fate,
+      PointFate::kCounted);
+  EXPECT_EQ(
+      classify_reading(params, valid(0.24), table, PointFate::kKnownObstacle, {0.24, BeamTarget::kObstacle})
+          .fate,
+      PointFate::kCounted);
+}
+
+TEST(ReadingRules, TheReadingLagSpansWholeControlPeriods) {
+  EXPECT_EQ(reading_lag_cycles(0.060, 0.004), 15);
+  EXPECT_EQ(reading_lag_cycles(0.061, 0.004), 16);
+  EXPECT_EQ(reading_lag_cycles(0.060, 0.002), 30);
+  EXPECT_EQ(reading_lag_cycles(0.5, 0.004), kExpectationHistory - 1);  // what the ring holds
+  EXPECT_EQ(reading_lag_cycles(0.0, 0.004), 0);
+  EXPECT_EQ(reading_lag_cycles(std::nan(""), 0.004), 0);
+}
+
 TEST(ReadingRules, AJumpIsTheCellOnlyWhenTheModelExplainsBothSides) {
   const DetectionParams params = model_params();
   const ExpectedBeam floor = uniform_beam(0.75, BeamTarget::kObstacle);
@@ -261,6 +292,47 @@ TEST_F(CellModelDetection, TheSpotMemoryExplainsAJumpOffAnEdgeButNotAwayFromAPer
   const DetectionResult r = evaluate();
   EXPECT_EQ(r.fate[i], PointFate::kCounted);
   EXPECT_EQ(r.forced_spot, i);
+}
+
+TEST_F(CellModelDetection, AMinimumRangeStaysTheBlockerForTheReadingLagAfterTheArmMovesAway) {
+  const int i = find_view(BeamTarget::kObstacle, 0.05, cell().detection.d_min);
+  ASSERT_GE(i, 0);
+  const JointVector touching = data_.q;
+  // The arm moves away by one joint until the spot's beam is free or far.
+  JointVector away = touching;
+  for (double step = 0.1; step <= 1.0 && !(beam(i).nearest_m > 0.35); step += 0.1) {
+    for (int joint : {1, 2, 4}) {
+      for (double sign : {-1.0, 1.0}) {
+        away = touching;
+        away[joint] += sign * step;
+        pose(away);
+        if (beam(i).nearest_m > 0.35) break;
+      }
+      if (beam(i).nearest_m > 0.35) break;
+    }
+  }
+  ASSERT_GT(beam(i).nearest_m, 0.35);
+  pose(touching);
+  readings_[i] = {ReadingKind::kMinimumRange, cell().detection.d_min, 0.005};
+  memory_.lag_cycles = reading_lag_cycles(cell().detection.reading_lag, 0.004);
+  ASSERT_EQ(memory_.lag_cycles, 15);
+  EXPECT_EQ(evaluate().fate[i], PointFate::kKnownObstacle);
+  // Away: the reading's value may still show the table for the reading lag.
+  pose(away);
+  for (int k = 0; k < memory_.lag_cycles; ++k) EXPECT_EQ(evaluate().fate[i], PointFate::kKnownObstacle) << k;
+  // Older than the reading lag: the minimum range is unexplained now, a person at d_min.
+  const DetectionResult r = evaluate();
+  EXPECT_EQ(r.fate[i], PointFate::kCounted);
+  EXPECT_EQ(r.forced_spot, i);
+  // Without a lag the same reading counts at once after the move.
+  SpotMemory no_lag;
+  DetectionResult at_once;
+  pose(touching);
+  evaluate_detections(cell(), data_, segments_, readings_, no_lag, at_once);
+  ASSERT_EQ(at_once.fate[i], PointFate::kKnownObstacle);
+  pose(away);
+  evaluate_detections(cell(), data_, segments_, readings_, no_lag, at_once);
+  EXPECT_EQ(at_once.fate[i], PointFate::kCounted);
 }
 
 TEST_F(CellModelDetection, PaperModeKeepsThePointFilter) {
