@@ -21,10 +21,12 @@ EgmRxVerdict EgmFraming::receive(orca::Endpoint from, std::span<const std::uint8
   }
   last_error_ = codec_.decode_robot(bytes, feedback_);
   if (last_error_ != DecodeError::none) {
-    if (last_error_ == DecodeError::not_finite) ++not_finite_;
+    if (last_error_ == DecodeError::not_finite) {
+      (void)link.on_not_finite(from);
+      return EgmRxVerdict::dropped_not_finite;
+    }
     (void)link.on_malformed(from);
-    return last_error_ == DecodeError::not_finite ? EgmRxVerdict::dropped_not_finite
-                                                  : EgmRxVerdict::dropped_malformed;
+    return EgmRxVerdict::dropped_malformed;
   }
 
   // A session starts with the first EgmRobot, with seqno 0 (the controller started EGM again), and with
@@ -55,7 +57,6 @@ EgmRxVerdict EgmFraming::receive(orca::Endpoint from, std::span<const std::uint8
     case orca::RxVerdict::dropped_seq_jump:
       return EgmRxVerdict::dropped_seq_jump;
     case orca::RxVerdict::dropped_not_finite:
-      ++not_finite_;
       return EgmRxVerdict::dropped_not_finite;
     case orca::RxVerdict::dropped_wrong_source:
       return EgmRxVerdict::dropped_wrong_source;

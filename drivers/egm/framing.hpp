@@ -48,7 +48,6 @@ class EgmFraming {
   // The latest accepted EgmRobot, its joint speeds estimated.
   [[nodiscard]] const EgmFeedback& latest() const noexcept { return latest_; }
   [[nodiscard]] DecodeError last_decode_error() const noexcept { return last_error_; }
-  [[nodiscard]] std::uint64_t not_finite() const noexcept { return not_finite_; }
   [[nodiscard]] std::uint64_t sessions() const noexcept { return sessions_; }
 
  private:
@@ -61,7 +60,6 @@ class EgmFraming {
   orca::Session hello_{};
   orca::Session hello_reply_{};
   DecodeError last_error_ = DecodeError::none;
-  std::uint64_t not_finite_ = 0;
   std::uint64_t sessions_ = 0;
 };
 

@@ -73,8 +73,8 @@ EgmCounters EgmSession::counters() const noexcept {
   const orca::LinkCounters& l = link_.counters();
   EgmCounters c;
   c.wrong_source = l.wrong_source;
-  c.not_finite = framing_.not_finite();
-  c.malformed = l.malformed + l.not_finite - c.not_finite;
+  c.not_finite = l.not_finite;
+  c.malformed = l.malformed;
   c.stale = l.stale;
   c.seq_jumps = l.seq_jumps;
   c.accepted = l.states_accepted;

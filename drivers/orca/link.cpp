@@ -183,6 +183,13 @@ RxVerdict OrcaLink::on_malformed(Endpoint from) noexcept {
   return RxVerdict::dropped_malformed;
 }
 
+RxVerdict OrcaLink::on_not_finite(Endpoint from) noexcept {
+  if (!from_peer(from)) return drop_stranger();
+  ++counters_.not_finite;
+  count_bad();
+  return RxVerdict::dropped_not_finite;
+}
+
 TickResult OrcaLink::tick(std::int64_t now_us) noexcept {
   if (state_ == LinkState::idle) return {TickAction::none, 0};
   const bool fresh = fresh_since_tick_;

@@ -41,6 +41,9 @@ class OrcaLink {
   RxVerdict on_definitions(Endpoint from) noexcept;
   // A datagram that did not decode (any codec error), or a sample this side does not expect.
   RxVerdict on_malformed(Endpoint from) noexcept;
+  // A datagram that decoded but carries a NaN or an infinity where the codec checks it (EGM's decoder
+  // refuses those itself): counted as not finite, like a RobotState that is not.
+  RxVerdict on_not_finite(Endpoint from) noexcept;
 
   // --- once per control cycle ----------------------------------------------------------------------
   // Exactly one call per cycle: after the fresh state was answered, or at the cycle's own deadline.

@@ -227,6 +227,9 @@ TEST(EgmSession, DropsAreCountedAndNotAnswered) {
   EXPECT_EQ(c.malformed, 1U);
   EXPECT_EQ(c.not_finite, 1U);
   EXPECT_EQ(c.stale, 1U);
+  // The link's own counters (what the daemon reports) name the NaN too, not only the session's.
+  EXPECT_EQ(h.session.link().counters().not_finite, 1U);
+  EXPECT_EQ(h.session.link().counters().malformed, 1U);
   EXPECT_EQ(h.session.state(), orca::LinkState::monitoring);  // two bad in a row: below the limit
 }
 
