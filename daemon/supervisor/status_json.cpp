@@ -13,6 +13,14 @@ using nlohmann::json;
 
 json real(double value) { return std::isfinite(value) ? json(value) : json(nullptr); }
 
+// The range the cell model expects along a beam: metres, "none" when nothing is within range (+inf), null
+// without a model (detection.mode: paper).
+constexpr const char* kNothingExpected = "none";
+json expected_range(double value) {
+  if (value == std::numeric_limits<double>::infinity()) return json(kNothingExpected);
+  return real(value);
+}
+
 json stats_to_json(const DurationStats& d) {
   return {{"min_s", real(d.min_s)},
           {"mean_s", real(d.mean_s)},
@@ -50,6 +58,14 @@ class Reader {
     if (v.is_null()) return std::numeric_limits<double>::quiet_NaN();
     if (!v.is_number()) fail(key, "must be a number or null");
     return v.get<double>();
+  }
+
+  double expected_range(const std::string& key) const {
+    const json& v = member(key);
+    if (v.is_string() && v.get<std::string>() == kNothingExpected)
+      return std::numeric_limits<double>::infinity();
+    if (v.is_string()) fail(key, std::string("must be a number, \"") + kNothingExpected + "\" or null");
+    return real(key);
   }
 
   template <typename Int>
@@ -105,7 +121,7 @@ json status_to_json(const DaemonStatus& s) {
                      {"distance_m", real(spot.distance_m)},
                      {"age_s", real(spot.age_s)},
                      {"fate", spot.fate},
-                     {"expected_m", real(spot.expected_m)}});
+                     {"expected_m", expected_range(spot.expected_m)}});
   }
   json threads = json::array();
   for (const ThreadTiming& t : s.threads) {
@@ -199,7 +215,7 @@ DaemonStatus status_from_json(const json& j) {
     spot.distance_m = e.real("distance_m");
     spot.age_s = e.real("age_s");
     spot.fate = e.text("fate");
-    spot.expected_m = e.real("expected_m");
+    spot.expected_m = e.expected_range("expected_m");
     s.spots.push_back(spot);
   }
   const json& threads = r.array("threads");

@@ -108,7 +108,7 @@ TEST_F(CliControlTest, StatusWatchUpdatesOnceASecond) {
 }
 
 // `cellguard spots`: the spot table of the status, one row per spot, and {"spots": [...]} with the keys of
-// commissioning; unknown values (a fault, nothing expected within range) are null and "-".
+// commissioning; unknown values (a fault) are null and "-", nothing expected within range is "none".
 TEST_F(CliControlTest, SpotsShowsWhatEachSpotSeesAndWhatTheModelExpects) {
   start({[] { return testing::sample_status(); }, nullptr, nullptr});
   const CommandResult json = run("spots --json --socket " + socket(), dir_);
@@ -130,7 +130,7 @@ TEST_F(CliControlTest, SpotsShowsWhatEachSpotSeesAndWhatTheModelExpects) {
   EXPECT_DOUBLE_EQ(spots[0].at("expected").get<double>(), 0.418);
   EXPECT_DOUBLE_EQ(spots[0].at("volts").get<double>(), 1.25);
   EXPECT_TRUE(spots[1].at("distance").is_null()) << "a fault has no distance";
-  EXPECT_TRUE(spots[2].at("expected").is_null()) << "nothing expected within range";
+  EXPECT_EQ(spots[2].at("expected"), "none") << "nothing expected within range";
 
   const CommandResult text = run("spots --socket " + socket(), dir_);
   ASSERT_EQ(text.exit_code, 0) << text.out << text.err;
@@ -140,6 +140,8 @@ TEST_F(CliControlTest, SpotsShowsWhatEachSpotSeesAndWhatTheModelExpects) {
   EXPECT_NE(
       text.out.find("   7  link_3         6       -          -  fault       0.900  fault (open wire)\n"),
       std::string::npos)
+      << text.out;
+  EXPECT_NE(text.out.find("  none  nothing in range (beyond maximum range)\n"), std::string::npos)
       << text.out;
 
   const CommandResult watch = run("spots --watch --count 2 --json --socket " + socket(), dir_);

@@ -65,11 +65,11 @@ TEST(StatusJson, RoundTripKeepsEveryMember) {
     EXPECT_EQ(r.spots[i].link, s.spots[i].link);
     EXPECT_EQ(r.spots[i].channel, s.spots[i].channel);
     EXPECT_EQ(r.spots[i].fate, s.spots[i].fate);
-    // Nothing expected within range travels as null and reads back as unknown.
-    if (std::isfinite(s.spots[i].expected_m)) {
-      EXPECT_DOUBLE_EQ(r.spots[i].expected_m, s.spots[i].expected_m);
-    } else {
+    // Nothing expected within range (+inf) and no model (NaN) stay apart on the wire.
+    if (std::isnan(s.spots[i].expected_m)) {
       EXPECT_TRUE(std::isnan(r.spots[i].expected_m));
+    } else {
+      EXPECT_EQ(r.spots[i].expected_m, s.spots[i].expected_m);
     }
   }
   ASSERT_EQ(r.threads.size(), s.threads.size());
@@ -140,6 +140,21 @@ TEST(StatusJson, MissingMemberIsNamed) {
   } catch (const StatusFormatError& e) {
     EXPECT_STREQ(e.what(), "link.state: missing");
   }
+}
+
+TEST(StatusJson, AnExpectedRangeIsMetresNoneOrNullWithoutAModel) {
+  DaemonStatus s = testing::sample_status();
+  s.spots[1].expected_m = std::numeric_limits<double>::quiet_NaN();  // detection.mode: paper
+  const json j = status_to_json(s);
+  EXPECT_EQ(j["spots"][0]["expected_m"], 0.418);
+  EXPECT_TRUE(j["spots"][1]["expected_m"].is_null());
+  EXPECT_EQ(j["spots"][2]["expected_m"], "none");  // nothing within range
+  const DaemonStatus r = status_from_json(j);
+  EXPECT_TRUE(std::isnan(r.spots[1].expected_m));
+  EXPECT_EQ(r.spots[2].expected_m, std::numeric_limits<double>::infinity());
+  json other_word = j;
+  other_word["spots"][2]["expected_m"] = "far";
+  EXPECT_THROW(status_from_json(other_word), StatusFormatError);
 }
 
 TEST(StatusJson, WrongTypesAndSchemaAreRefused) {

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -36,8 +37,19 @@ std::string fixed3(double value) {
   return text;
 }
 
-// One object {"spots": [...]}: id, link, channel, volts (V), distance (m), fate, expected (m); a value
-// that is not known (a fault, nothing expected within range) is null.
+nlohmann::json expected_json(double expected_m) {
+  if (expected_m == std::numeric_limits<double>::infinity()) return "none";
+  return number_or_null(expected_m);
+}
+
+// The expected range in the table: three decimals, "none" when nothing is within range, "-" without a model.
+std::string expected_text(double expected_m) {
+  return expected_m == std::numeric_limits<double>::infinity() ? "none" : fixed3(expected_m);
+}
+
+// One object {"spots": [...]}: id, link, channel, volts (V), distance (m), fate, expected (m, "none" when
+// the model expects nothing within range, null without a model: detection.mode paper); a value that is not
+// known (a fault) is null.
 nlohmann::json spots_json(const supervisor::DaemonStatus& status) {
   nlohmann::json spots = nlohmann::json::array();
   for (const supervisor::SpotHealth& s : status.spots) {
@@ -48,7 +60,7 @@ nlohmann::json spots_json(const supervisor::DaemonStatus& status) {
          {"volts", number_or_null(s.volts)},
          {"distance", s.status == "fault" ? nlohmann::json(nullptr) : number_or_null(s.distance_m)},
          {"fate", s.fate},
-         {"expected", number_or_null(s.expected_m)}});
+         {"expected", expected_json(s.expected_m)}});
   }
   return {{"spots", spots}};
 }
@@ -63,7 +75,7 @@ void print_spots(const supervisor::DaemonStatus& status) {
         s.reason.empty() || s.reason == "none" ? s.status : s.status + " (" + s.reason + ")";
     std::printf("%4d  %-8s %7d %7s %10s  %-6s %10s  %s\n", s.id, s.link.c_str(), s.channel,
                 fixed3(s.volts).c_str(), fixed3(s.status == "fault" ? NAN : s.distance_m).c_str(),
-                s.fate.c_str(), fixed3(s.expected_m).c_str(), status_text.c_str());
+                s.fate.c_str(), expected_text(s.expected_m).c_str(), status_text.c_str());
   }
   if (status.spots.empty()) std::printf("(no spot readings yet)\n");
   std::fflush(stdout);
