@@ -3,7 +3,9 @@
 format: cellguard-placement/1
 standoff: 0.005
 regions:
-  - {link: link_1, surface: side, spacing: 0.06}
+  # The column carries the ring that meets the legs whatever the arm does (docs/placement.md): a finer grid
+  # there, 26 directions around it at 8 heights, of which the base's envelope leaves the upper ones.
+  - {link: link_1, surface: side, spacing: 0.03}
   - {link: link_2, surface: side, spacing: 0.05}
   - {link: link_2, surface: end_b, spacing: 0.05}
   - {link: link_3, surface: side, spacing: 0.05, tilts: [0, 0.7]}

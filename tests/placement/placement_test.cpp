@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <numbers>
 #include <random>
 
 #include "control/beam_model.hpp"
@@ -176,8 +177,9 @@ TEST(PlacementNodes, TheIrb140GridHasAboutTheNodesOfThePaper) {
   const auto& robot = cell().cell.robot;
   const double range = cell().cell.detection.max_range;
   const std::vector<CandidateNode> nodes = generate_candidate_nodes(robot, setup(), range);
+  // The paper's 254, plus the finer grid on the column.
   EXPECT_GE(nodes.size(), 200u);
-  EXPECT_LE(nodes.size(), 300u);
+  EXPECT_LE(nodes.size(), 350u);
   control::KinematicsData zero;
   control::update_kinematics(robot, control::JointVector::Zero(), control::JointVector::Zero(), zero);
   for (const CandidateNode& node : nodes) {
@@ -197,6 +199,45 @@ TEST(PlacementNodes, TheIrb140GridHasAboutTheNodesOfThePaper) {
       EXPECT_NEAR(outward.norm(), capsule.radius + setup().standoff_m, 1e-9);
       EXPECT_GT(direction.dot(outward), 0.0);
     }
+  }
+}
+
+// The directions around the axis that the nodes of a region look in, in the zero pose, rounded to 1e-6 rad.
+std::vector<double> azimuths(const std::vector<CandidateNode>& nodes) {
+  std::vector<double> out;
+  for (const CandidateNode& node : nodes) {
+    const control::Vector3 d = node.spot.frame_to_spot.linear().col(2);
+    out.push_back(std::round(std::atan2(d.y(), d.x()) * 1e6) / 1e6);
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+TEST(PlacementNodes, AStaggeredRegionLooksInTwiceTheDirectionsWithTheSameNodes) {
+  const auto& robot = cell().cell.robot;
+  PlacementSetup plain;
+  plain.regions.push_back({.link = "link_1", .surface = RegionSurface::kSide, .spacing_m = 0.06});
+  PlacementSetup staggered = plain;
+  staggered.regions[0].stagger = true;
+  // A negative range drops no node, so both grids are complete.
+  const std::vector<CandidateNode> a = generate_candidate_nodes(robot, plain, -1.0);
+  const std::vector<CandidateNode> b = generate_candidate_nodes(robot, staggered, -1.0);
+  ASSERT_EQ(a.size(), b.size());
+  const std::vector<double> around = azimuths(a);
+  ASSERT_GE(around.size(), 3u);
+  EXPECT_EQ(azimuths(b).size(), 2 * around.size());
+  // The rings stay where they were; only every other one turns, by half a step.
+  const double step = 2.0 * std::numbers::pi / static_cast<double>(around.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const control::Vector3 pa = a[i].spot.frame_to_spot.translation();
+    const control::Vector3 pb = b[i].spot.frame_to_spot.translation();
+    EXPECT_NEAR(pa.z(), pb.z(), 1e-12);
+    const control::Vector3 da = a[i].spot.frame_to_spot.linear().col(2);
+    const control::Vector3 db = b[i].spot.frame_to_spot.linear().col(2);
+    const double turn =
+        std::remainder(std::atan2(db.y(), db.x()) - std::atan2(da.y(), da.x()), 2 * std::numbers::pi);
+    EXPECT_TRUE(std::abs(turn) < 1e-9 || std::abs(std::abs(turn) - 0.5 * step) < 1e-9) << i << ' ' << turn;
   }
 }
 

@@ -33,11 +33,16 @@ struct SurfacePoint {
   Vector3 normal;  // unit, outwards
 };
 
+// With `stagger`, every other ring is turned by half a step (a hexagonal grid): two neighbouring rings then
+// look in twice as many directions around the axis as one, for the same number of nodes.
+double ring_offset(int ring, bool stagger) { return stagger && ring % 2 == 1 ? 0.5 : 0.0; }
+
 int count_for(double length, double spacing, int at_least) {
   return std::max(at_least, static_cast<int>(std::lround(length / spacing)));
 }
 
-void side_points(const control::Capsule& capsule, double spacing, std::vector<SurfacePoint>& out) {
+void side_points(const control::Capsule& capsule, double spacing, bool stagger,
+                 std::vector<SurfacePoint>& out) {
   const Vector3 axis_vector = capsule.b - capsule.a;
   const double length = axis_vector.norm();
   const Vector3 u = axis_vector / length;
@@ -48,14 +53,14 @@ void side_points(const control::Capsule& capsule, double spacing, std::vector<Su
   for (int k = 0; k < rings; ++k) {
     const Vector3 centre = capsule.a + u * ((k + 0.5) * length / rings);
     for (int j = 0; j < around; ++j) {
-      const double phi = 2.0 * kPi * j / around;
+      const double phi = 2.0 * kPi * (j + ring_offset(k, stagger)) / around;
       out.push_back({centre, std::cos(phi) * e1 + std::sin(phi) * e2});
     }
   }
 }
 
 // The hemisphere around `pole` centred at `centre`: rings from the pole down to (not including) the equator.
-void cap_points(const Vector3& centre, const Vector3& pole, double radius, double spacing,
+void cap_points(const Vector3& centre, const Vector3& pole, double radius, double spacing, bool stagger,
                 std::vector<SurfacePoint>& out) {
   const Vector3 e1 = perpendicular(pole);
   const Vector3 e2 = pole.cross(e1);
@@ -64,7 +69,7 @@ void cap_points(const Vector3& centre, const Vector3& pole, double radius, doubl
     const double theta = 0.5 * kPi * k / rings;
     const int around = k == 0 ? 1 : count_for(2.0 * kPi * radius * std::sin(theta), spacing, 3);
     for (int j = 0; j < around; ++j) {
-      const double phi = 2.0 * kPi * j / around;
+      const double phi = 2.0 * kPi * (j + ring_offset(k, stagger)) / around;
       const Vector3 normal =
           std::cos(theta) * pole + std::sin(theta) * (std::cos(phi) * e1 + std::sin(phi) * e2);
       out.push_back({centre, normal});
@@ -133,15 +138,15 @@ std::vector<CandidateNode> generate_candidate_nodes(const control::RobotModel& r
         if (sphere) {
           sphere_points(capsule.a, capsule.radius, region.spacing_m, points);
         } else {
-          side_points(capsule, region.spacing_m, points);
+          side_points(capsule, region.spacing_m, region.stagger, points);
         }
         break;
       case RegionSurface::kEndA:
-        cap_points(capsule.a, -u, capsule.radius, region.spacing_m, points);
+        cap_points(capsule.a, -u, capsule.radius, region.spacing_m, region.stagger, points);
         tilt_towards = -u;
         break;
       case RegionSurface::kEndB:
-        cap_points(capsule.b, u, capsule.radius, region.spacing_m, points);
+        cap_points(capsule.b, u, capsule.radius, region.spacing_m, region.stagger, points);
         break;
     }
 

@@ -123,6 +123,9 @@ CbcModel build_model(const ReducedCoverage& reduced, bool coverage_objective) {
     Cbc_setParameter(model.get(), option, "off");
   }
   Cbc_setParameter(model.get(), "idiot", "0");
+  // The time limit is the wall clock's, as the target is: CBC's default counts CPU time, which on a busy
+  // machine lets the solver run far longer than asked.
+  Cbc_setParameter(model.get(), "timeMode", "elapsed");
   return model;
 }
 
@@ -185,6 +188,11 @@ Selection ilp_coverage(const DetectionMatrix& matrix, int spots, const Selection
     CbcModel model = build_model(reduced, true);
     add_spot_limit(model.get(), y_count, spots);
     set_start(model.get(), reduced, start.nodes);
+    // Every selection detects a whole number of samples, so a bound less than one sample above the best
+    // selection proves it optimal: nodes that cannot beat it by a whole sample are pruned (exact, and it
+    // spares the proof most of its nodes).
+    Cbc_setParameter(model.get(), "increment", "0.999");
+    Cbc_setAllowableGap(model.get(), 0.999);
     Cbc_setMaximumSeconds(model.get(), time_limit_s);
     Cbc_solve(model.get());
     selection.nodes = chosen_nodes(model.get(), reduced);

@@ -17,11 +17,12 @@ RegionSurface read_surface(const YamlNode& node) {
 }
 
 NodeRegion read_region(const YamlNode& node) {
-  node.expect_keys({"link", "surface", "spacing", "tilts"});
+  node.expect_keys({"link", "surface", "spacing", "tilts", "stagger"});
   NodeRegion region;
   region.link = node["link"].as_string();
   if (node.has("surface")) region.surface = read_surface(node["surface"]);
   if (node.has("spacing")) region.spacing_m = node["spacing"].as_double_in(0.005, 1.0);
+  if (node.has("stagger")) region.stagger = node["stagger"].as_bool();
   if (node.has("tilts")) {
     region.tilts_rad = node["tilts"].as_doubles(0);
     if (region.tilts_rad.empty()) node["tilts"].fail("needs at least one tilt");

@@ -22,6 +22,7 @@ struct NodeRegion {
   RegionSurface surface = RegionSurface::kSide;
   double spacing_m = 0.06;  // between neighbouring nodes, along the axis and around it
   std::vector<double> tilts_rad{0.0};
+  bool stagger = false;  // every other ring turned by half a step (docs/placement.md)
 };
 
 // The person: position of the body's centre uniform over an annulus sector around the base axis, heading
