@@ -351,6 +351,7 @@ void run_optimise(const OptimiseOptions& options) {
   report["seed"] = options.common.seed;
   report["time_matrix_s"] = matrix_s;
   report["time_solve_s"] = selection.time_s;
+  report["time_solve_cpu_s"] = selection.cpu_time_s;
   report["paper_detection"] = kPaperDetection;
   report["detection_all_nodes"] = all_nodes_detection;
   report["out_of_range"] = out_of_range;
@@ -382,8 +383,9 @@ void run_optimise(const OptimiseOptions& options) {
             << percent(reference_validation.fraction()) << "; the paper: " << percent(kPaperDetection, 0)
             << " with 20 spots\n  objective " << selection.objective << ", bound " << selection.bound
             << ", gap " << percent(selection.gap, 2) << (selection.proven_optimal ? " (optimal)" : "")
-            << "; matrix " << fixed(matrix_s, 2) << " s, solver " << fixed(selection.time_s, 2)
-            << " s, total " << fixed(report["time_s"].get<double>(), 1) << " s\n";
+            << "; matrix " << fixed(matrix_s, 2) << " s, solver " << fixed(selection.time_s, 2) << " s (CPU "
+            << fixed(selection.cpu_time_s, 2) << " s), total " << fixed(report["time_s"].get<double>(), 1)
+            << " s\n";
 }
 
 void run_evaluate(const EvaluateOptions& options) {

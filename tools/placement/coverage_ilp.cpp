@@ -3,7 +3,6 @@
 #include <coin/CoinFinite.hpp>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -169,15 +168,11 @@ std::vector<int> chosen_nodes(Cbc_Model* model, const ReducedCoverage& reduced) 
   return nodes;
 }
 
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
 }  // namespace
 
 Selection ilp_coverage(const DetectionMatrix& matrix, int spots, const Selection& start,
                        double time_limit_s) {
-  const auto began = std::chrono::steady_clock::now();
+  const SolveTimer timer;
   const ReducedCoverage reduced = reduce(matrix);
   Selection selection;
   const int y_count = static_cast<int>(reduced.kept.size());
@@ -212,12 +207,12 @@ Selection ilp_coverage(const DetectionMatrix& matrix, int spots, const Selection
   selection.bound = std::max(selection.bound, selection.objective);
   if (selection.bound <= selection.objective) selection.proven_optimal = true;
   selection.gap = (selection.bound - selection.objective) / std::max(selection.objective, 1e-9);
-  selection.time_s = seconds_since(began);
+  timer.stop(selection);
   return selection;
 }
 
 Selection ilp_min_spots(const DetectionMatrix& matrix, double p_thr, int max_spots, double time_limit_s) {
-  const auto began = std::chrono::steady_clock::now();
+  const SolveTimer timer;
   const ReducedCoverage reduced = reduce(matrix);
   const double needed = std::ceil(p_thr * matrix.samples() - 1e-9);
   Selection selection;
@@ -251,7 +246,7 @@ Selection ilp_min_spots(const DetectionMatrix& matrix, double p_thr, int max_spo
   selection.bound = std::min(selection.bound, selection.objective);
   selection.proven_optimal = !selection.nodes.empty() && selection.bound >= selection.objective;
   selection.gap = (selection.objective - selection.bound) / std::max(selection.objective, 1e-9);
-  selection.time_s = seconds_since(began);
+  timer.stop(selection);
   return selection;
 }
 

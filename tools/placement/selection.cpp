@@ -4,6 +4,7 @@
 #include <bit>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <numeric>
 #include <queue>
 
@@ -11,8 +12,10 @@ namespace cellguard::placement {
 
 namespace {
 
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+double process_cpu_s() {
+  timespec now{};
+  ::clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &now);
+  return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
 }
 
 int gain(std::span<const std::uint64_t> row, const std::vector<std::uint64_t>& covered) {
@@ -115,8 +118,15 @@ std::vector<int> paper_order(const DetectionMatrix& matrix) {
   return order;
 }
 
+SolveTimer::SolveTimer() : wall_began_(std::chrono::steady_clock::now()), cpu_began_s_(process_cpu_s()) {}
+
+void SolveTimer::stop(Selection& selection) const {
+  selection.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_began_).count();
+  selection.cpu_time_s = process_cpu_s() - cpu_began_s_;
+}
+
 Selection top_n_paper(const DetectionMatrix& matrix, int spots) {
-  const auto start = std::chrono::steady_clock::now();
+  const SolveTimer timer;
   std::vector<int> order = paper_order(matrix);
   order.resize(static_cast<std::size_t>(std::clamp(spots, 0, matrix.nodes())));
   std::sort(order.begin(), order.end());
@@ -125,19 +135,19 @@ Selection top_n_paper(const DetectionMatrix& matrix, int spots) {
   selection.objective = paper_cost(matrix, selection.nodes);
   selection.bound = selection.objective;
   selection.proven_optimal = true;
-  selection.time_s = seconds_since(start);
+  timer.stop(selection);
   return selection;
 }
 
 Selection greedy_coverage(const DetectionMatrix& matrix, int spots) {
-  const auto start = std::chrono::steady_clock::now();
+  const SolveTimer timer;
   Selection selection;
   selection.nodes = lazy_greedy(matrix, spots, &selection.bound);
   std::sort(selection.nodes.begin(), selection.nodes.end());
   selection.objective = covered_samples(matrix, selection.nodes);
   selection.gap = (selection.bound - selection.objective) / std::max(selection.objective, 1e-9);
   selection.proven_optimal = selection.bound <= selection.objective;
-  selection.time_s = seconds_since(start);
+  timer.stop(selection);
   return selection;
 }
 

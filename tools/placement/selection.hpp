@@ -1,5 +1,6 @@
 #pragma once
 
+#include <chrono>
 #include <span>
 #include <string>
 #include <vector>
@@ -17,6 +18,20 @@ struct Selection {
   double gap = 0.0;    // |bound - objective| / max(|objective|, 1e-9)
   bool proven_optimal = false;
   double time_s = 0.0;
+  // The process's CPU time over the same span: on a machine shared with other work, the wall time alone
+  // does not say how much the solver needed.
+  double cpu_time_s = 0.0;
+};
+
+// Wall and CPU time of a solve, from construction to `stop`, written into the selection.
+class SolveTimer {
+ public:
+  SolveTimer();
+  void stop(Selection& selection) const;
+
+ private:
+  std::chrono::steady_clock::time_point wall_began_;
+  double cpu_began_s_;
 };
 
 // Samples detected by at least one of the nodes.
