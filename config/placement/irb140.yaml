@@ -4,7 +4,7 @@ format: cellguard-placement/1
 standoff: 0.005
 regions:
   # The column carries the ring that meets the legs whatever the arm does (docs/placement.md): a finer grid
-  # there, 26 directions around it at 8 heights, of which the base's envelope leaves the upper ones.
+  # there, 25 directions around it at 8 heights, of which the base's envelope blocks the lowest.
   - {link: link_1, surface: side, spacing: 0.03}
   - {link: link_2, surface: side, spacing: 0.05}
   - {link: link_2, surface: end_b, spacing: 0.05}

@@ -404,7 +404,7 @@ TEST(PlacementReport, TheShippedOptimisedTableBeatsTheDefaultOnFreshSamples) {
   };
   const int by_optimised = detected(optimised.spots);
   EXPECT_GT(by_optimised, detected(cell().cell.spots.spots));
-  EXPECT_GE(by_optimised, 860);  // 90 % measured; the 95 % interval of 1000 samples is about +-1.9 %
+  EXPECT_GE(by_optimised, 890);  // the paper's 89 %; 92.0 % measured (95 % interval 90.1-93.6 %)
 }
 
 }  // namespace
