@@ -11,7 +11,9 @@ option(CELLGUARD_BUILD_TESTS "Build the unit and integration tests" ON)
 option(CELLGUARD_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
 set(CELLGUARD_EXCLUDE_PARTS "" CACHE STRING "Driver parts (e.g. daq;simcell) to leave out of the build")
 option(CELLGUARD_FUZZ "Build the libFuzzer targets (clang only)" OFF)
-option(CELLGUARD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# address: AddressSanitizer + UndefinedBehaviorSanitizer (preset asan); thread: ThreadSanitizer (preset tsan).
+set(CELLGUARD_SANITIZE "" CACHE STRING "Sanitizers of the build: empty, address or thread")
+set_property(CACHE CELLGUARD_SANITIZE PROPERTY STRINGS "" address thread)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)

@@ -15,6 +15,13 @@ namespace cellguard::rt {
 namespace {
 
 constexpr std::size_t kStackReserve = 64 * 1024;  // kept free below the pre-faulted part
+#if defined(__SANITIZE_THREAD__)
+// ThreadSanitizer's per-thread state lives in the thread's static TLS, which glibc carves from the stack:
+// the configured size (256 KiB) would not hold it. Only builds with -fsanitize=thread (preset tsan).
+constexpr std::size_t kSanitizerStackExtra = 8 * 1024 * 1024;
+#else
+constexpr std::size_t kSanitizerStackExtra = 0;
+#endif
 
 int real_mlockall(int flags) { return ::mlockall(flags); }
 int real_pthread_setaffinity(pthread_t thread, std::size_t size, const cpu_set_t* set) {
@@ -168,7 +175,11 @@ void* thread_main(void* arg) {
 // Attribute steps: each names its call.
 bool set_attributes(pthread_attr_t& attr, const ThreadPolicy& policy, bool fifo, SetupReport& report) {
   if (policy.stack_size != 0) {
-    if (const int error = pthread_attr_setstacksize(&attr, policy.stack_size); error != 0) {
+    // A size the platform refuses stays refused.
+    const std::size_t size = policy.stack_size >= static_cast<std::size_t>(PTHREAD_STACK_MIN)
+                                 ? policy.stack_size + kSanitizerStackExtra
+                                 : policy.stack_size;
+    if (const int error = pthread_attr_setstacksize(&attr, size); error != 0) {
       report.issues.push_back({"pthread_attr_setstacksize",
                                std::to_string(policy.stack_size) + " bytes",
                                error,
