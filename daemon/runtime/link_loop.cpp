@@ -172,7 +172,8 @@ void LinkLoop::receive_one(const udp::RecvResult& r, std::int64_t now_ns, bool& 
 }
 
 bool LinkLoop::pass(std::int64_t now_ns) noexcept {
-  ++passes_;
+  const std::uint64_t passes = passes_.load(std::memory_order_relaxed) + 1;
+  passes_.store(passes, std::memory_order_relaxed);
   bool received = false;
   bool fresh = false;
   // Drain to the newest state: after a stall only the latest state is answered, not each queued one.
@@ -195,7 +196,7 @@ bool LinkLoop::pass(std::int64_t now_ns) noexcept {
     ticked = true;
     io_.stats.add_missed_messages();
   }
-  if (received || ticked || (passes_ & 0xFF) == 0) publish_status(now_ns);
+  if (received || ticked || (passes & 0xFF) == 0) publish_status(now_ns);
   return received;
 }
 

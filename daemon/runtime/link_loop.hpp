@@ -73,7 +73,8 @@ class LinkLoop {
   WireProtocol protocol() const noexcept { return protocol_; }
   std::uint64_t late_answers() const noexcept { return late_answers_; }
   std::uint64_t send_failures() const noexcept { return send_failures_; }
-  std::uint64_t passes() const noexcept { return passes_; }
+  // From any thread (tests count the passes of a running loop).
+  std::uint64_t passes() const noexcept { return passes_.load(std::memory_order_relaxed); }
 
  private:
   void send(std::size_t size, orca::Endpoint to) noexcept;  // the first `size` bytes of tx_
@@ -109,7 +110,7 @@ class LinkLoop {
   std::uint64_t late_answers_ = 0;
   std::uint64_t held_answers_ = 0;
   std::uint64_t send_failures_ = 0;
-  std::uint64_t passes_ = 0;
+  std::atomic<std::uint64_t> passes_{0};  // written by the loop's thread only
   std::uint32_t rearm_answered_ = 0;
   orca::RearmOutcome rearm_outcome_ = orca::RearmOutcome::not_in_fault;
 };
