@@ -220,6 +220,7 @@ struct Daemon::Impl {
   std::atomic<bool> stop_requested{false};
   std::atomic<bool> stop_sensor{false}, stop_link{false}, stop_control{false}, stop_recorder{false};
   std::atomic<bool> sensor_stalled{false};
+  std::atomic<bool> control_stalled{false};
   std::atomic<std::uint32_t> rearm_requests{0};  // `cellguard reset`, taken by the link thread
   // The DAQ's health: the sensor thread's figures, the supervisor's verdict (latched) and its words.
   SensorHealth sensor_health;
@@ -452,7 +453,19 @@ void Daemon::Impl::start_threads(std::vector<rt::RealtimeThread>& threads, std::
                           // The final figures (as SensorLoop::run publishes them).
                           sensor_recorder.publish(rt::system_monotonic_clock().now_ns());
                         }) &&
-                  start("cg-control", t.control, [this] { control_loop->run(stop_control); }) &&
+                  start("cg-control", t.control,
+                        [this] {
+                          while (!stop_control.load(std::memory_order_relaxed)) {
+                            if (control_stalled.load(std::memory_order_relaxed)) {
+                              rt::MonotonicClock& clock = rt::system_monotonic_clock();
+                              clock.sleep_until_ns(clock.now_ns() + 1'000'000);
+                              continue;
+                            }
+                            control_loop->cycle();
+                          }
+                          // The final figures (as ControlLoop::run publishes them).
+                          control_recorder.publish(rt::system_monotonic_clock().now_ns());
+                        }) &&
                   start("cg-link", t.link, [this] { link_loop->run(stop_link); });
   if (!ok) realtime.must_stop = true;
 }
@@ -756,6 +769,7 @@ supervisor::DaemonStatus Daemon::status() const { return impl_->status(); }
 supervisor::ReloadOutcome Daemon::reload() { return impl_->reload(); }
 supervisor::ResetOutcome Daemon::reset() { return impl_->reset(); }
 void Daemon::stall_sensor(bool stalled) noexcept { impl_->sensor_stalled = stalled; }
+void Daemon::stall_control(bool stalled) noexcept { impl_->control_stalled = stalled; }
 void Daemon::inject_daq_error(daq::DaqError error) noexcept { impl_->source->fail_reads(error); }
 void Daemon::inject_daq_start_error(daq::DaqError error) noexcept { impl_->source->fail_start(error); }
 std::uint64_t Daemon::daq_read_errors() const noexcept {

@@ -69,8 +69,10 @@ class Daemon {
   // `cellguard reset`: re-arms the link after a latched fault once its cause has gone (from any thread).
   supervisor::ResetOutcome reset();
 
-  // Test hook: stalls the sensor thread (it stops delivering frames) until released.
+  // Test hooks: stall the sensor thread (it stops delivering frames) or the control thread (it stops
+  // answering states: the link brakes on its own) until released. Unused: one relaxed load per cycle.
   void stall_sensor(bool stalled) noexcept;
+  void stall_control(bool stalled) noexcept;
   // Test hooks: every DAQ read (or the start in run()) fails with `error` until called with
   // daq::DaqError::ok. An injected timeout waits a scan period, as a real one does.
   void inject_daq_error(daq::DaqError error) noexcept;

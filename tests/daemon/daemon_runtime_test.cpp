@@ -11,6 +11,7 @@
 
 #include "control/cycle.hpp"
 #include "daemon/config/daemon_config.hpp"
+#include "daemon/runtime/handoff_types.hpp"
 #include "daemon/supervisor/control_client.hpp"
 #include "drivers/cyclelog/log_reader.hpp"
 #include "drivers/labcomm/labcomm.hpp"
@@ -505,6 +506,123 @@ TEST_F(DaemonRuntimeTest, StalledSensorThreadStopsTheRobotWithinTwoSensorPeriods
   }
   EXPECT_LT(reaction_s, max_reaction_s);
   EXPECT_LT(first_stop->sensor_age_s, max_age_s);
+}
+
+// The control thread stalls for 100 ms while the robot moves: the link answers every state on its own,
+// braking from the last reference it sent (the speed falls by at most max_acceleration * period a period
+// along the same path, the position advances by the mean speed: no jump), stops with the fault "control
+// answers late" after daemon.link.max_late_answers states without an answer, and keeps the robot at rest
+// after the control thread is back (the fault is latched until `cellguard reset`).
+TEST_F(DaemonRuntimeTest, StalledControlThreadIsBrakedByTheLinkAndEndsInAControlledStop) {
+  constexpr auto kStall = 100ms;
+  DaemonThread d(options());
+  ASSERT_TRUE(d.wait_ready());
+  std::vector<sim::ReceivedCommand> commands;
+  commands.reserve(2500);  // about 10 s of commands at 250 Hz
+  sim::ControllerConfig c = controller_for(d.daemon().bound_port(), q0_);
+  c.command_samples = &commands;
+  StallMonitor stalls;
+  ControllerThread controller(c);
+  CG_ASSERT_COMMANDING(d.daemon(), stalls, 3s);
+  // The task is under way: above the first screw (the start pose), down, 0.5 s to take it, up (about 2.7 s),
+  // then the long move across to the box.
+  std::this_thread::sleep_for(3500ms);
+
+  const std::int64_t stalled_ns = monotonic_ns();
+  d.daemon().stall_control(true);
+  std::int64_t fault_ns = 0;
+  while (monotonic_ns() - stalled_ns < std::chrono::nanoseconds(kStall).count()) {
+    if (fault_ns == 0 && d.daemon().status().link.fault == "control answers late") fault_ns = monotonic_ns();
+    std::this_thread::sleep_for(1ms);
+  }
+  d.daemon().stall_control(false);
+  const std::int64_t released_ns = monotonic_ns();
+  std::this_thread::sleep_for(500ms);
+  const auto after = d.daemon().status();
+  const sim::ControllerStats stats = controller.stop();
+  const double worst_stall_ms = stalls.stop();
+  EXPECT_EQ(d.stop(), 0);
+
+  // The fault, named, and latched after the control thread answers again.
+  EXPECT_EQ(after.link.state, "fault");
+  EXPECT_EQ(after.link.fault, "control answers late");
+  EXPECT_EQ(stats.speed_violations, 0u);
+  EXPECT_EQ(stats.sessions, 1u);
+
+  const LinkLimits limits = link_limits(kConfig);
+  const double period_s = limits.period_s;
+  const std::int64_t stall_us = stalled_ns / 1000, released_us = released_ns / 1000;
+  const auto first_in_stall =
+      std::find_if(commands.begin(), commands.end(),
+                   [&](const sim::ReceivedCommand& r) { return r.received_us >= stall_us; });
+  ASSERT_NE(first_in_stall, commands.begin()) << "no command before the stall";
+  ASSERT_NE(first_in_stall, commands.end()) << "no command after the stall began";
+  ASSERT_LT(commands.size(), commands.capacity()) << "the command trace is full: the end is missing";
+  const orca::JointCommand& last_before = (first_in_stall - 1)->command;
+  double speed_before = 0.0;
+  for (const double v : last_before.qd_ref) speed_before = std::max(speed_before, std::abs(v));
+  ASSERT_GT(speed_before, 0.05) << "the robot was not moving when the control thread stalled: braking unseen";
+
+  // Every command from the last one before the stall on: the speed changes by at most the acceleration
+  // limit a period, and, once the control thread's cycle in flight is over (2 periods), only falls, along
+  // the same path, with the position advancing by the mean speed of the period.
+  std::size_t in_stall = 0, accel_violations = 0, rises = 0, jumps = 0;
+  std::int64_t rest_us = 0;
+  double max_speed_after_3 = 0.0, max_speed_after_10 = 0.0;
+  const std::int64_t braking_from_us = stall_us + static_cast<std::int64_t>(2 * period_s * 1e6);
+  for (auto it = first_in_stall; it != commands.end(); ++it) {
+    const orca::JointCommand& prev = (it - 1)->command;
+    const orca::JointCommand& cmd = it->command;
+    if (it->received_us < released_us) ++in_stall;
+    double speed = 0.0;
+    for (std::size_t j = 0; j < orca::kJoints; ++j) {
+      speed = std::max(speed, std::abs(cmd.qd_ref[j]));
+      const double dv = std::abs(cmd.qd_ref[j] - prev.qd_ref[j]);
+      if (dv > limits.max_acceleration[j] * period_s * (1 + 1e-9) + 1e-12) ++accel_violations;
+      if (it->received_us < braking_from_us) continue;
+      if (std::abs(cmd.qd_ref[j]) > std::abs(prev.qd_ref[j]) + 1e-12 ||
+          cmd.qd_ref[j] * prev.qd_ref[j] < 0.0) {
+        ++rises;
+      }
+      const double expected_step = 0.5 * (cmd.qd_ref[j] + prev.qd_ref[j]) * period_s;
+      if (cmd.mode != prev.mode || std::abs(cmd.q_ref[j] - prev.q_ref[j] - expected_step) > 1e-9) ++jumps;
+    }
+    const double periods = static_cast<double>(it->received_us - stall_us) * 1e-6 / period_s;
+    if (periods >= 3.0) max_speed_after_3 = std::max(max_speed_after_3, speed);
+    if (periods >= 10.0) max_speed_after_10 = std::max(max_speed_after_10, speed);
+    if (rest_us == 0 && speed == 0.0) rest_us = it->received_us;
+  }
+  double periods_to_rest = 0.0;  // the slowest joint's speed over its deceleration limit
+  for (std::size_t j = 0; j < orca::kJoints; ++j) {
+    periods_to_rest =
+        std::max(periods_to_rest, std::abs(last_before.qd_ref[j]) / (limits.max_acceleration[j] * period_s));
+  }
+  const double fault_ms = fault_ns != 0 ? static_cast<double>(fault_ns - stalled_ns) * 1e-6 : -1.0;
+  const double rest_ms = rest_us != 0 ? static_cast<double>(rest_us - stall_us) * 1e-3 : -1.0;
+  std::cout << "control thread stalled " << std::chrono::milliseconds(kStall).count() << " ms at "
+            << speed_before << " rad/s: " << in_stall << " commands during the stall (" << stats.states_sent
+            << " states in all), max |qd| " << max_speed_after_3 << " rad/s after 3 periods, "
+            << max_speed_after_10 << " rad/s after 10; at rest after " << rest_ms << " ms ("
+            << std::ceil(periods_to_rest) << " periods of braking needed); fault after " << fault_ms
+            << " ms; host stalled up to " << worst_stall_ms << " ms\n";
+  EXPECT_EQ(accel_violations, 0u) << "a speed step beyond the acceleration limit";
+  EXPECT_EQ(rises, 0u) << "the speed rose or turned while the link braked";
+  EXPECT_EQ(jumps, 0u) << "the position did not follow the braking speed";
+  ASSERT_NE(rest_us, 0) << "the robot never came to rest";
+  // After the stall began: the first late answer within 2 periods (the cycle in flight, then a state
+  // unanswered for the answer deadline), rest once the braking is done, one period of slack each.
+  const double braking_ms = (2.0 + std::ceil(periods_to_rest) + 1.0) * period_s * 1e3;
+  const double max_fault_ms = (2.0 + limits.max_late_answers) * period_s * 1e3 +
+                              static_cast<double>(runtime::kAnswerDeadlineNs) * 1e-6;
+  const bool in_time = rest_ms <= braking_ms && fault_ns != 0 && fault_ms <= max_fault_ms;
+  const std::size_t min_in_stall = static_cast<std::size_t>(0.1 / period_s) - 2;
+  if ((!in_time || in_stall < min_in_stall) && worst_stall_ms >= kInconclusiveStallMs) {
+    GTEST_SKIP() << "the host stalled " << worst_stall_ms << " ms: timing inconclusive";
+  }
+  EXPECT_GE(in_stall, min_in_stall) << "the link did not answer every state on its own";
+  EXPECT_LE(rest_ms, braking_ms);
+  EXPECT_NE(fault_ns, 0) << "no fault during the stall";
+  EXPECT_LE(fault_ms, max_fault_ms);
 }
 
 // The main configuration with daemon.daq.lost_after replaced (absolute paths, in the test's folder).

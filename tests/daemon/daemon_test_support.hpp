@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "daemon/config/controller_config.hpp"
+#include "daemon/config/daemon_config.hpp"
 #include "daemon/runtime/daemon.hpp"
 #include "tests/support/fake_service_manager.hpp"
 #include "tests/support/process_guard.hpp"
@@ -189,6 +190,25 @@ inline orca::JointVector start_pose(const std::string& config = kConfig,
   orca::JointVector q{};
   for (int i = 0; i < control::kNumJoints; ++i) q[static_cast<std::size_t>(i)] = pose.q[i];
   return q;
+}
+
+// What the link of a configuration may do when it brakes on its own (daemon/runtime/link_loop.hpp).
+struct LinkLimits {
+  double period_s = 0.0;
+  orca::JointVector max_acceleration{};  // rad/s^2 per joint
+  int max_late_answers = 0;
+};
+
+inline LinkLimits link_limits(const std::string& config) {
+  const config::DaemonConfig daemon = config::load_daemon_config(config);
+  const control::ControllerParams params = config::load_controller_params(config);
+  LinkLimits limits;
+  limits.period_s = daemon.link.period;
+  for (std::size_t j = 0; j < orca::kJoints; ++j) {
+    limits.max_acceleration[j] = params.max_acceleration[static_cast<Eigen::Index>(j)];
+  }
+  limits.max_late_answers = daemon.link.max_late_answers;
+  return limits;
 }
 
 // CPU time (user + system, s; clock-tick resolution) used so far by the threads of this process named

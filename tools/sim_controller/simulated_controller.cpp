@@ -366,6 +366,10 @@ void SimulatedController::handle_command(const orca::JointCommand& c, std::int64
   }
   if (have_command_ && !orca::seq_newer(c.seq, last_command_seq_)) return;  // duplicate or older
   ++stats_.commands;
+  if (std::vector<ReceivedCommand>* commands = config_.command_samples;
+      commands != nullptr && commands->size() < commands->capacity()) {
+    commands->push_back({now_us, c});
+  }
 
   // Round trip of the state this command answers.
   const std::size_t slot = static_cast<std::uint32_t>(c.echo_state_seq) % kSentRing;

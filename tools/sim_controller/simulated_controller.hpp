@@ -43,6 +43,12 @@ struct FaultPlan {
   double motors_off_at_s = -1;  // motors off: brakes, status bit 0 cleared
 };
 
+// A command of the session as it arrived (CLOCK_MONOTONIC us).
+struct ReceivedCommand {
+  std::int64_t received_us = 0;
+  orca::JointCommand command;
+};
+
 struct ControllerConfig {
   udp::Address local{udp::kLoopback, 0};  // port 0: an ephemeral port
   udp::Address daemon{udp::kLoopback, kDefaultDaemonPort};
@@ -56,6 +62,8 @@ struct ControllerConfig {
   // Every round trip in us, in order, while the vector's reserved capacity lasts (it never grows here):
   // for percentiles. nullptr: only the min, mean and max of ControllerStats.
   std::vector<std::int64_t>* rtt_samples = nullptr;
+  // Every valid command of the session, in order, on the same terms: what the daemon sent when.
+  std::vector<ReceivedCommand>* command_samples = nullptr;
 };
 
 // Controller-side totals over the whole run.
