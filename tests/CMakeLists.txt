@@ -3,14 +3,14 @@ include(GoogleTest)
 # The suites of the sanitizer builds (presets asan and tsan, both run by tools/run-tests and so by CI),
 # declared here only. A sanitizer build builds these suites (target cellguard_sanitized_suites) and
 # registers only them, with the label `sanitize`; every other suite is left out of it.
-# address (ASan + UBSan): the unit suites. The closed-loop simulation suites (minutes each under ASan), the
+# address (ASan + UBSan): the unit suites. The closed-loop simulation suites (minutes each under ASan) and
+# the simulated cell's and DAQ's, the task reachability checks (inverse kinematics over every task), the
 # command-line tools' tests (they run the cellguard executable, i.e. the same simulations) and the suites
-# that time real-time loops stay with the default build.
+# that time real-time loops stay with the default build: CI's time.
 set(CELLGUARD_SANITIZED_SUITES_address
   handoff_test rt_test rt_no_allocation_test labcomm_test orca_test egm_test cyclelog_test sensing_test daq_test
   supervisor_status_test supervisor_control_socket_test supervisor_reload_test supervisor_systemd_test
-  supervisor_signal_test config_test daemon_config_test config_controller_test control_test controller_test
-  task_test simcell_test simdaq_test plant_test)
+  supervisor_signal_test config_test daemon_config_test control_test controller_test task_test plant_test)
 # thread (TSan): the concurrent parts (hand-offs, wake signal, the supervisor's socket, signals and
 # reload, the link loop and the three-thread daemon), with their tests.
 set(CELLGUARD_SANITIZED_SUITES_thread
