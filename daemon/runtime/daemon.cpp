@@ -440,28 +440,26 @@ void Daemon::Impl::start_threads(std::vector<rt::RealtimeThread>& threads, std::
     return !result.report.must_stop;
   };
   const auto& t = daemon_config.threads;
+  // A thread stalled by its test hook sleeps in 1 ms steps instead of running its cycle.
+  const auto stalled = [](const std::atomic<bool>& hook) noexcept {
+    if (!hook.load(std::memory_order_relaxed)) return false;
+    rt::MonotonicClock& clock = rt::system_monotonic_clock();
+    clock.sleep_until_ns(clock.now_ns() + 1'000'000);
+    return true;
+  };
   const bool ok = start("cg-sensor", t.sensor,
-                        [this] {
+                        [this, stalled] {
                           while (!stop_sensor.load(std::memory_order_relaxed)) {
-                            if (sensor_stalled.load(std::memory_order_relaxed)) {
-                              rt::MonotonicClock& clock = rt::system_monotonic_clock();
-                              clock.sleep_until_ns(clock.now_ns() + 1'000'000);
-                              continue;
-                            }
+                            if (stalled(sensor_stalled)) continue;
                             if (sensor_loop->cycle() == SensorLoop::Outcome::kSourceEnded) break;
                           }
                           // The final figures (as SensorLoop::run publishes them).
                           sensor_recorder.publish(rt::system_monotonic_clock().now_ns());
                         }) &&
                   start("cg-control", t.control,
-                        [this] {
+                        [this, stalled] {
                           while (!stop_control.load(std::memory_order_relaxed)) {
-                            if (control_stalled.load(std::memory_order_relaxed)) {
-                              rt::MonotonicClock& clock = rt::system_monotonic_clock();
-                              clock.sleep_until_ns(clock.now_ns() + 1'000'000);
-                              continue;
-                            }
-                            control_loop->cycle();
+                            if (!stalled(control_stalled)) control_loop->cycle();
                           }
                           // The final figures (as ControlLoop::run publishes them).
                           control_recorder.publish(rt::system_monotonic_clock().now_ns());
