@@ -9,7 +9,12 @@ target_compile_options(cellguard_flags INTERFACE
   -ffp-contract=off -fno-fast-math)
 target_compile_definitions(cellguard_flags INTERFACE EIGEN_MPL2_ONLY)
 
-# CELLGUARD_SANITIZE (CMakeLists.txt). ON, as the option once was, means address.
+# CELLGUARD_SANITIZE (CMakeLists.txt). ON, as the option once was, means address. GCC 12's
+# -Wmaybe-uninitialized misfires on instrumented code at -O1 (inside std::regex and std::function, for one):
+# off in the sanitizer builds only, the default build keeps it.
+if(CELLGUARD_SANITIZE AND NOT CELLGUARD_SANITIZE STREQUAL "OFF")
+  target_compile_options(cellguard_flags INTERFACE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+endif()
 if(CELLGUARD_SANITIZE STREQUAL "address" OR CELLGUARD_SANITIZE STREQUAL "ON")
   set(CELLGUARD_SANITIZE address)
   target_compile_options(cellguard_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
