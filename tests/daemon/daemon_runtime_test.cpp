@@ -518,16 +518,16 @@ TEST_F(DaemonRuntimeTest, StalledControlThreadIsBrakedByTheLinkAndEndsInAControl
   DaemonThread d(options());
   ASSERT_TRUE(d.wait_ready());
   std::vector<sim::ReceivedCommand> commands;
-  commands.reserve(2500);  // about 10 s of commands at 250 Hz
+  commands.reserve(6000);  // 24 s of commands at 250 Hz
   sim::ControllerConfig c = controller_for(d.daemon().bound_port(), q0_);
   c.command_samples = &commands;
   StallMonitor stalls;
   ControllerThread controller(c);
   CG_ASSERT_COMMANDING(d.daemon(), stalls, 3s);
-  // The task is under way: above the first screw (the start pose), down, 0.5 s to take it, up (about 2.7 s),
-  // then the long move across to the box.
-  std::this_thread::sleep_for(3500ms);
-
+  // The task under way: after the start pose, the move down to the first screw, 0.5 s to take it, the move
+  // up, then the long move across to the box (or again after a protective stop).
+  ASSERT_TRUE(wait_for([&] { return controller.controller().commanded_speed() > 0.2; }, 15s))
+      << "the robot never moved faster than 0.2 rad/s";
   const std::int64_t stalled_ns = monotonic_ns();
   d.daemon().stall_control(true);
   std::int64_t fault_ns = 0;

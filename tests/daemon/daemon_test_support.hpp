@@ -304,6 +304,7 @@ class ControllerThread {
   ControllerThread(const ControllerThread&) = delete;
   ControllerThread& operator=(const ControllerThread&) = delete;
 
+  const sim::SimulatedController& controller() const { return *controller_; }
   const sim::ControllerStats& stop() {
     if (thread_.joinable()) {
       controller_->stop();

@@ -401,6 +401,9 @@ void SimulatedController::handle_command(const orca::JointCommand& c, std::int64
       }
     }
   }
+  double speed = 0.0;
+  for (const double v : c.qd_ref) speed = std::max(speed, std::abs(v));
+  commanded_speed_.store(speed, std::memory_order_relaxed);
   have_command_ = true;
   last_command_seq_ = c.seq;
   last_command_q_ = c.q_ref;

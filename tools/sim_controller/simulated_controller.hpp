@@ -110,6 +110,10 @@ class SimulatedController {
   ControllerStats run();
   // From any thread.
   void stop() noexcept { stop_requested_.store(true, std::memory_order_relaxed); }
+  // From any thread: the largest joint speed (rad/s) of the last valid command.
+  [[nodiscard]] double commanded_speed() const noexcept {
+    return commanded_speed_.load(std::memory_order_relaxed);
+  }
 
   // Totals so far; safe only from the thread that runs run(), or after it returned.
   [[nodiscard]] const ControllerStats& stats() const noexcept { return stats_; }
@@ -143,6 +147,7 @@ class SimulatedController {
   std::mt19937_64 faults_rng_;
   std::mt19937_64 session_rng_;
   std::atomic<bool> stop_requested_{false};
+  std::atomic<double> commanded_speed_{0.0};
 
   labcomm::Encoder encoder_;
   labcomm::OutgoingSample<orca::RobotState> tx_state_;
