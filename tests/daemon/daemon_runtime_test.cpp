@@ -874,11 +874,15 @@ TEST_F(DaemonRuntimeTest, ReplaySourceFeedsTheRecordedCountsInOrder) {
   // Every scan the replayed run used is a recorded one, in the recorded order (the control thread may
   // skip a scan, never reorder or invent one).
   std::size_t at = 0;
+  std::size_t first = 0;
   for (std::size_t i = 0; i < replayed.size(); ++i) {
     while (at < source_scans.size() && source_scans[at] != replayed[i]) ++at;
     ASSERT_LT(at, source_scans.size()) << "replayed scan " << i << " is not in the recorded order";
+    if (i == 0) first = at;
   }
-  EXPECT_EQ(replayed.front(), source_scans.front()) << "the replay starts at the first recorded scan";
+  // The replay starts at the beginning of the recording, not somewhere in it. The control thread may skip
+  // the first scans too (a slow start, e.g. under ThreadSanitizer, missed the first one): within 0.1 s.
+  EXPECT_LE(first, 25u) << "the replay starts at recorded scan " << first << ", not at the first ones";
 }
 
 TEST_F(DaemonRuntimeTest, AReplayFileThatIsNotALogIsAConfigurationError) {
