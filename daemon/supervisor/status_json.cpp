@@ -13,13 +13,7 @@ using nlohmann::json;
 
 json real(double value) { return std::isfinite(value) ? json(value) : json(nullptr); }
 
-// The range the cell model expects along a beam: metres, "none" when nothing is within range (+inf), null
-// without a model (detection.mode: paper).
-constexpr const char* kNothingExpected = "none";
-json expected_range(double value) {
-  if (value == std::numeric_limits<double>::infinity()) return json(kNothingExpected);
-  return real(value);
-}
+constexpr const char* kNothingExpected = "none";  // expected_m: nothing within range
 
 json stats_to_json(const DurationStats& d) {
   return {{"min_s", real(d.min_s)},
@@ -109,6 +103,11 @@ DurationStats stats_from(const Reader& r) {
 
 }  // namespace
 
+json expected_range_to_json(double expected_m) {
+  if (expected_m == std::numeric_limits<double>::infinity()) return json(kNothingExpected);
+  return real(expected_m);
+}
+
 json status_to_json(const DaemonStatus& s) {
   json spots = json::array();
   for (const SpotHealth& spot : s.spots) {
@@ -121,7 +120,7 @@ json status_to_json(const DaemonStatus& s) {
                      {"distance_m", real(spot.distance_m)},
                      {"age_s", real(spot.age_s)},
                      {"fate", spot.fate},
-                     {"expected_m", expected_range(spot.expected_m)}});
+                     {"expected_m", expected_range_to_json(spot.expected_m)}});
   }
   json threads = json::array();
   for (const ThreadTiming& t : s.threads) {

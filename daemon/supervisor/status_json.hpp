@@ -18,6 +18,9 @@ class StatusFormatError : public std::runtime_error {
 };
 
 nlohmann::json status_to_json(const DaemonStatus& status);
+// A spot's expected range as the status writes it: metres, "none" when the model expects nothing within
+// range (+inf), null without a model (NaN; detection.mode: paper).
+nlohmann::json expected_range_to_json(double expected_m);
 DaemonStatus status_from_json(const nlohmann::json& json);  // throws StatusFormatError
 
 }  // namespace cellguard::supervisor

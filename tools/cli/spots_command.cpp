@@ -10,6 +10,7 @@
 
 #include "daemon/supervisor/control_protocol.hpp"
 #include "daemon/supervisor/daemon_status.hpp"
+#include "daemon/supervisor/status_json.hpp"
 #include "tools/cli/control_socket_options.hpp"
 #include "tools/cli/daemon_status_request.hpp"
 #include "tools/cli/each_second.hpp"
@@ -37,11 +38,6 @@ std::string fixed3(double value) {
   return text;
 }
 
-nlohmann::json expected_json(double expected_m) {
-  if (expected_m == std::numeric_limits<double>::infinity()) return "none";
-  return number_or_null(expected_m);
-}
-
 // The expected range in the table: three decimals, "none" when nothing is within range, "-" without a model.
 std::string expected_text(double expected_m) {
   return expected_m == std::numeric_limits<double>::infinity() ? "none" : fixed3(expected_m);
@@ -60,7 +56,7 @@ nlohmann::json spots_json(const supervisor::DaemonStatus& status) {
          {"volts", number_or_null(s.volts)},
          {"distance", s.status == "fault" ? nlohmann::json(nullptr) : number_or_null(s.distance_m)},
          {"fate", s.fate},
-         {"expected", expected_json(s.expected_m)}});
+         {"expected", supervisor::expected_range_to_json(s.expected_m)}});
   }
   return {{"spots", spots}};
 }
