@@ -182,9 +182,4 @@ void ControlLoop::emit_event(double t, cyclelog::EventKind kind, std::int64_t va
   });
 }
 
-void ControlLoop::run(const std::atomic<bool>& stop) noexcept {
-  while (!stop.load(std::memory_order_relaxed)) cycle();
-  io_.stats.publish(clock_.now_ns());
-}
-
 }  // namespace cellguard::runtime

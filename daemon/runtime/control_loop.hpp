@@ -42,7 +42,6 @@ class ControlLoop {
 
   // Waits for the next state or the own deadline, then runs one cycle.
   void cycle() noexcept;
-  void run(const std::atomic<bool>& stop) noexcept;
 
   std::uint64_t cycles() const noexcept { return cycles_; }
   std::uint64_t stale_cycles() const noexcept { return stale_cycles_; }

@@ -453,7 +453,7 @@ void Daemon::Impl::start_threads(std::vector<rt::RealtimeThread>& threads, std::
                             if (stalled(sensor_stalled)) continue;
                             if (sensor_loop->cycle() == SensorLoop::Outcome::kSourceEnded) break;
                           }
-                          // The final figures (as SensorLoop::run publishes them).
+                          // The final figures, for the status after the stop.
                           sensor_recorder.publish(rt::system_monotonic_clock().now_ns());
                         }) &&
                   start("cg-control", t.control,
@@ -461,7 +461,7 @@ void Daemon::Impl::start_threads(std::vector<rt::RealtimeThread>& threads, std::
                           while (!stop_control.load(std::memory_order_relaxed)) {
                             if (!stalled(control_stalled)) control_loop->cycle();
                           }
-                          // The final figures (as ControlLoop::run publishes them).
+                          // The final figures, for the status after the stop.
                           control_recorder.publish(rt::system_monotonic_clock().now_ns());
                         }) &&
                   start("cg-link", t.link, [this] { link_loop->run(stop_link); });

@@ -75,11 +75,4 @@ void SensorLoop::process_scan() noexcept {
                       done_ns - woke_ns, skipped, 0);
 }
 
-void SensorLoop::run(const std::atomic<bool>& stop) noexcept {
-  while (!stop.load(std::memory_order_relaxed)) {
-    if (cycle() == Outcome::kSourceEnded) break;
-  }
-  stats_.publish(rt::system_monotonic_clock().now_ns());
-}
-
 }  // namespace cellguard::runtime

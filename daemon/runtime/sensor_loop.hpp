@@ -41,9 +41,6 @@ class SensorLoop {
   // the CPU busy. kSourceEnded: the source was stopped or has no more data.
   Outcome cycle() noexcept;
 
-  // Until `stop` is set or the source ends.
-  void run(const std::atomic<bool>& stop) noexcept;
-
   std::uint64_t invalid_scans() const noexcept { return invalid_scans_; }
 
  private:
