@@ -82,21 +82,41 @@ TEST(PlacementSolvers, IlpMatchesBruteForceAndLiesBetweenGreedyAndItsBound) {
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {
     const DetectionMatrix matrix = random_matrix(12, 150, seed);
     for (const int spots : {2, 3, 4}) {
-      const Selection greedy = greedy_coverage(matrix, spots);
-      const Selection ilp = ilp_coverage(matrix, spots, greedy, 30.0);
-      const int optimum = brute_force_coverage(matrix, spots);
-      SCOPED_TRACE("seed " + std::to_string(seed) + ", spots " + std::to_string(spots));
-      EXPECT_EQ(static_cast<int>(greedy.nodes.size()), spots);
-      EXPECT_EQ(static_cast<int>(ilp.nodes.size()), spots);
-      EXPECT_EQ(ilp.objective, optimum);
-      EXPECT_TRUE(ilp.proven_optimal);
-      EXPECT_DOUBLE_EQ(ilp.gap, 0.0);
-      EXPECT_GE(ilp.objective, greedy.objective);
-      EXPECT_LE(ilp.objective, greedy.bound);
-      EXPECT_LE(greedy.objective, greedy.bound);
-      // The classic guarantee of greedy on a coverage function.
-      EXPECT_GE(greedy.objective, (1.0 - 1.0 / std::exp(1.0)) * optimum);
+      for (const int threads : {1, 2}) {
+        const Selection greedy = greedy_coverage(matrix, spots);
+        const Selection ilp = ilp_coverage(matrix, spots, greedy, {30.0, threads});
+        const int optimum = brute_force_coverage(matrix, spots);
+        SCOPED_TRACE("seed " + std::to_string(seed) + ", spots " + std::to_string(spots) + ", threads " +
+                     std::to_string(threads));
+        EXPECT_EQ(static_cast<int>(greedy.nodes.size()), spots);
+        EXPECT_EQ(static_cast<int>(ilp.nodes.size()), spots);
+        EXPECT_EQ(ilp.objective, optimum);
+        EXPECT_TRUE(ilp.proven_optimal);
+        EXPECT_DOUBLE_EQ(ilp.gap, 0.0);
+        EXPECT_GE(ilp.objective, greedy.objective);
+        EXPECT_LE(ilp.objective, greedy.bound);
+        EXPECT_LE(greedy.objective, greedy.bound);
+        // The classic guarantee of greedy on a coverage function.
+        EXPECT_GE(greedy.objective, (1.0 - 1.0 / std::exp(1.0)) * optimum);
+      }
     }
+  }
+}
+
+TEST(PlacementSolvers, ParallelIlpGivesTheSameSelectionEveryRun) {
+  // Large enough that CBC branches (greedy is not optimal here), small enough to prove in a fraction of a
+  // second. Deterministic mode: the threads' timing must not change the nodes chosen.
+  const DetectionMatrix matrix = random_matrix(30, 400, 11);
+  const Selection greedy = greedy_coverage(matrix, 5);
+  const Selection serial = ilp_coverage(matrix, 5, greedy, {30.0, 1});
+  const Selection first = ilp_coverage(matrix, 5, greedy, {30.0, 2});
+  ASSERT_TRUE(serial.proven_optimal);
+  ASSERT_TRUE(first.proven_optimal);
+  // The instance needs the search: greedy misses the optimum.
+  EXPECT_GT(serial.objective, greedy.objective);
+  EXPECT_EQ(first.objective, serial.objective);
+  for (int run = 0; run < 3; ++run) {
+    EXPECT_EQ(ilp_coverage(matrix, 5, greedy, {30.0, 2}).nodes, first.nodes) << "run " << run;
   }
 }
 
@@ -148,7 +168,7 @@ TEST(PlacementSolvers, MinSpotsMatchesBruteForce) {
     for (int size = 1; size <= 10 && fewest < 0; ++size) {
       if (brute_force_coverage(matrix, size) >= needed) fewest = size;
     }
-    const Selection selection = ilp_min_spots(matrix, p_thr, 10, 30.0);
+    const Selection selection = ilp_min_spots(matrix, p_thr, 10, {30.0, 1});
     EXPECT_EQ(static_cast<int>(selection.nodes.size()), fewest) << "seed " << seed;
     EXPECT_GE(covered_samples(matrix, selection.nodes), needed);
     EXPECT_TRUE(selection.proven_optimal);
@@ -157,7 +177,7 @@ TEST(PlacementSolvers, MinSpotsMatchesBruteForce) {
 
 TEST(PlacementSolvers, MinSpotsReportsAnUnreachableThreshold) {
   const DetectionMatrix matrix = random_matrix(6, 100, 3);
-  EXPECT_TRUE(ilp_min_spots(matrix, 0.99, 1, 10.0).nodes.empty());
+  EXPECT_TRUE(ilp_min_spots(matrix, 0.99, 1, {10.0, 1}).nodes.empty());
 }
 
 TEST(PlacementStatistics, ClopperPearsonMatchesClosedForms) {

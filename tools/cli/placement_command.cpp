@@ -272,14 +272,16 @@ void run_optimise(const OptimiseOptions& options) {
     const Selection greedy = placement::greedy_coverage(matrix, options.spots);
     std::cerr << "placement: greedy detects " << greedy.objective << " samples, bound " << greedy.bound
               << "; integer program (CBC, at most " << options.time_limit_s << " s)\n";
-    selection = placement::ilp_coverage(matrix, options.spots, greedy, options.time_limit_s);
+    selection = placement::ilp_coverage(matrix, options.spots, greedy,
+                                        {options.time_limit_s, options.common.threads});
     extra["greedy"] = {{"objective", greedy.objective},
                        {"bound", greedy.bound},
                        {"gap", greedy.gap},
                        {"detection_optimisation", greedy.objective / matrix.samples()},
                        {"time_s", greedy.time_s}};
   } else {
-    selection = placement::ilp_min_spots(matrix, options.p_thr, options.spots, options.time_limit_s);
+    selection = placement::ilp_min_spots(matrix, options.p_thr, options.spots,
+                                         {options.time_limit_s, options.common.threads});
     if (selection.nodes.empty()) {
       refuse("no " + std::to_string(options.spots) + " spots or fewer reach --p-thr " +
                  fixed(options.p_thr, 3) + " on the optimisation set (all nodes: " +
@@ -433,7 +435,9 @@ void add_common_options(CLI::App* command, CommonOptions& options) {
   command->add_option("--validation", options.validation, "samples of the validation set")
       ->capture_default_str();
   command->add_option("--seed", options.seed, "seed of both sample sets")->capture_default_str();
-  command->add_option("--threads", options.threads, "threads for the detection matrix (0: every core)")
+  command
+      ->add_option("--threads", options.threads,
+                   "threads for the detection matrices and the solver (0: every core)")
       ->capture_default_str();
 }
 

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <map>
 #include <memory>
+#include <string>
+#include <thread>
 
 #include "tools/placement/selection.hpp"
 
@@ -77,7 +79,7 @@ using CbcModel = std::unique_ptr<Cbc_Model, CbcDeleter>;
 
 // Columns: y (one per kept node, binary), then z (one per group, [0, 1], objective -weight when
 // `coverage_objective`, else 0; y then costs 1). Rows: z_g - sum_{i in g} y_i <= 0 per group.
-CbcModel build_model(const ReducedCoverage& reduced, bool coverage_objective) {
+CbcModel build_model(const ReducedCoverage& reduced, bool coverage_objective, SolverLimits limits) {
   const int y_count = static_cast<int>(reduced.kept.size());
   const int z_count = static_cast<int>(reduced.group_nodes.size());
   std::vector<std::vector<int>> y_rows(static_cast<std::size_t>(y_count));
@@ -125,6 +127,13 @@ CbcModel build_model(const ReducedCoverage& reduced, bool coverage_objective) {
   // The time limit is the wall clock's, as the target is: CBC's default counts CPU time, which on a busy
   // machine lets the solver run far longer than asked.
   Cbc_setParameter(model.get(), "timeMode", "elapsed");
+  Cbc_setMaximumSeconds(model.get(), limits.time_limit_s);
+  // CBC's deterministic parallel mode (100 + threads) explores the tree in synchronised rounds: the same
+  // selection for any load, and on the IRB 140's programs 1.3-1.8 times sooner on two cores than one.
+  const int threads = limits.threads > 0
+                          ? limits.threads
+                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (threads > 1) Cbc_setParameter(model.get(), "threads", std::to_string(100 + threads).c_str());
   return model;
 }
 
@@ -171,7 +180,7 @@ std::vector<int> chosen_nodes(Cbc_Model* model, const ReducedCoverage& reduced) 
 }  // namespace
 
 Selection ilp_coverage(const DetectionMatrix& matrix, int spots, const Selection& start,
-                       double time_limit_s) {
+                       SolverLimits limits) {
   const SolveTimer timer;
   const ReducedCoverage reduced = reduce(matrix);
   Selection selection;
@@ -180,7 +189,7 @@ Selection ilp_coverage(const DetectionMatrix& matrix, int spots, const Selection
     // Every useful node fits: take them all.
     selection.nodes = reduced.kept;
   } else {
-    CbcModel model = build_model(reduced, true);
+    CbcModel model = build_model(reduced, true, limits);
     add_spot_limit(model.get(), y_count, spots);
     set_start(model.get(), reduced, start.nodes);
     // Every selection detects a whole number of samples, so a bound less than one sample above the best
@@ -188,7 +197,6 @@ Selection ilp_coverage(const DetectionMatrix& matrix, int spots, const Selection
     // spares the proof most of its nodes).
     Cbc_setParameter(model.get(), "increment", "0.999");
     Cbc_setAllowableGap(model.get(), 0.999);
-    Cbc_setMaximumSeconds(model.get(), time_limit_s);
     Cbc_solve(model.get());
     selection.nodes = chosen_nodes(model.get(), reduced);
     selection.bound = std::floor(-Cbc_getBestPossibleObjValue(model.get()) + 1e-6);
@@ -211,13 +219,13 @@ Selection ilp_coverage(const DetectionMatrix& matrix, int spots, const Selection
   return selection;
 }
 
-Selection ilp_min_spots(const DetectionMatrix& matrix, double p_thr, int max_spots, double time_limit_s) {
+Selection ilp_min_spots(const DetectionMatrix& matrix, double p_thr, int max_spots, SolverLimits limits) {
   const SolveTimer timer;
   const ReducedCoverage reduced = reduce(matrix);
   const double needed = std::ceil(p_thr * matrix.samples() - 1e-9);
   Selection selection;
   const int y_count = static_cast<int>(reduced.kept.size());
-  CbcModel model = build_model(reduced, false);
+  CbcModel model = build_model(reduced, false, limits);
   add_spot_limit(model.get(), y_count, max_spots);
   std::vector<int> columns;
   for (std::size_t g = 0; g < reduced.group_weight.size(); ++g)
@@ -232,7 +240,6 @@ Selection ilp_min_spots(const DetectionMatrix& matrix, double p_thr, int max_spo
     prefix.push_back(n);
   }
   if (covered_samples(matrix, prefix) >= needed) set_start(model.get(), reduced, prefix);
-  Cbc_setMaximumSeconds(model.get(), time_limit_s);
   Cbc_solve(model.get());
   if (Cbc_isProvenInfeasible(model.get()) == 0) {
     selection.nodes = chosen_nodes(model.get(), reduced);

@@ -54,12 +54,19 @@ std::vector<int> greedy_order(const DetectionMatrix& matrix);
 // The paper's order: nodes by descending sum_s Q_i.
 std::vector<int> paper_order(const DetectionMatrix& matrix);
 
+// What the integer programs may spend: wall-clock seconds, and threads for CBC's branch and bound (0: one
+// per core). CBC runs them in its deterministic mode, so the selection does not depend on timing.
+struct SolverLimits {
+  double time_limit_s = 60.0;
+  int threads = 1;
+};
+
 // Maximum coverage exactly, as an integer program solved by CBC, started from `start` (e.g. greedy's
-// selection). Stops at time_limit_s with the best selection found and CBC's bound.
-Selection ilp_coverage(const DetectionMatrix& matrix, int spots, const Selection& start, double time_limit_s);
+// selection). Stops at the time limit with the best selection found and CBC's bound.
+Selection ilp_coverage(const DetectionMatrix& matrix, int spots, const Selection& start, SolverLimits limits);
 
 // Eq. (13): the fewest nodes (at most max_spots) that detect at least ceil(p_thr * samples) samples.
 // Returns no nodes when that is infeasible.
-Selection ilp_min_spots(const DetectionMatrix& matrix, double p_thr, int max_spots, double time_limit_s);
+Selection ilp_min_spots(const DetectionMatrix& matrix, double p_thr, int max_spots, SolverLimits limits);
 
 }  // namespace cellguard::placement
