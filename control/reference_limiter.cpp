@@ -75,7 +75,9 @@ LimitedReference limit_reference(const ReferenceLimits& limits, double period_s,
     const double magnitude = std::abs(change[j]);
     if (magnitude > step) accel_scale = std::min(accel_scale, step / magnitude);
   }
-  JointVector qd = qd_prev + accel_scale * change;
+  // An admissible change is taken as asked: qd_prev + (target - qd_prev) can round 1 ulp off target, which
+  // would report a reference as limited that was not.
+  JointVector qd = accel_scale < 1.0 ? JointVector(qd_prev + accel_scale * change) : target;
 
   // Final guard per joint: within the acceleration step where the box allows it, always within the box.
   for (int j = 0; j < kNumJoints; ++j) {

@@ -49,6 +49,19 @@ TEST(ReferenceLimiter, PassesAnAdmissibleStepUnchanged) {
   EXPECT_EQ(out.q, q + desired * kPeriod);
 }
 
+TEST(ReferenceLimiter, AnAdmissibleChangeOfSignIsNotRoundedIntoALimit) {
+  // 0.01055... + (-0.00979... - 0.01055...) is not -0.00979... in binary64: the step is admissible and
+  // must come out exactly as asked and not be reported as limited.
+  const ReferenceLimits limits = irb140_limits();
+  const JointVector q = JointVector::Zero();
+  const JointVector qd_prev = JointVector::Constant(0.01055098475906456);
+  const JointVector desired = JointVector::Constant(-0.009797238970423132);
+  ASSERT_NE(qd_prev[0] + (desired[0] - qd_prev[0]), desired[0]) << "the case no longer rounds";
+  const LimitedReference out = limit_reference(limits, kPeriod, q, qd_prev, desired);
+  EXPECT_FALSE(out.limited);
+  EXPECT_EQ(out.qd, desired);
+}
+
 TEST(ReferenceLimiter, ScalesTheWholeStepKeepingItsDirection) {
   const ReferenceLimits limits = irb140_limits(0.5);
   JointVector desired;
