@@ -35,4 +35,7 @@ inline CommandResult run_program(const std::string& program, const std::string& 
                    " 2>&1");
 }
 
+// The command-line tool of the build tree: `cellguard <args>`, stdout and stderr together.
+inline CommandResult run_cellguard(const std::string& args) { return run_program("cellguard", args); }
+
 }  // namespace cellguard::testing

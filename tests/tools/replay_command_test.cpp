@@ -22,10 +22,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using cellguard::testing::CommandResult;
-
-CommandResult cellguard(const std::string& args) {
-  return cellguard::testing::run_program("cellguard", args);
-}
+using cellguard::testing::run_cellguard;
 
 using cellguard::testing::read_file;
 
@@ -55,7 +52,7 @@ class ReplayCommand : public ::testing::Test {
     dir_ = new fs::path(fs::temp_directory_path() / ("cellguard-replay-" + std::to_string(::getpid())));
     fs::create_directories(*dir_);
     // Pick-and-place with the workers: every level, suspensions and recoveries within 12 s.
-    const CommandResult run = cellguard(
+    const CommandResult run = run_cellguard(
         "simulate --quiet --seed 7 --scenario " + std::string(CELLGUARD_SOURCE_DIR) +
         "/config/scenarios/pick-and-place.yaml --duration 12 --out " + (*dir_ / "run.cglog").string());
     ASSERT_EQ(run.exit_code, 0) << run.out;
@@ -73,14 +70,14 @@ class ReplayCommand : public ::testing::Test {
 fs::path* ReplayCommand::dir_ = nullptr;
 
 TEST_F(ReplayCommand, ASimulationReplaysBitForBit) {
-  const CommandResult r = cellguard("replay --quiet " + log().string());
+  const CommandResult r = run_cellguard("replay --quiet " + log().string());
   EXPECT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("3000 records, 3000 checked, 0 divergent"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("every checked cycle matched bit for bit"), std::string::npos) << r.out;
 
   // --out writes the replayed outputs: the same records, so the same bytes.
   const CommandResult out =
-      cellguard("replay --quiet " + log().string() + " --out " + file("again.cglog").string());
+      run_cellguard("replay --quiet " + log().string() + " --out " + file("again.cglog").string());
   ASSERT_EQ(out.exit_code, 0) << out.out;
   EXPECT_TRUE(read_file(log()) == read_file(file("again.cglog")));
 }
@@ -90,7 +87,7 @@ TEST_F(ReplayCommand, AChangedOutputIsTheFirstDivergence) {
     r.m = std::nextafter(r.m, 0.0);  // one bit
     return true;
   });
-  const CommandResult r = cellguard("replay --quiet --json " + file("m.cglog").string());
+  const CommandResult r = run_cellguard("replay --quiet --json " + file("m.cglog").string());
   EXPECT_EQ(r.exit_code, 1) << r.out;
   const auto summary = nlohmann::json::parse(r.out.substr(r.out.find('{')));
   EXPECT_EQ(summary["divergent_cycles"], 1);
@@ -110,7 +107,7 @@ TEST_F(ReplayCommand, AChangedInputDivergesFromItsCycleOn) {
     return true;
   });
   ASSERT_EQ(changed, 2000);
-  const CommandResult r = cellguard("replay --quiet --json " + file("input.cglog").string());
+  const CommandResult r = run_cellguard("replay --quiet --json " + file("input.cglog").string());
   EXPECT_EQ(r.exit_code, 1) << r.out;
   const auto summary = nlohmann::json::parse(r.out.substr(r.out.find('{')));
   EXPECT_EQ(summary["first_divergence"]["cycle"], 2000);
@@ -119,7 +116,7 @@ TEST_F(ReplayCommand, AChangedInputDivergesFromItsCycleOn) {
 
 TEST_F(ReplayCommand, ADroppedRecordStopsTheCheckAndSaysSo) {
   copy_log(log(), file("gap.cglog"), 1000, [](cyclelog::CycleRecord&) { return false; });
-  const CommandResult r = cellguard("replay --quiet " + file("gap.cglog").string());
+  const CommandResult r = run_cellguard("replay --quiet " + file("gap.cglog").string());
   EXPECT_EQ(r.exit_code, 0) << r.out;  // what it could check matched
   EXPECT_NE(r.out.find("2999 records, 1000 checked, 0 divergent"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("not checked: records 1000 to 1000 are missing"), std::string::npos) << r.out;
@@ -129,7 +126,7 @@ TEST_F(ReplayCommand, ATruncatedLogReplaysUpToItsLastWholeRecord) {
   const std::string bytes = read_file(log());
   std::ofstream(file("cut.cglog"), std::ios::binary)
       .write(bytes.data(), static_cast<std::streamsize>(bytes.size() / 2));
-  const CommandResult r = cellguard("replay --quiet " + file("cut.cglog").string());
+  const CommandResult r = run_cellguard("replay --quiet " + file("cut.cglog").string());
   EXPECT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("not checked: the log ends inside a sample (truncated"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("0 divergent"), std::string::npos) << r.out;
@@ -145,8 +142,8 @@ TEST_F(ReplayCommand, AWhatIfSummarisesWhatChanged) {
   text.replace(text.find(key), key.size(), "  level_hysteresis: 0.4");
   const fs::path what_if = fs::path(config_dir) / ("replay-what-if-" + std::to_string(::getpid()) + ".yaml");
   std::ofstream(what_if) << text;
-  const CommandResult r = cellguard("replay --quiet " + log().string() + " --config " + what_if.string() +
-                                    " --report " + file("report.csv").string());
+  const CommandResult r = run_cellguard("replay --quiet " + log().string() + " --config " + what_if.string() +
+                                        " --report " + file("report.csv").string());
   fs::remove(what_if);
   EXPECT_EQ(r.exit_code, 1) << r.out;
   EXPECT_NE(r.out.find("(what-if: not the recorded configuration)"), std::string::npos) << r.out;
@@ -159,16 +156,16 @@ TEST_F(ReplayCommand, AWhatIfSummarisesWhatChanged) {
 
   // The recorded configuration given as --config is not a what-if.
   const CommandResult same =
-      cellguard("replay --quiet " + log().string() + " --config " + config_dir + "/cellguard.yaml");
+      run_cellguard("replay --quiet " + log().string() + " --config " + config_dir + "/cellguard.yaml");
   EXPECT_EQ(same.exit_code, 0) << same.out;
 }
 
 TEST_F(ReplayCommand, AFileThatIsNotALogIsExitTwo) {
   std::ofstream(file("junk.cglog")) << "not a log\n";
-  const CommandResult r = cellguard("replay " + file("junk.cglog").string());
+  const CommandResult r = run_cellguard("replay " + file("junk.cglog").string());
   EXPECT_EQ(r.exit_code, 2) << r.out;
   EXPECT_NE(r.out.find("not a cellguard log"), std::string::npos) << r.out;
-  EXPECT_EQ(cellguard("replay " + file("missing.cglog").string()).exit_code, 2);
+  EXPECT_EQ(run_cellguard("replay " + file("missing.cglog").string()).exit_code, 2);
 }
 
 }  // namespace

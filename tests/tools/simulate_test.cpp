@@ -19,10 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using cellguard::testing::CommandResult;
-
-CommandResult cellguard(const std::string& args) {
-  return cellguard::testing::run_program("cellguard", args);
-}
+using cellguard::testing::run_cellguard;
 
 using cellguard::testing::read_file;
 
@@ -38,8 +35,8 @@ class SimulateCommand : public ::testing::Test {
     return std::string(CELLGUARD_SOURCE_DIR) + "/config/scenarios/" + name + ".yaml";
   }
   CommandResult simulate(const std::string& out, const std::string& extra = "") const {
-    return cellguard("simulate --quiet --scenario " + scenario("pick-and-place") + " --duration 12 --out " +
-                     (dir_ / out).string() + " " + extra);
+    return run_cellguard("simulate --quiet --scenario " + scenario("pick-and-place") +
+                         " --duration 12 --out " + (dir_ / out).string() + " " + extra);
   }
 
   fs::path dir_;
@@ -76,7 +73,7 @@ TEST_F(SimulateCommand, PrintsTheSummaryAndTheSpeed) {
 TEST_F(SimulateCommand, TheLogExportsOneRowPerCycle) {
   ASSERT_EQ(simulate("run.log").exit_code, 0);
   const std::string csv = (dir_ / "run.csv").string();
-  const CommandResult r = cellguard("export " + (dir_ / "run.log").string() + " --csv " + csv);
+  const CommandResult r = run_cellguard("export " + (dir_ / "run.log").string() + " --csv " + csv);
   ASSERT_EQ(r.exit_code, 0) << r.out;
   std::ifstream in(csv);
   std::string header;
@@ -90,16 +87,16 @@ TEST_F(SimulateCommand, TheLogExportsOneRowPerCycle) {
 }
 
 TEST_F(SimulateCommand, MissingScenarioIsOneLineAndExitTwo) {
-  const CommandResult r = cellguard("simulate --scenario " + (dir_ / "nope.yaml").string() + " --out " +
-                                    (dir_ / "x.log").string());
+  const CommandResult r = run_cellguard("simulate --scenario " + (dir_ / "nope.yaml").string() + " --out " +
+                                        (dir_ / "x.log").string());
   EXPECT_EQ(r.exit_code, 2) << r.out;
   EXPECT_NE(r.out.find("nope.yaml"), std::string::npos) << r.out;
   EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
 }
 
 TEST_F(SimulateCommand, UnwritableLogExitsOne) {
-  const CommandResult r = cellguard("simulate --quiet --scenario " + scenario("fixed-pose") +
-                                    " --duration 1 --out /nonexistent-folder/x.log");
+  const CommandResult r = run_cellguard("simulate --quiet --scenario " + scenario("fixed-pose") +
+                                        " --duration 1 --out /nonexistent-folder/x.log");
   EXPECT_EQ(r.exit_code, 1) << r.out;
   EXPECT_NE(r.out.find("/nonexistent-folder/x.log"), std::string::npos) << r.out;
 }
