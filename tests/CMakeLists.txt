@@ -135,3 +135,7 @@ endforeach()
 if(CELLGUARD_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
+
+# The independent stall witness tools/run-tests runs beside the timing tests (see the program's header).
+add_executable(stall_witness support/stall_witness.cpp)
+target_link_libraries(stall_witness PRIVATE cellguard_flags)
