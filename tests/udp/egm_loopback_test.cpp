@@ -87,10 +87,13 @@ TEST(EgmLoopback, SessionStartsBumplesslyAndRunsAt250Hz) {
   EgmLoopbackDaemon daemon;
   sim::EgmController controller(controller_config(daemon, 1.5));
   const EgmPairRun run = run_pair(daemon, controller, loopback_egm_config(), 1.5);
-  SKIP_IF_HOST_STALLED(run);
   const sim::EgmControllerStats& s = run.controller;
   const egm::EgmCounters& c = daemon.counters();
   const EgmDaemonRecord& r = daemon.record();
+  EXPECT_EQ(s.speed_violations, 0u);
+  // The checks above hold whatever the host does; those below depend on the link's timing, which a host
+  // stall long enough to time the link out changes by itself.
+  SKIP_IF_HOST_STALLED(run);
 
   EXPECT_EQ(s.sessions, 1u);
   EXPECT_EQ(c.sessions, 1u);
@@ -111,7 +114,6 @@ TEST(EgmLoopback, SessionStartsBumplesslyAndRunsAt250Hz) {
   if (host_was_steady(run)) {
     EXPECT_LE(s.rtt_max_us, 4000);
   }
-  EXPECT_EQ(s.speed_violations, 0u);
 
   // The first reply is the measured position: exactly in the daemon's units, to rounding on the wire.
   ASSERT_EQ(r.commanding_starts.size(), 1u);
@@ -132,8 +134,11 @@ TEST(EgmLoopback, LossBurstShorterThanTheLimitIsHeldAndCounted) {
   cc.faults.burst_length = 3;  // 12 ms < 20 ms limit
   sim::EgmController controller(cc);
   const EgmPairRun run = run_pair(daemon, controller, loopback_egm_config(), 1.2);
-  SKIP_IF_HOST_STALLED(run);
   const egm::EgmCounters& c = daemon.counters();
+  EXPECT_EQ(run.controller.speed_violations, 0u);
+  // The checks above hold whatever the host does; those below depend on the link's timing, which a host
+  // stall long enough to time the link out changes by itself.
+  SKIP_IF_HOST_STALLED(run);
 
   EXPECT_EQ(run.controller.robots_lost, 3u);
   EXPECT_EQ(c.accepted, run.controller.robots_sent);
@@ -142,7 +147,6 @@ TEST(EgmLoopback, LossBurstShorterThanTheLimitIsHeldAndCounted) {
   EXPECT_EQ(c.timeouts, 0u);
   EXPECT_EQ(c.sessions, 1u);
   EXPECT_EQ(daemon.record().state_at_last_reply, LinkState::commanding);
-  EXPECT_EQ(run.controller.speed_violations, 0u);
 }
 
 TEST(EgmLoopback, MotorsOffHoldsAtTheMeasuredPosition) {
@@ -151,9 +155,12 @@ TEST(EgmLoopback, MotorsOffHoldsAtTheMeasuredPosition) {
   cc.faults.motors_off_at_s = 0.8;
   sim::EgmController controller(cc);
   const EgmPairRun run = run_pair(daemon, controller, loopback_egm_config(), 1.3);
-  SKIP_IF_HOST_STALLED(run);
   const egm::EgmCounters& c = daemon.counters();
   const EgmDaemonRecord& r = daemon.record();
+  EXPECT_EQ(run.controller.speed_violations, 0u);
+  // The checks above hold whatever the host does; those below depend on the link's timing, which a host
+  // stall long enough to time the link out changes by itself.
+  SKIP_IF_HOST_STALLED(run);
 
   EXPECT_FALSE(run.controller.motors_on);
   EXPECT_GT(r.replies_while_motors_off, 50u);  // ~0.5 s of replies
@@ -166,7 +173,6 @@ TEST(EgmLoopback, MotorsOffHoldsAtTheMeasuredPosition) {
   EXPECT_EQ(r.state_at_last_reply, LinkState::monitoring);
   EXPECT_EQ(c.timeouts, 0u);
   EXPECT_EQ(controller.servo().qd(), orca::JointVector{});
-  EXPECT_EQ(run.controller.speed_violations, 0u);
 }
 
 TEST(EgmLoopback, SilenceTimesOutWithinTheLimitAndTheFaultStaysLatched) {
@@ -177,9 +183,12 @@ TEST(EgmLoopback, SilenceTimesOutWithinTheLimitAndTheFaultStaysLatched) {
   sim::EgmController controller(cc);
   const egm::EgmConfig config = loopback_egm_config();
   const EgmPairRun run = run_pair(daemon, controller, config, 1.5);
-  SKIP_IF_HOST_STALLED(run);
   const egm::EgmCounters& c = daemon.counters();
   const EgmDaemonRecord& r = daemon.record();
+  EXPECT_EQ(run.controller.speed_violations, 0u);
+  // The checks above hold whatever the host does; those below depend on the link's timing, which a host
+  // stall long enough to time the link out changes by itself.
+  SKIP_IF_HOST_STALLED(run);
 
   EXPECT_NEAR(static_cast<double>(run.controller.robots_lost), 0.3 / kPeriodS, 3.0);
   ASSERT_NE(r.first_stop_us, 0);
@@ -201,7 +210,6 @@ TEST(EgmLoopback, SilenceTimesOutWithinTheLimitAndTheFaultStaysLatched) {
   EXPECT_EQ(r.commanding_starts.size(), 1u);
   EXPECT_EQ(r.state_at_last_reply, LinkState::fault);
   EXPECT_EQ(r.hold_replies_measured, r.hold_replies);
-  EXPECT_EQ(run.controller.speed_violations, 0u);
 }
 
 TEST(EgmLoopback, RestartWithSeqnoZeroStartsANewBumplessSession) {
@@ -210,10 +218,13 @@ TEST(EgmLoopback, RestartWithSeqnoZeroStartsANewBumplessSession) {
   cc.faults.restart_at_s = 0.8;
   sim::EgmController controller(cc);
   const EgmPairRun run = run_pair(daemon, controller, loopback_egm_config(), 1.4);
-  SKIP_IF_HOST_STALLED(run);
   const sim::EgmControllerStats& s = run.controller;
   const egm::EgmCounters& c = daemon.counters();
   const EgmDaemonRecord& r = daemon.record();
+  EXPECT_EQ(s.speed_violations, 0u);
+  // The checks above hold whatever the host does; those below depend on the link's timing, which a host
+  // stall long enough to time the link out changes by itself.
+  SKIP_IF_HOST_STALLED(run);
 
   EXPECT_EQ(s.sessions, 2u);
   EXPECT_NEAR(static_cast<double>(s.seqno), 0.6 / kPeriodS, 5.0 + allowed_misses(run, s.cycles));
@@ -227,7 +238,6 @@ TEST(EgmLoopback, RestartWithSeqnoZeroStartsANewBumplessSession) {
   EXPECT_LT(s.first_reply_step_deg, 1e-9);
   EXPECT_EQ(r.state_at_last_reply, LinkState::commanding);
   EXPECT_FALSE(reached(r, LinkState::fault));
-  EXPECT_EQ(s.speed_violations, 0u);
 }
 
 TEST(EgmLoopback, DatagramsFromAnotherSourceAreIgnored) {
@@ -274,11 +284,14 @@ TEST(EgmLoopback, DelayAndJitterAreAnsweredAndShowInTheRoundTrip) {
   cc.faults.jitter_ms = 0.5;
   sim::EgmController controller(cc);
   const EgmPairRun run = run_pair(daemon, controller, loopback_egm_config(), 1.2);
-  SKIP_IF_HOST_STALLED(run);
   const sim::EgmControllerStats& s = run.controller;
   const egm::EgmCounters& c = daemon.counters();
-
   EXPECT_EQ(s.delayed, s.robots_sent);
+  EXPECT_EQ(s.speed_violations, 0u);
+  // The checks above hold whatever the host does; those below depend on the link's timing, which a host
+  // stall long enough to time the link out changes by itself.
+  SKIP_IF_HOST_STALLED(run);
+
   EXPECT_EQ(s.robots_lost, 0u);
   // The last one or two may still be in the delay line or on the way when the run ends.
   EXPECT_LE(c.accepted, s.robots_sent);
@@ -296,7 +309,6 @@ TEST(EgmLoopback, DelayAndJitterAreAnsweredAndShowInTheRoundTrip) {
   EXPECT_GE(s.rtt_mean_us, 1000.0);
   EXPECT_LE(s.missed, allowed_misses(run, s.cycles));
   EXPECT_FALSE(reached(daemon.record(), LinkState::fault));
-  EXPECT_EQ(s.speed_violations, 0u);
 }
 
 // A reordered EgmRobot goes out after the next one: the session has seen a newer seqno, so it drops the
@@ -307,12 +319,15 @@ TEST(EgmLoopback, ReorderedRobotsAreDroppedAsStaleAndCounted) {
   cc.faults.reorder = 0.05;
   sim::EgmController controller(cc);
   const EgmPairRun run = run_pair(daemon, controller, loopback_egm_config(), 1.5);
-  SKIP_IF_HOST_STALLED(run);
   const sim::EgmControllerStats& s = run.controller;
   const egm::EgmCounters& c = daemon.counters();
+  EXPECT_EQ(s.delayed, s.reordered);
+  EXPECT_EQ(s.speed_violations, 0u);
+  // The checks above hold whatever the host does; those below depend on the link's timing, which a host
+  // stall long enough to time the link out changes by itself.
+  SKIP_IF_HOST_STALLED(run);
 
   EXPECT_GT(s.reordered, 5u);
-  EXPECT_EQ(s.delayed, s.reordered);
   // Two reordered in a row: the first still arrives before any newer one, so it is not stale. A held-back
   // EgmRobot leaves 1.25 periods late: a tick more than 1 ms late lets it out before the next one.
   EXPECT_LE(c.stale, s.reordered);
@@ -324,7 +339,6 @@ TEST(EgmLoopback, ReorderedRobotsAreDroppedAsStaleAndCounted) {
   EXPECT_EQ(c.sessions, 1u);
   EXPECT_EQ(c.bad_faults, 0u);
   EXPECT_FALSE(reached(daemon.record(), LinkState::fault));
-  EXPECT_EQ(s.speed_violations, 0u);
 }
 
 // The controller and the daemon side exchange EgmRobot and EgmSensor without touching the heap: the

@@ -87,9 +87,12 @@ TEST(OrcaLoopback, SessionStartsAndRunsAt250HzWithoutMisses) {
   LoopbackDaemon daemon;
   sim::SimulatedController controller(controller_config(daemon, 2.0));
   const PairRun run = run_pair(daemon, controller, loopback_link_config(), 2.0);
-  SKIP_IF_HOST_STALLED(run);
   const sim::ControllerStats& s = run.controller;
   const orca::LinkCounters& c = daemon.counters();
+  EXPECT_EQ(s.speed_violations, 0u);
+  // The checks above hold whatever the host does; those below depend on the link's timing, which a host
+  // stall long enough to time the link out changes by itself.
+  SKIP_IF_HOST_STALLED(run);
 
   EXPECT_EQ(s.sessions, 1u);
   EXPECT_EQ(s.accepts, 1u);
@@ -107,7 +110,6 @@ TEST(OrcaLoopback, SessionStartsAndRunsAt250HzWithoutMisses) {
   if (host_was_steady(run)) {
     EXPECT_LE(s.rtt_max_us, 4000);  // answered before the next tick
   }
-  EXPECT_EQ(s.speed_violations, 0u);
 
   // Commanding began after the quality window filled, bumpless, and the robot followed the sinusoid.
   const DaemonRecord& r = daemon.record();
@@ -125,16 +127,18 @@ TEST(OrcaLoopback, LossBurstShorterThanTheLimitIsHeldAndCounted) {
   cc.faults.burst_length = 3;  // 12 ms < 20 ms limit
   sim::SimulatedController controller(cc);
   const PairRun run = run_pair(daemon, controller, loopback_link_config(), 1.5);
-  SKIP_IF_HOST_STALLED(run);
   const orca::LinkCounters& c = daemon.counters();
-
   EXPECT_EQ(run.controller.states_lost, 3u);
+  EXPECT_EQ(run.controller.speed_violations, 0u);
+  // The checks above hold whatever the host does; those below depend on the link's timing, which a host
+  // stall long enough to time the link out changes by itself.
+  SKIP_IF_HOST_STALLED(run);
+
   EXPECT_GE(run.controller.missed, 3u);
   EXPECT_GE(c.missed_periods, 2u);  // 3 states missing = 2..3 own-deadline ticks
   EXPECT_LE(c.missed_periods, 4u + allowed_misses(run, run.controller.cycles));
   EXPECT_EQ(c.timeouts, 0u);
   EXPECT_EQ(state_before_bye(daemon), LinkState::commanding);
-  EXPECT_EQ(run.controller.speed_violations, 0u);
 }
 
 TEST(OrcaLoopback, SilenceStopsWithinTheLimitAndANewSessionReArmsBumplessly) {
@@ -146,9 +150,12 @@ TEST(OrcaLoopback, SilenceStopsWithinTheLimitAndANewSessionReArmsBumplessly) {
   sim::SimulatedController controller(cc);
   const orca::LinkConfig link = loopback_link_config();
   const PairRun run = run_pair(daemon, controller, link, 2.4);
-  SKIP_IF_HOST_STALLED(run);
   const DaemonRecord& r = daemon.record();
   const orca::LinkCounters& c = daemon.counters();
+  EXPECT_EQ(run.controller.speed_violations, 0u);
+  // The checks above hold whatever the host does; those below depend on the link's timing, which a host
+  // stall long enough to time the link out changes by itself.
+  SKIP_IF_HOST_STALLED(run);
 
   // The stop is decided no later than the limit after the last state (plus one tick of granularity).
   ASSERT_NE(r.first_stop_us, 0);
@@ -169,7 +176,6 @@ TEST(OrcaLoopback, SilenceStopsWithinTheLimitAndANewSessionReArmsBumplessly) {
   EXPECT_NE(r.commanding_starts[0].session_id, r.commanding_starts[1].session_id);
   EXPECT_EQ(r.commanding_starts[1].commanded, r.commanding_starts[1].measured);
   EXPECT_EQ(state_before_bye(daemon), LinkState::commanding);
-  EXPECT_EQ(run.controller.speed_violations, 0u);
 }
 
 TEST(OrcaLoopback, DatagramsFromAnotherSourceAreIgnored) {
@@ -256,10 +262,13 @@ TEST(OrcaLoopback, RandomLossIsCountedWithoutATimeout) {
   cc.faults.loss = 0.05;
   sim::SimulatedController controller(cc);
   const PairRun run = run_pair(daemon, controller, loopback_link_config(), 1.5);
-  SKIP_IF_HOST_STALLED(run);
   const sim::ControllerStats& s = run.controller;
   const orca::LinkCounters& c = daemon.counters();
   const DaemonRecord& r = daemon.record();
+  EXPECT_EQ(s.speed_violations, 0u);
+  // The checks above hold whatever the host does; those below depend on the link's timing, which a host
+  // stall long enough to time the link out changes by itself.
+  SKIP_IF_HOST_STALLED(run);
 
   // Seeded: about 5 % of the states are lost.
   EXPECT_GE(s.states_lost, s.cycles / 50);
@@ -277,7 +286,6 @@ TEST(OrcaLoopback, RandomLossIsCountedWithoutATimeout) {
     EXPECT_EQ(r.commanding_starts[0].commanded, r.commanding_starts[0].measured);
   }
   EXPECT_EQ(c.stale + c.malformed + c.not_finite, 0u);
-  EXPECT_EQ(s.speed_violations, 0u);
 }
 
 TEST(OrcaLoopback, MotorsOffEndsCommandingAndTheRobotHolds) {
@@ -286,9 +294,12 @@ TEST(OrcaLoopback, MotorsOffEndsCommandingAndTheRobotHolds) {
   cc.faults.motors_off_at_s = 1.0;
   sim::SimulatedController controller(cc);
   const PairRun run = run_pair(daemon, controller, loopback_link_config(), 1.4);
-  SKIP_IF_HOST_STALLED(run);
   const orca::LinkCounters& c = daemon.counters();
   const DaemonRecord& r = daemon.record();
+  EXPECT_EQ(run.controller.speed_violations, 0u);
+  // The checks above hold whatever the host does; those below depend on the link's timing, which a host
+  // stall long enough to time the link out changes by itself.
+  SKIP_IF_HOST_STALLED(run);
 
   EXPECT_FALSE(orca::has_status(run.controller.status, orca::StatusBit::motors_on));
   EXPECT_FALSE(orca::has_status(run.controller.status, orca::StatusBit::emergency_stop));
@@ -300,7 +311,6 @@ TEST(OrcaLoopback, MotorsOffEndsCommandingAndTheRobotHolds) {
   EXPECT_EQ(state_before_bye(daemon), LinkState::monitoring);
   EXPECT_EQ(r.commanding_starts.size(), 1u);
   EXPECT_EQ(controller.servo().qd(), orca::JointVector{});
-  EXPECT_EQ(run.controller.speed_violations, 0u);
 }
 
 TEST(OrcaLoopback, DelayAndJitterShowInTheRoundTrip) {
@@ -310,10 +320,12 @@ TEST(OrcaLoopback, DelayAndJitterShowInTheRoundTrip) {
   cc.faults.jitter_ms = 0.5;
   sim::SimulatedController controller(cc);
   const PairRun run = run_pair(daemon, controller, loopback_link_config(), 1.2);
-  SKIP_IF_HOST_STALLED(run);
   const sim::ControllerStats& s = run.controller;
-
   EXPECT_GT(s.delayed, 0u);
+  // The checks above hold whatever the host does; those below depend on the link's timing, which a host
+  // stall long enough to time the link out changes by itself.
+  SKIP_IF_HOST_STALLED(run);
+
   EXPECT_GE(s.rtt_min_us, 1000);
   EXPECT_EQ(daemon.counters().timeouts, 0u);
   EXPECT_LE(s.missed, allowed_misses(run, s.cycles));
