@@ -64,30 +64,44 @@ std::string to_string(Address address) {
 UdpSocket::UdpSocket(Address local) {
   fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
   if (fd_ < 0) throw UdpError("cannot create a UDP socket: " + errno_text(errno));
-  const sockaddr_in s = to_sockaddr(local);
-  if (::bind(fd_, reinterpret_cast<const sockaddr*>(&s), sizeof s) != 0) {
+  const auto fail = [this, local](const char* what) {
     const int error = errno;
     close();
-    throw UdpError("cannot bind UDP " + to_string(local) + ": " + errno_text(error));
-  }
+    throw UdpError(std::string(what) + " UDP " + to_string(local) + ": " + errno_text(error));
+  };
+  sockaddr_in s = to_sockaddr(local);
+  if (::bind(fd_, reinterpret_cast<const sockaddr*>(&s), sizeof s) != 0) fail("cannot bind");
   sockaddr_in bound{};
   socklen_t length = sizeof bound;
   if (::getsockname(fd_, reinterpret_cast<sockaddr*>(&bound), &length) != 0) {
-    const int error = errno;
-    close();
-    throw UdpError("cannot read the address of UDP socket " + to_string(local) + ": " + errno_text(error));
+    fail("cannot read the address of");
+  }
+  if (local.port == 0) {
+    // Linux releases a port it picked itself when the socket is disconnected (AF_UNSPEC): bound again to
+    // that port by name, the socket keeps it across disconnect().
+    const sockaddr unspec{AF_UNSPEC, {}};
+    s.sin_port = bound.sin_port;
+    if (::connect(fd_, &unspec, sizeof unspec) != 0) fail("cannot release the picked port of");
+    if (::bind(fd_, reinterpret_cast<const sockaddr*>(&s), sizeof s) != 0) fail("cannot bind again");
   }
   local_ = from_sockaddr(bound);
 }
 
-UdpSocket::UdpSocket(UdpSocket&& other) noexcept : fd_(other.fd_), local_(other.local_) { other.fd_ = -1; }
+UdpSocket::UdpSocket(UdpSocket&& other) noexcept
+    : fd_(other.fd_), local_(other.local_), connected_(other.connected_), peer_(other.peer_) {
+  other.fd_ = -1;
+  other.connected_ = false;
+}
 
 UdpSocket& UdpSocket::operator=(UdpSocket&& other) noexcept {
   if (this != &other) {
     close();
     fd_ = other.fd_;
     local_ = other.local_;
+    connected_ = other.connected_;
+    peer_ = other.peer_;
     other.fd_ = -1;
+    other.connected_ = false;
   }
   return *this;
 }
@@ -97,6 +111,31 @@ UdpSocket::~UdpSocket() { close(); }
 void UdpSocket::close() noexcept {
   if (fd_ >= 0) ::close(fd_);
   fd_ = -1;
+  connected_ = false;
+}
+
+// Reading SO_ERROR discards a pending ICMP error.
+void UdpSocket::clear_error() noexcept {
+  int error = 0;
+  socklen_t size = sizeof error;
+  (void)::getsockopt(fd_, SOL_SOCKET, SO_ERROR, &error, &size);
+}
+
+int UdpSocket::connect(Address peer) noexcept {
+  const sockaddr_in s = to_sockaddr(peer);
+  if (::connect(fd_, reinterpret_cast<const sockaddr*>(&s), sizeof s) != 0) return errno;
+  clear_error();  // an earlier peer's
+  connected_ = true;
+  peer_ = peer;
+  return 0;
+}
+
+int UdpSocket::disconnect() noexcept {
+  const sockaddr unspec{AF_UNSPEC, {}};
+  if (::connect(fd_, &unspec, sizeof unspec) != 0) return errno;
+  clear_error();
+  connected_ = false;
+  return 0;
 }
 
 void UdpSocket::set_receive_timeout(std::chrono::microseconds timeout) {
@@ -167,8 +206,13 @@ RecvResult UdpSocket::receive_with(std::span<std::uint8_t> buffer, int flags) no
 
 SendResult UdpSocket::send_to(std::span<const std::uint8_t> datagram, Address to) noexcept {
   const sockaddr_in s = to_sockaddr(to);
-  const ssize_t n = ::sendto(fd_, datagram.data(), datagram.size(), MSG_DONTWAIT | MSG_NOSIGNAL,
-                             reinterpret_cast<const sockaddr*>(&s), sizeof s);
+  const auto send = [&] {
+    return ::sendto(fd_, datagram.data(), datagram.size(), MSG_DONTWAIT | MSG_NOSIGNAL,
+                    reinterpret_cast<const sockaddr*>(&s), sizeof s);
+  };
+  ssize_t n = send();
+  // The pending error was an earlier datagram's, reported and cleared by this failed send.
+  if (n < 0 && errno == ECONNREFUSED && connected_) n = send();
   if (n >= 0) return {};
   const int error = errno;
   if (error == EAGAIN || error == EWOULDBLOCK) return {SendStatus::would_block, error};

@@ -1,9 +1,9 @@
 #pragma once
 
 // A bound IPv4 UDP socket for the controller links. Only calls that Xenomai's POSIX skin wraps are used
-// on the hot path (recvfrom, sendto); no epoll or event loop. Opening and configuring throw UdpError and
-// may allocate; receive() and send_to() never allocate or throw: they fill caller buffers and report
-// the outcome in their result.
+// on the hot path (recvfrom, sendto, connect); no epoll or event loop. Opening and configuring throw
+// UdpError and may allocate; receive(), send_to(), connect() and disconnect() never allocate or throw:
+// they fill caller buffers and report the outcome in their result.
 
 #include <chrono>
 #include <cstddef>
@@ -54,7 +54,7 @@ struct RecvResult {
 enum class SendStatus : std::uint8_t {
   sent,
   would_block,  // the socket buffer is full: the datagram was not sent
-  error,        // `error` holds errno (e.g. ECONNREFUSED after an ICMP port unreachable)
+  error,        // `error` holds errno
 };
 
 struct SendResult {
@@ -64,8 +64,8 @@ struct SendResult {
 
 class UdpSocket {
  public:
-  // Binds a UDP socket to `local` (port 0: the kernel picks one, see local_address()). Throws UdpError,
-  // e.g. "cannot bind UDP 127.0.0.1:6510: Address already in use".
+  // Binds a UDP socket to `local` (port 0: the kernel picks one, see local_address(); it is kept across
+  // disconnect()). Throws UdpError, e.g. "cannot bind UDP 127.0.0.1:6510: Address already in use".
   explicit UdpSocket(Address local);
   UdpSocket(UdpSocket&& other) noexcept;
   UdpSocket& operator=(UdpSocket&& other) noexcept;
@@ -90,19 +90,35 @@ class UdpSocket {
   // wrapped by Xenomai's POSIX skin). True when a datagram is queued. Never allocates or throws.
   bool wait_readable_until(std::int64_t deadline_ns) noexcept;
 
+  // From now on the kernel queues only datagrams from `peer` and drops every other before it takes room
+  // in the receive buffer. Datagrams queued before stay queued. send_to() still reaches any address. Linux
+  // then reports an ICMP error (ECONNREFUSED: the peer's port is closed) once, on the next receive
+  // (RecvStatus::error). Returns 0 or errno; on an error the socket keeps its earlier peer, if any.
+  [[nodiscard]] int connect(Address peer) noexcept;
+  // Datagrams from any source again; an ICMP error of the old peer still pending is discarded. Returns 0
+  // or errno.
+  [[nodiscard]] int disconnect() noexcept;
+  [[nodiscard]] bool connected() const noexcept { return connected_; }
+  // The address of the last successful connect(); meaningful while connected().
+  [[nodiscard]] Address peer() const noexcept { return peer_; }
+
   // Waits for one datagram up to the receive timeout.
   RecvResult receive(std::span<std::uint8_t> buffer) noexcept;
   // Returns at once (MSG_DONTWAIT): no_data if nothing is queued.
   RecvResult try_receive(std::span<std::uint8_t> buffer) noexcept;
-  // Sends one datagram without blocking (MSG_DONTWAIT).
+  // Sends one datagram without blocking (MSG_DONTWAIT). On a connected socket an ICMP error of an
+  // earlier datagram fails the next send without sending it: that send is made once more.
   SendResult send_to(std::span<const std::uint8_t> datagram, Address to) noexcept;
 
  private:
   RecvResult receive_with(std::span<std::uint8_t> buffer, int flags) noexcept;
   void close() noexcept;
+  void clear_error() noexcept;
 
   int fd_ = -1;
   Address local_;
+  bool connected_ = false;
+  Address peer_;
 };
 
 }  // namespace cellguard::udp

@@ -1,10 +1,13 @@
-// The UDP endpoint over loopback: send/receive with the source address, timeouts, truncation, errors.
+// The UDP endpoint over loopback: send/receive with the source address, timeouts, truncation, errors, and
+// the kernel's source filter of a connected socket (ICMP errors, the port kept across disconnect).
 
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cerrno>
 #include <chrono>
 #include <cstdint>
+#include <span>
 #include <string>
 
 #include "drivers/udp/udp_socket.hpp"
@@ -79,6 +82,99 @@ TEST(UdpSocket, BindFailureNamesTheAddressAndTheReason) {
   }
 }
 
+// Waits up to 0.5 s for a datagram (or a pending error) on `s`, then reads it.
+RecvResult receive_soon(UdpSocket& s, std::span<std::uint8_t> in) {
+  (void)s.wait_readable_until(test::monotonic_us() * 1000 + 500'000'000);
+  return s.try_receive(in);
+}
+
+TEST(UdpSocket, AConnectedSocketReadsOnlyItsPeerAndStillSendsAnywhere) {
+  UdpSocket link(any_loopback());
+  UdpSocket peer(any_loopback());
+  UdpSocket stranger(any_loopback());
+  ASSERT_EQ(link.connect(peer.local_address()), 0);
+  EXPECT_TRUE(link.connected());
+  EXPECT_EQ(link.peer(), peer.local_address());
+  const std::array<std::uint8_t, 3> junk{9, 9, 9};
+  const std::array<std::uint8_t, 2> state{1, 2};
+  std::array<std::uint8_t, 64> in{};
+  for (int i = 0; i < 10; ++i)
+    ASSERT_EQ(stranger.send_to(junk, link.local_address()).status, SendStatus::sent);
+  ASSERT_EQ(peer.send_to(state, link.local_address()).status, SendStatus::sent);
+  const RecvResult r = receive_soon(link, in);
+  ASSERT_EQ(r.status, RecvStatus::datagram);
+  EXPECT_EQ(r.from, peer.local_address());
+  EXPECT_EQ(r.size, state.size());
+  EXPECT_EQ(link.try_receive(in).status, RecvStatus::no_data) << "the stranger's datagrams were queued";
+  // A reply to another address (an answer to a hello) is not bound to the peer.
+  ASSERT_EQ(link.send_to(state, stranger.local_address()).status, SendStatus::sent);
+  const RecvResult got = receive_soon(stranger, in);
+  ASSERT_EQ(got.status, RecvStatus::datagram);
+  EXPECT_EQ(got.from, link.local_address());
+}
+
+TEST(UdpSocket, DisconnectKeepsThePickedPortAndReadsAnyoneAgain) {
+  UdpSocket link(any_loopback());
+  const Address bound = link.local_address();
+  UdpSocket peer(any_loopback());
+  UdpSocket other(any_loopback());
+  ASSERT_EQ(link.connect(peer.local_address()), 0);
+  ASSERT_EQ(link.disconnect(), 0);
+  EXPECT_FALSE(link.connected());
+  const std::array<std::uint8_t, 2> hello{7, 7};
+  std::array<std::uint8_t, 64> in{};
+  ASSERT_EQ(other.send_to(hello, bound).status, SendStatus::sent);
+  const RecvResult r = receive_soon(link, in);
+  ASSERT_EQ(r.status, RecvStatus::datagram) << "the port the kernel picked was given up on disconnect";
+  EXPECT_EQ(r.from, other.local_address());
+  // Connected to another peer in turn, and from it the replies still come from the same port.
+  ASSERT_EQ(link.connect(other.local_address()), 0);
+  ASSERT_EQ(link.send_to(hello, other.local_address()).status, SendStatus::sent);
+  EXPECT_EQ(receive_soon(other, in).from, bound);
+}
+
+TEST(UdpSocket, AClosedPeerPortIsReportedOnceAndCostsNoLaterDatagram) {
+  UdpSocket link(any_loopback());
+  UdpSocket next(any_loopback());
+  const std::array<std::uint8_t, 2> bytes{1, 2};
+  std::array<std::uint8_t, 64> in{};
+  Address gone;
+  {
+    const UdpSocket peer(any_loopback());
+    gone = peer.local_address();
+  }
+  ASSERT_EQ(link.connect(gone), 0);
+  // ICMP port unreachable: reported once on the next receive, then gone.
+  ASSERT_EQ(link.send_to(bytes, gone).status, SendStatus::sent);
+  const RecvResult error = receive_soon(link, in);
+  EXPECT_EQ(error.status, RecvStatus::error);
+  EXPECT_EQ(error.error, ECONNREFUSED);
+  EXPECT_EQ(link.try_receive(in).status, RecvStatus::no_data);
+  // Still pending when the next datagram goes out: it is sent all the same.
+  ASSERT_EQ(link.send_to(bytes, gone).status, SendStatus::sent);
+  ASSERT_TRUE(link.wait_readable_until(test::monotonic_us() * 1000 + 500'000'000));
+  ASSERT_EQ(link.send_to(bytes, next.local_address()).status, SendStatus::sent);
+  EXPECT_EQ(receive_soon(next, in).status, RecvStatus::datagram);
+  // Still pending at disconnect: discarded, so the next controller's first datagram is the first read.
+  ASSERT_EQ(link.send_to(bytes, gone).status, SendStatus::sent);
+  ASSERT_TRUE(link.wait_readable_until(test::monotonic_us() * 1000 + 500'000'000));
+  ASSERT_EQ(link.disconnect(), 0);
+  ASSERT_EQ(next.send_to(bytes, link.local_address()).status, SendStatus::sent);
+  const RecvResult r = receive_soon(link, in);
+  EXPECT_EQ(r.status, RecvStatus::datagram);
+  EXPECT_EQ(r.from, next.local_address());
+}
+
+TEST(UdpSocket, ARefusedConnectIsReportedAndKeepsTheEarlierPeer) {
+  UdpSocket link(any_loopback());
+  const UdpSocket peer(any_loopback());
+  ASSERT_EQ(link.connect(peer.local_address()), 0);
+  // A broadcast peer needs SO_BROADCAST (or there is no route to it at all).
+  EXPECT_NE(link.connect(Address{0xFFFFFFFF, 6510}), 0);
+  EXPECT_TRUE(link.connected());
+  EXPECT_EQ(link.peer(), peer.local_address());
+}
+
 TEST(UdpSocket, SendAndReceiveDoNotAllocate) {
   UdpSocket a(any_loopback());
   UdpSocket b(any_loopback());
@@ -91,6 +187,8 @@ TEST(UdpSocket, SendAndReceiveDoNotAllocate) {
     ASSERT_EQ(b.receive(in).status, RecvStatus::datagram);
   }
   EXPECT_EQ(b.try_receive(in).status, RecvStatus::no_data);
+  ASSERT_EQ(b.connect(a.local_address()), 0);
+  ASSERT_EQ(b.disconnect(), 0);
   EXPECT_EQ(counter.count(), 0);
 }
 
