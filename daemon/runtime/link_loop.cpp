@@ -137,6 +137,15 @@ void LinkLoop::serve_rearm(std::int64_t now_ns) noexcept {
   publish_status(now_ns);
 }
 
+// The kernel filters for the link rules: while they pin the session's peer the socket is connected to it,
+// and without (no session, or it timed out) anyone may say hello again.
+void LinkLoop::follow_peer() noexcept {
+  const bool pin = link_.peer_pinned();
+  const udp::Address peer = address_of(link_.peer());
+  if (pin == socket_.connected() && (!pin || socket_.peer() == peer)) return;
+  if ((pin ? socket_.connect(peer) : socket_.disconnect()) != 0) ++peer_filter_failures_;
+}
+
 void LinkLoop::publish_status(std::int64_t now_ns) noexcept {
   LinkStatusSample status;
   status.state = link_.state();
@@ -183,8 +192,10 @@ bool LinkLoop::pass(std::int64_t now_ns) noexcept {
     if (r.status == udp::RecvStatus::error) continue;  // e.g. a reported ICMP error: read once, gone
     received = true;
     receive_one(r, now_ns, fresh);
+    follow_peer();  // at once: the rest of the pass (the wait for the answer) is filtered already
   }
   serve_rearm(now_ns);
+  follow_peer();
   bool ticked = false;
   if (fresh) {
     answer_state(now_ns);
@@ -196,6 +207,7 @@ bool LinkLoop::pass(std::int64_t now_ns) noexcept {
     ticked = true;
     io_.stats.add_missed_messages();
   }
+  follow_peer();  // a comm timeout frees the socket for a new hello
   if (received || ticked || (passes & 0xFF) == 0) publish_status(now_ns);
   return received;
 }

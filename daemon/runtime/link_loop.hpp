@@ -43,8 +43,8 @@ struct LinkLoopConfig {
 class LinkLoop {
  public:
   // The kernel's receive buffer (SO_RCVBUF request; Linux doubles it): after a stall at most about 100
-  // states are queued (a state takes about 1.3 KiB of it, a small junk datagram 0.8 KiB), and a junk flood
-  // of 100 000-200 000 datagrams/s still finds room while the link waits for the control answer.
+  // states are queued (a state takes about 1.3 KiB of it). While a session pins its peer the socket is
+  // connected to it, so datagrams of any other source never take room in it (a flood from another port).
   static constexpr int kReceiveBufferBytes = 64 * 1024;
   // At most this many datagrams per pass, more than the buffer holds (about 160 small ones): one pass
   // reaches the newest state of a backlog, and a flood cannot keep the loop from its own deadline.
@@ -73,6 +73,9 @@ class LinkLoop {
   WireProtocol protocol() const noexcept { return protocol_; }
   std::uint64_t late_answers() const noexcept { return late_answers_; }
   std::uint64_t send_failures() const noexcept { return send_failures_; }
+  // connect() or disconnect() refused by the kernel (retried at the next pass; the link still drops
+  // strangers itself).
+  std::uint64_t peer_filter_failures() const noexcept { return peer_filter_failures_; }
   // From any thread (tests count the passes of a running loop).
   std::uint64_t passes() const noexcept { return passes_.load(std::memory_order_relaxed); }
 
@@ -85,6 +88,7 @@ class LinkLoop {
   void take_answer(const orca::RobotState& state, std::int64_t now_ns) noexcept;
   void tick(std::int64_t now_ns, bool fresh) noexcept;
   void serve_rearm(std::int64_t now_ns) noexcept;
+  void follow_peer() noexcept;
   void publish_status(std::int64_t now_ns) noexcept;
 
   std::unique_ptr<LinkWire> wire_;
@@ -110,6 +114,7 @@ class LinkLoop {
   std::uint64_t late_answers_ = 0;
   std::uint64_t held_answers_ = 0;
   std::uint64_t send_failures_ = 0;
+  std::uint64_t peer_filter_failures_ = 0;
   std::atomic<std::uint64_t> passes_{0};  // written by the loop's thread only
   std::uint32_t rearm_answered_ = 0;
   orca::RearmOutcome rearm_outcome_ = orca::RearmOutcome::not_in_fault;

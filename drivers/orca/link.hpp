@@ -83,6 +83,9 @@ class OrcaLink {
   [[nodiscard]] Endpoint reply_to() const noexcept { return reply_to_; }
   // Where commands and definitions go: the address and port of the accepted hello, pinned for the session.
   [[nodiscard]] Endpoint peer() const noexcept { return peer_; }
+  // While true every datagram not from peer() is dropped (wrong source), so the socket may filter them
+  // itself; false without a session and once it timed out, when a hello of a new port may be read.
+  [[nodiscard]] bool peer_pinned() const noexcept { return session_live(); }
   // CLOCK_MONOTONIC us at which tick() must run to decide the comm timeout in time; 0 without a session.
   [[nodiscard]] std::int64_t timeout_due_us() const noexcept;
   [[nodiscard]] bool has_state() const noexcept { return has_state_; }

@@ -353,9 +353,11 @@ TEST_F(DaemonRuntimeTest, AStrangerOnASecondPortCannotTakeOverOrEndTheSession) {
   ControllerThread controller(controller_for(d.daemon().bound_port(), q0_));
   ASSERT_TRUE(wait_for([&] { return commanding(d.daemon()); }, 3s)) << d.daemon().status().link.fault;
   const std::uint64_t cycles_before = control_cycles(d.daemon().status());
+  const std::uint64_t dropped_before = d.daemon().status().link.dropped_datagrams;
 
   // From the controller's address (127.0.0.1) on another port: its definitions, a hello of a session of
-  // its own, a state of it far ahead, a hello the daemon must reject and a bye.
+  // its own, a state of it far ahead, a hello the daemon must reject and a bye. The link socket is
+  // connected to the controller: the kernel drops them all before the link reads them.
   {
     udp::UdpSocket stranger(udp::Address{udp::kLoopback, 0});
     const udp::Address daemon{udp::kLoopback, d.daemon().bound_port()};
@@ -396,7 +398,7 @@ TEST_F(DaemonRuntimeTest, AStrangerOnASecondPortCannotTakeOverOrEndTheSession) {
             << worst_stall_ms << " ms\n";
   EXPECT_EQ(stats.sessions, 1u);
   EXPECT_EQ(stats.wrong_session, 0u) << "commands of another session reached the controller";
-  EXPECT_GE(s.link.dropped_datagrams, 7u);
+  EXPECT_EQ(s.link.dropped_datagrams, dropped_before) << "the stranger's datagrams reached the link";
   EXPECT_GT(control_cycles(s), cycles_before);
   EXPECT_EQ(s.link.state, "commanding");
   EXPECT_EQ(s.link.fault, "none");

@@ -154,16 +154,42 @@ TEST(EgmLinkLoop, AnotherPortOfTheRobotNeitherRedirectsNorRestartsTheSession) {
   rig.start_commanding(controller);
   const std::int32_t session = rig.loop.link().session_id();
   const std::size_t before = controller.commands.size();
+  EXPECT_TRUE(rig.socket.connected());
+  EXPECT_EQ(rig.socket.peer(), controller.address());
   stranger.state_with_seqno(rig.address(), 0);  // "the controller restarted"
   stranger.state_with_seqno(rig.address(), controller.next_seqno() + 1'000'000);
-  rig.pass_when_readable(now_ns() + 10'000'000);
+  EXPECT_FALSE(rig.socket.wait_readable_until(now_ns() + 2'000'000)) << "the kernel queued a stranger's";
   for (int i = 0; i < 100; ++i) rig.cycle(controller);
   stranger.read_until(now_ns() + 2'000'000);
   EXPECT_EQ(controller.commands.size() - before, 100u);
   EXPECT_TRUE(stranger.commands.empty());
   EXPECT_EQ(rig.loop.link().session_id(), session);
   EXPECT_EQ(rig.loop.link().state(), LinkState::commanding);
-  EXPECT_GE(rig.loop.link().counters().wrong_source, 2u);
+  EXPECT_EQ(rig.loop.link().counters().wrong_source, 0u) << "a stranger's datagram reached the link";
+}
+
+// EGM has no bye: a session ends when the controller falls silent. Then the socket reads anyone again, and
+// the robot's EgmRobot from a new port start a session of their own, to which the socket is connected.
+TEST(EgmLinkLoop, AfterATimeoutANewPortStartsASessionAndTheOldOneIsFilteredOut) {
+  LinkRig rig(egm_loop_config());
+  EgmScriptedController controller;
+  rig.start_commanding(controller);
+  const std::int32_t session = rig.loop.link().session_id();
+  rig.idle_until(now_ns() + 30'000'000);
+  ASSERT_EQ(rig.loop.link().fault(), LinkFault::comm_timeout);
+  EXPECT_FALSE(rig.socket.connected());
+  EgmScriptedController restarted;
+  restarted.q = controller.q;
+  for (int i = 0; i < 3; ++i) rig.cycle(restarted);
+  EXPECT_EQ(restarted.commands.size(), 3u);
+  EXPECT_NE(rig.loop.link().session_id(), session);
+  EXPECT_EQ(rig.loop.link().state(), LinkState::monitoring);
+  EXPECT_EQ(rig.loop.link().peer().port, restarted.address().port);
+  EXPECT_TRUE(rig.socket.connected());
+  EXPECT_EQ(rig.socket.peer(), restarted.address());
+  controller.state(rig.address());
+  EXPECT_FALSE(rig.socket.wait_readable_until(now_ns() + 2'000'000)) << "the old port still reaches the link";
+  EXPECT_EQ(rig.loop.peer_filter_failures(), 0u);
 }
 
 TEST(EgmLinkLoop, ARestartWithSeqnoZeroIsANewSessionThatStartsAtRest) {

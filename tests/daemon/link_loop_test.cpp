@@ -1,7 +1,8 @@
 // The link thread's loop (runtime::LinkLoop) on a loopback socket against a scripted controller on another
 // socket, with a stand-in for the control thread that answers, stalls or says hold: late and held answers,
-// hijack attempts from a second port, backlog and junk floods, the comm timeout's timing, the hold before
-// the bye, the real wait instead of polling, and `cellguard reset`.
+// hijack attempts from a second port (the socket connected to the session's peer filters them), the
+// socket freed for a new controller when a session ends, backlog and junk floods, the comm timeout's
+// timing, the hold before the bye, the real wait instead of polling, and `cellguard reset`.
 //
 // Most tests drive LinkLoop::pass() from the test thread with the real clock, so that what they check
 // follows from the order of datagrams, not from how the host schedules threads.
@@ -15,6 +16,8 @@
 #include <cmath>
 #include <ctime>
 #include <iostream>
+#include <optional>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -197,6 +200,20 @@ class StallWitnesses {
   std::vector<std::thread> threads_;
 };
 
+// A hello from `controller` (a port the link has not seen) is accepted and answered, and from then on the
+// socket is connected to that port.
+void expect_new_port_starts_a_session(LinkRig& rig, ScriptedController& controller, std::int32_t session) {
+  controller.hello(rig.address(), session);
+  rig.pass_when_readable(now_ns() + 10'000'000);
+  controller.read_until(now_ns() + 2'000'000);
+  ASSERT_FALSE(controller.sessions.empty()) << "the hello of a new port went unanswered";
+  EXPECT_EQ(controller.sessions.back().kind, static_cast<std::int32_t>(orca::SessionKind::accept));
+  EXPECT_EQ(rig.loop.link().session_id(), session);
+  EXPECT_EQ(rig.loop.link().peer().port, controller.address().port);
+  EXPECT_TRUE(rig.socket.connected());
+  EXPECT_EQ(rig.socket.peer(), controller.address());
+}
+
 // --- item 1: late and held answers ------------------------------------------------------------------
 
 TEST(LinkLoop, LateAnswersBrakeFromTheLastReferenceAndThenStopWithANamedFault) {
@@ -280,6 +297,8 @@ TEST(LinkLoop, AStrangerOnAnotherPortNeitherRedirectsNorEndsTheSession) {
   const std::int32_t session = controller.session_id();
   const std::uint64_t wrong_source_before = rig.loop.link().counters().wrong_source;
   const std::size_t commands_before = controller.commands.size();
+  EXPECT_TRUE(rig.socket.connected());
+  EXPECT_EQ(rig.socket.peer(), controller.address());
   // The attack of the review: a hello of the running session, one state far ahead, then a bye; also a
   // hello of its own session and one that must be rejected.
   stranger.hello(rig.address(), session);
@@ -287,7 +306,8 @@ TEST(LinkLoop, AStrangerOnAnotherPortNeitherRedirectsNorEndsTheSession) {
   stranger.hello(rig.address(), 0x0bad);
   stranger.hello(rig.address(), 0x0bad, orca::kDefaultPeriodUs * 2);
   stranger.bye(rig.address(), session);
-  rig.pass_when_readable(now_ns() + 10'000'000);
+  // The kernel drops them: nothing is queued for the link (the controller waits for its next cycle).
+  EXPECT_FALSE(rig.socket.wait_readable_until(now_ns() + 2'000'000)) << "a stranger's datagram was queued";
   const int cycles = 250;
   for (int i = 0; i < cycles; ++i) rig.cycle(controller);
   stranger.read_until(now_ns() + 2'000'000);
@@ -300,7 +320,8 @@ TEST(LinkLoop, AStrangerOnAnotherPortNeitherRedirectsNorEndsTheSession) {
   EXPECT_TRUE(stranger.sessions.empty()) << "the stranger's hello was answered";
   EXPECT_EQ(rig.loop.link().state(), LinkState::commanding);
   EXPECT_EQ(rig.loop.link().session_id(), session);
-  EXPECT_GE(rig.loop.link().counters().wrong_source - wrong_source_before, 5u);
+  EXPECT_EQ(rig.loop.link().counters().wrong_source - wrong_source_before, 0u)
+      << "a stranger's datagram reached the link";
   EXPECT_EQ(rig.loop.link().counters().bad_faults, 0u);
   EXPECT_TRUE(std::all_of(controller.commands.end() - cycles, controller.commands.end(),
                           [](const ReceivedCommand& c) { return commanding_mode(c.command); }));
@@ -326,14 +347,67 @@ TEST(LinkLoop, AfterTheSessionTimedOutANewPortMayStartOne) {
   rig.start_commanding(controller);
   rig.idle_until(now_ns() + 30'000'000);  // silence: comm timeout
   ASSERT_EQ(rig.loop.link().fault(), LinkFault::comm_timeout);
+  EXPECT_FALSE(rig.socket.connected()) << "the timed-out session still filters the socket";
   ScriptedController restarted;  // the controller restarted on a new ephemeral port
-  restarted.hello(rig.address(), 0x7777);
+  expect_new_port_starts_a_session(rig, restarted, 0x7777);
+}
+
+// The other ways a session ends: the controller's bye, and a hello of its own that must be rejected.
+class LinkLoopSessionEnd : public ::testing::TestWithParam<bool> {};
+
+TEST_P(LinkLoopSessionEnd, FreesTheSocketForAHelloFromAnotherPort) {
+  const bool by_bye = GetParam();
+  LinkRig rig;
+  ScriptedController controller;
+  rig.start_commanding(controller);
+  for (int i = 0; i < 5; ++i) rig.cycle(controller);
+  if (by_bye) {
+    controller.bye(rig.address(), controller.session_id());
+  } else {
+    controller.hello(rig.address(), 0x0bad, orca::kDefaultPeriodUs * 2);
+  }
   rig.pass_when_readable(now_ns() + 10'000'000);
-  restarted.read_until(now_ns() + 2'000'000);
-  ASSERT_FALSE(restarted.sessions.empty());
-  EXPECT_EQ(restarted.sessions.back().kind, static_cast<std::int32_t>(orca::SessionKind::accept));
-  EXPECT_EQ(rig.loop.link().session_id(), 0x7777);
-  EXPECT_EQ(rig.loop.link().peer().port, restarted.address().port);
+  controller.read_until(now_ns() + 2'000'000);
+  ASSERT_EQ(rig.loop.link().session_id(), 0);
+  if (!by_bye) {
+    ASSERT_FALSE(controller.sessions.empty()) << "the reject went nowhere";
+    EXPECT_EQ(controller.sessions.back().kind, static_cast<std::int32_t>(orca::SessionKind::reject));
+  }
+  EXPECT_FALSE(rig.socket.connected());
+  ScriptedController next;
+  expect_new_port_starts_a_session(rig, next, 0x4444);
+  // Now the old port is the stranger, and the kernel drops what it sends.
+  controller.state(rig.address());
+  EXPECT_FALSE(rig.socket.wait_readable_until(now_ns() + 2'000'000));
+}
+
+INSTANTIATE_TEST_SUITE_P(ByeOrRejectedHello, LinkLoopSessionEnd, ::testing::Bool(),
+                         [](const ::testing::TestParamInfo<bool>& p) {
+                           return p.param ? std::string("Bye") : std::string("RejectedHello");
+                         });
+
+// A controller that dies leaves its port closed: the link's answer to its last state comes back as an
+// ICMP port unreachable, which Linux reports on the connected socket. The loop reads past it, times out,
+// and the next controller's hello and accept go through.
+TEST(LinkLoop, AClosedControllerPortLeavesTheLoopServingTheNextController) {
+  LinkRig rig;
+  std::optional<ScriptedController> controller(std::in_place);
+  rig.start_commanding(*controller);
+  controller->state(rig.address());
+  controller.reset();  // gone before the answer arrives
+  rig.pass_when_readable(now_ns() + 10'000'000);
+  ASSERT_TRUE(rig.socket.wait_readable_until(now_ns() + 100'000'000)) << "no ICMP error reported";
+  rig.idle_until(now_ns() + 30'000'000);
+  ASSERT_EQ(rig.loop.link().fault(), LinkFault::comm_timeout);
+  // Read once and gone: a pending error would wake the loop's every wait at once.
+  EXPECT_FALSE(rig.socket.wait_readable_until(now_ns() + 1'000'000));
+  EXPECT_FALSE(rig.socket.connected());
+  ScriptedController next;
+  expect_new_port_starts_a_session(rig, next, 0x5555);
+  for (int i = 0; i < 5; ++i) rig.cycle(next);
+  EXPECT_EQ(next.commands.size(), 5u);
+  EXPECT_EQ(rig.loop.send_failures(), 0u);
+  EXPECT_EQ(rig.loop.peer_filter_failures(), 0u);
 }
 
 // --- item 7: backlog --------------------------------------------------------------------------------
@@ -380,6 +454,7 @@ TEST(LinkLoop, AJunkFloodFromAnotherPortLeavesEveryStateAnsweredInTime) {
     }
   });
   const bool realtime = set_fifo(35);
+  const std::uint64_t wrong_source_before = rig.loop.link().counters().wrong_source;
   StallWitnesses witnesses;
   const std::size_t before = controller.commands.size();
   const std::int64_t start = now_ns() + kPeriodNs;
@@ -412,17 +487,19 @@ TEST(LinkLoop, AJunkFloodFromAnotherPortLeavesEveryStateAnsweredInTime) {
   const double seconds = static_cast<double>(now_ns() - start) * 1e-9;
   const std::size_t answered = controller.commands.size() - before;
   std::cout << "junk flood: " << static_cast<double>(junk.load()) / seconds
-            << " datagrams/s from another port; " << on_time << " of " << cycles
-            << " states answered before the next one, " << answered << " answers; " << unexplained
-            << " of the late ones without a host stall in their period ("
-            << (realtime ? "SCHED_FIFO" : "no real-time priority") << ")\n";
-  // More than the receive buffer holds in every period (it holds about 85 such datagrams), whatever the
-  // rate a loaded host allows the flooder.
+            << " datagrams/s from another port; on_time " << on_time << " of " << cycles
+            << " states answered before the next one, " << answered << " answers; "
+            << late_windows.size() - static_cast<std::size_t>(unexplained) << " late in a host stall, "
+            << unexplained << " late without one (" << (realtime ? "SCHED_FIFO" : "no real-time priority")
+            << "); the link saw " << rig.loop.link().counters().wrong_source - wrong_source_before
+            << " of the junk\n";
+  // Many times what the receive buffer holds in every period, whatever the rate a loaded host allows the
+  // flooder.
   EXPECT_GT(junk.load(), 250u * 100u) << "not much of a flood";
-  // Late answers a stall of the host explains are not the link's; the others must stay within 1 %. (While
-  // the link waits for the control answer it does not read the socket: a flood can fill the buffer then
-  // and the kernel drops the next state.)
-  EXPECT_LE(unexplained, cycles / 100);
+  // The socket is connected to the controller: the kernel drops the junk before it takes room in the
+  // receive buffer, so every state is answered in its period unless the host stalled in it.
+  EXPECT_EQ(unexplained, 0);
+  EXPECT_EQ(rig.loop.link().counters().wrong_source, wrong_source_before) << "junk reached the link";
   EXPECT_GE(on_time, cycles / 2) << "the host stalled through most of the run";
   EXPECT_EQ(rig.loop.link().counters().bad_faults, 0u);
   EXPECT_EQ(rig.loop.link().fault(), LinkFault::none);
@@ -504,6 +581,7 @@ TEST(LinkLoop, ResetRearmsTheSameSessionOnlyOnceTheControllerIsBack) {
   const std::int32_t session = controller.session_id();
   rig.idle_until(now_ns() + 30'000'000);
   ASSERT_EQ(rig.loop.link().fault(), LinkFault::comm_timeout);
+  EXPECT_FALSE(rig.socket.connected());
 
   // Still silent: refused with the reason.
   rig.rearm_requests.fetch_add(1);
@@ -525,6 +603,8 @@ TEST(LinkLoop, ResetRearmsTheSameSessionOnlyOnceTheControllerIsBack) {
   EXPECT_EQ(rig.link_status().rearm_answered, 2u);
   EXPECT_EQ(rig.link_status().rearm_outcome, orca::RearmOutcome::rearmed);
   EXPECT_EQ(rig.loop.link().state(), LinkState::monitoring);
+  EXPECT_TRUE(rig.socket.connected()) << "the re-armed session's peer is not filtered for again";
+  EXPECT_EQ(rig.socket.peer(), controller.address());
   for (int i = 0; i < 200 && rig.loop.link().state() != LinkState::commanding; ++i) rig.cycle(controller);
   EXPECT_EQ(rig.loop.link().state(), LinkState::commanding);
   EXPECT_EQ(rig.loop.link().session_id(), session);

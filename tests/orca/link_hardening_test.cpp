@@ -51,6 +51,39 @@ TEST(OrcaHardening, AfterATimeoutANewPortMayStartASession) {
   EXPECT_EQ(h.link.fault(), LinkFault::none);
 }
 
+// The link thread connects its socket to the peer while peer_pinned(): that must hold exactly while a
+// stranger's hello is dropped, else the kernel would filter what the link would read, or let through what
+// the link drops anyway.
+TEST(OrcaHardening, ThePeerIsPinnedExactlyWhileAnotherPortIsNotRead) {
+  LinkHarness h;
+  const auto pinned_to_controller = [&] {
+    EXPECT_EQ(h.link.may_decode(kOtherPort), !h.link.peer_pinned());
+    return h.link.peer_pinned() && h.link.peer() == kController;
+  };
+  EXPECT_FALSE(pinned_to_controller()) << "idle";
+  h.start_commanding();
+  EXPECT_TRUE(pinned_to_controller()) << "commanding";
+  for (int i = 0; i < 5; ++i) h.silent_cycle();
+  ASSERT_EQ(h.link.fault(), LinkFault::comm_timeout);
+  EXPECT_FALSE(pinned_to_controller()) << "timed out";
+  h.cycle();
+  EXPECT_FALSE(pinned_to_controller()) << "states back, fault still latched";
+  ASSERT_EQ(h.link.rearm(h.now_us), RearmOutcome::rearmed);
+  EXPECT_TRUE(pinned_to_controller()) << "re-armed";
+  for (int i = 0; i < 3; ++i) (void)h.link.on_malformed(kController);
+  EXPECT_TRUE(pinned_to_controller()) << "bad datagrams: a fault of the same session";
+  Session bye = make_hello(kSession);
+  bye.kind = static_cast<std::int32_t>(SessionKind::bye);
+  ASSERT_EQ(h.link.on_session(kController, bye, h.now_us, h.reply), RxVerdict::session_ended);
+  EXPECT_FALSE(pinned_to_controller()) << "after the bye";
+  ASSERT_EQ(h.hello(), RxVerdict::session_accepted);
+  EXPECT_TRUE(pinned_to_controller()) << "a new hello";
+  Session bad_period = make_hello(kSession + 1);
+  bad_period.period_us = 1234;
+  ASSERT_EQ(h.link.on_session(kController, bad_period, h.now_us, h.reply), RxVerdict::session_rejected);
+  EXPECT_FALSE(pinned_to_controller()) << "a rejected hello of the peer ends its session";
+}
+
 TEST(OrcaHardening, ASequenceNumberMayRunAheadOnlyAsFarAsTheClockExplains) {
   LinkHarness h;
   h.start_commanding();
