@@ -265,18 +265,12 @@ TEST_F(DaemonRuntimeTest, SilenceTimesTheLinkOutAndANewSessionRearms) {
   ControllerThread controller(c);
   CG_ASSERT_COMMANDING(d.daemon(), stalls, 3s);
 
-  bool timed_out = false;
-  ASSERT_TRUE(wait_for(
-      [&] {
-        const auto s = d.daemon().status();
-        timed_out = s.link.fault == "comm timeout";
-        return timed_out;
-      },
-      3s))
-      << "no comm timeout during the silence";
+  CG_ASSERT_WITHIN(
+      stalls, [&] { return d.daemon().status().link.fault == "comm timeout"; }, 3s,
+      "no comm timeout during the silence (fault " << d.daemon().status().link.fault << ")");
   EXPECT_NE(d.daemon().status().link.state, "commanding");
   // The same session's states after the silence do not re-arm; the new session (at 2 s) does.
-  EXPECT_TRUE(wait_for([&] { return commanding(d.daemon()); }, 3s)) << "a new session did not re-arm";
+  CG_ASSERT_COMMANDING(d.daemon(), stalls, 3s);
   EXPECT_EQ(d.daemon().status().link.fault, "none");
   std::this_thread::sleep_for(300ms);
   const sim::ControllerStats stats = controller.stop();
@@ -313,12 +307,13 @@ TEST_F(DaemonRuntimeTest, ResetRearmsTheLinkAfterACommTimeoutOnlyOnceTheControll
   StallMonitor stalls;
   const auto started = std::chrono::steady_clock::now();
   ControllerThread controller(c);
-  ASSERT_TRUE(wait_for([&] { return commanding(d.daemon()); }, 3s)) << d.daemon().status().link.fault;
+  CG_ASSERT_COMMANDING(d.daemon(), stalls, 3s);
   // Ask only once the silence has begun: a host stall before it can time the link out too, and a reset
   // while the controller still sends is rightly accepted.
   std::this_thread::sleep_until(started + 1100ms);
-  ASSERT_TRUE(wait_for([&] { return d.daemon().status().link.fault == "comm timeout"; }, 3s))
-      << "no comm timeout during the silence";
+  CG_ASSERT_WITHIN(
+      stalls, [&] { return d.daemon().status().link.fault == "comm timeout"; }, 3s,
+      "no comm timeout during the silence (fault " << d.daemon().status().link.fault << ")");
 
   // Through the control socket, as `cellguard reset` sends it: refused while the cause is there.
   const supervisor::ResetOutcome refused = supervisor::request_reset(d.daemon().socket_path(), 5s);
@@ -330,6 +325,10 @@ TEST_F(DaemonRuntimeTest, ResetRearmsTheLinkAfterACommTimeoutOnlyOnceTheControll
   std::this_thread::sleep_until(started + 2300ms);
   EXPECT_EQ(d.daemon().status().link.fault, "comm timeout") << "the fault cleared itself";
   const supervisor::ResetOutcome rearmed = supervisor::request_reset(d.daemon().socket_path(), 5s);
+  // A stall just before the reset leaves the latest state older than the timeout: rightly refused.
+  if (!rearmed.rearmed) {
+    CG_SKIP_IF_HOST_STALLED(stalls, "reset refused: " << rearmed.reason);
+  }
   EXPECT_TRUE(rearmed.rearmed) << rearmed.reason;
   // A host stall after the re-arm times the link out again (seen once in CI): the stall monitor decides.
   CG_ASSERT_COMMANDING(d.daemon(), stalls, 3s);
@@ -351,7 +350,7 @@ TEST_F(DaemonRuntimeTest, AStrangerOnASecondPortCannotTakeOverOrEndTheSession) {
   ASSERT_TRUE(d.wait_ready());
   StallMonitor stalls;
   ControllerThread controller(controller_for(d.daemon().bound_port(), q0_));
-  ASSERT_TRUE(wait_for([&] { return commanding(d.daemon()); }, 3s)) << d.daemon().status().link.fault;
+  CG_ASSERT_COMMANDING(d.daemon(), stalls, 3s);
   const std::uint64_t cycles_before = control_cycles(d.daemon().status());
   const std::uint64_t dropped_before = d.daemon().status().link.dropped_datagrams;
 

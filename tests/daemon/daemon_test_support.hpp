@@ -174,13 +174,20 @@ constexpr double kInconclusiveStallMs = 2 * 4.0 + 1.5;
     GTEST_SKIP() << what << "; the host stalled " << (stalls).worst_ms() << " ms: run inconclusive"; \
   }
 
-// Waits for the link to command; a host stall that timed the session out skips the test.
-#define CG_ASSERT_COMMANDING(daemon, stalls, limit)                                                       \
-  if (!::cellguard::daemon_test::wait_for([&] { return (daemon).status().link.state == "commanding"; },   \
-                                          limit)) {                                                       \
-    CG_SKIP_IF_HOST_STALLED(stalls, "not commanding (" << (daemon).status().link.fault << ")");           \
-    FAIL() << "not commanding: " << (daemon).status().link.state << ", " << (daemon).status().link.fault; \
+// Waits up to `limit` for `done`; when it does not come, a host stall that explains it skips the test,
+// else it fails with `what`. A stall can time the link out, or fault it ("control answers late") so that
+// the fault a test waits for never shows.
+#define CG_ASSERT_WITHIN(stalls, done, limit, what)       \
+  if (!::cellguard::daemon_test::wait_for(done, limit)) { \
+    CG_SKIP_IF_HOST_STALLED(stalls, what);                \
+    FAIL() << what;                                       \
   }
+
+// Waits for the link to command; a host stall that timed the session out skips the test.
+#define CG_ASSERT_COMMANDING(daemon, stalls, limit)                                \
+  CG_ASSERT_WITHIN(                                                                \
+      stalls, [&] { return (daemon).status().link.state == "commanding"; }, limit, \
+      "not commanding: " << (daemon).status().link.state << ", " << (daemon).status().link.fault)
 
 // The task's start pose, so that the controller's approach is short and reachable.
 inline orca::JointVector start_pose(const std::string& config = kConfig,
