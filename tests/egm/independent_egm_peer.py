@@ -5,7 +5,9 @@ It encodes EgmRobot and decodes EgmSensor with its own protocol-buffer wire rout
 no shared schema), plays an IRB 140 that follows the planned joints of each reply, and drives a real
 `cellguardd` (simulated DAQ, protocol egm) at 250 Hz for a few seconds. It checks what an IRC5 needs:
 
-  * nearly every EgmRobot is answered within its period (>= 98 % once the first answer came);
+  * nearly every EgmRobot is answered within its period (>= 98 % once the first answer came), timed from
+    its send to the reply's arrival as the kernel stamped it; a late answer is excused only where the
+    peer's own stall witnesses (one per CPU, above the daemon's threads) saw the host stall in its period;
   * the first answer is bumpless: planned joints = the measured ones, speed zero;
   * no planned step exceeds the IRB 140's axis speeds (data sheet: 200, 200, 260, 360, 360, 450 deg/s),
     so neither the start of commanding nor any later answer jumps;
@@ -31,6 +33,10 @@ import tempfile
 import time
 
 PERIOD_S = 0.004
+PERIOD_NS = 4_000_000
+SO_TIMESTAMPNS = 35  # Linux (asm-generic/socket.h); SCM_TIMESTAMPNS has the same value
+PEER_PRIORITY = 10  # SCHED_FIFO, below the daemon's threads, as the simulated controller runs
+WITNESS_PRIORITY = 90  # above every daemon thread (cg-link 80), so a busy daemon is no host stall
 AXIS_SPEED_DEG_S = [200.0, 200.0, 260.0, 360.0, 360.0, 450.0]
 MTYPE_DATA = 2
 MTYPE_CORRECTION = 3
@@ -180,6 +186,74 @@ def end_with_parent():
     ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)
 
 
+# One per CPU: sleeps in 1 ms steps and writes each wake-up more than 0.5 ms late as a stalled interval
+# "begin end" (CLOCK_MONOTONIC ns). A separate process, so the peer's interpreter cannot delay it.
+WITNESS = r"""
+import os, sys, time
+cpu, priority, out = int(sys.argv[1]), int(sys.argv[2]), sys.argv[3]
+realtime = True
+try:
+    os.sched_setaffinity(0, {cpu})
+    os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+except OSError:
+    realtime = False
+with open(out, "w", buffering=1) as f:
+    f.write("realtime %d\n" % realtime)
+    step = 1_000_000
+    next_ns = time.monotonic_ns()
+    while True:
+        next_ns += step
+        left = next_ns - time.monotonic_ns()
+        if left > 0:
+            time.sleep(left * 1e-9)
+        woke = time.monotonic_ns()
+        if woke - next_ns > 500_000:
+            f.write("%d %d\n" % (next_ns - step, woke))
+        if woke - next_ns > step:
+            next_ns = woke
+"""
+
+
+class StallWitnesses:
+    def __init__(self, folder):
+        self.files = []
+        self.processes = []
+        for cpu in sorted(os.sched_getaffinity(0)):
+            out = os.path.join(folder, "stalls-cpu%d.txt" % cpu)
+            self.files.append(out)
+            self.processes.append(subprocess.Popen(
+                [sys.executable, "-c", WITNESS, str(cpu), str(WITNESS_PRIORITY), out],
+                preexec_fn=end_with_parent))
+
+    def stop(self):
+        """Ends the witnesses; returns (all of them real-time, the stalled intervals)."""
+        for p in self.processes:
+            p.terminate()
+        for p in self.processes:
+            p.wait(timeout=10)
+        realtime, stalls = True, []
+        for out in self.files:
+            with open(out) as f:
+                lines = f.read().split("\n")
+            realtime = realtime and lines[0] == "realtime 1"
+            stalls += [tuple(int(v) for v in line.split()) for line in lines[1:] if line]
+        return realtime, stalls
+
+
+def stalled_within(stalls, begin_ns, end_ns):
+    return any(b < end_ns and e > begin_ns for b, e in stalls)
+
+
+def receive_stamped(sock):
+    """A datagram and when it arrived (the kernel's CLOCK_REALTIME stamp, ns), however late it is read."""
+    data, ancdata, _, _ = sock.recvmsg(4096, socket.CMSG_SPACE(16))
+    for level, kind, payload in ancdata:
+        if level == socket.SOL_SOCKET and kind == SO_TIMESTAMPNS and len(payload) >= 16:
+            seconds, nanoseconds = struct.unpack("qq", payload[:16])
+            return data, seconds * 1_000_000_000 + nanoseconds
+    raise RuntimeError("no receive timestamp (SO_TIMESTAMPNS) on the peer's socket")
+
+
 def free_udp_port():
     probe = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     probe.bind(("127.0.0.1", 0))
@@ -203,12 +277,23 @@ def run(args):
 
     robot = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     robot.bind(("127.0.0.1", 0))
+    robot.setsockopt(socket.SOL_SOCKET, SO_TIMESTAMPNS, 1)
     daemon_output = open(os.path.join(folder, "cellguardd.out"), "w")
     daemon = subprocess.Popen([args.daemon, "--config", config, "--socket", os.path.join(folder, "cg.sock"),
                                "--log", os.path.join(folder, "run.log"), "--port", str(port)],
                               stdout=daemon_output, stderr=subprocess.STDOUT, preexec_fn=end_with_parent)
+    witnesses = StallWitnesses(folder)
+    # Real-time as an IRC5 is (after starting the daemon, which must not inherit the policy).
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(PEER_PRIORITY))
+        peer_realtime = True
+    except OSError:
+        peer_realtime = False
     failures = []
-    sent = answered = answered_on_time = 0
+    answered = 0
+    # Each EgmRobot: [seqno, CLOCK_MONOTONIC and CLOCK_REALTIME ns of its send, answered within its period].
+    sends = []
+    first_answered = None  # index into sends: the EgmRobot the first answer came for
     first = None
     last_seqno = None
     max_step_ratio = 0.0
@@ -222,39 +307,44 @@ def run(args):
         next_tick = t0
         last_planned_seqno = None
         last_planned = None
+        newest = 0  # index into sends of the newest EgmRobot sent before the latest reply arrived
         while time.monotonic() - t0 < args.seconds + 10.0:
             now = time.monotonic()
-            if started is not None and now - started > args.seconds:
-                break
             if daemon.poll() is not None:
                 failures.append("cellguardd exited early with %d" % daemon.returncode)
                 break
-            robot.sendto(egm_robot(seqno, int((now - t0) * 1000) & 0xFFFFFFFF, q), ("127.0.0.1", port))
-            measured = list(q)
-            this = seqno
-            seqno += 1
-            if started is not None:
-                sent += 1
-            next_tick += PERIOD_S
-            got = False
+            # At the end: no more EgmRobot, only the last one's period to wait for its answer.
+            last_round = started is not None and now - started > args.seconds
+            if last_round:
+                window_end = sends[-1][1] * 1e-9 + PERIOD_S
+            else:
+                datagram = egm_robot(seqno, int((now - t0) * 1000) & 0xFFFFFFFF, q)
+                sends.append([seqno, time.monotonic_ns(), time.clock_gettime_ns(time.CLOCK_REALTIME), False])
+                robot.sendto(datagram, ("127.0.0.1", port))
+                seqno += 1
+                next_tick += PERIOD_S
+                window_end = next_tick
             while True:
-                wait = next_tick - time.monotonic()
+                wait = window_end - time.monotonic()
                 ready, _, _ = select.select([robot], [], [], max(wait, 0.0))
                 if not ready:
                     break
-                data = robot.recv(4096)
+                data, arrived_real_ns = receive_stamped(robot)
+                # It answers the newest EgmRobot sent before it arrived: in time if within that one's period.
+                while newest + 1 < len(sends) and sends[newest + 1][2] <= arrived_real_ns:
+                    newest += 1
+                answers = sends[newest]
                 reply = egm_sensor(data)
                 planned = reply["planned"]
                 if len(planned) != 6:
                     failures.append("a reply without 6 planned joints")
                     continue
+                if arrived_real_ns - answers[2] <= PERIOD_NS:
+                    answers[3] = True
                 if started is None:
                     started = time.monotonic()
-                    sent = 1
-                    first = (measured, planned, reply["speed"])
-                if not got:
-                    answered_on_time += 1
-                    got = True
+                    first_answered = newest
+                    first = (list(q), planned, reply["speed"])
                 answered += 1
                 if reply["mtype"] != MTYPE_CORRECTION:
                     bad_mtype += 1
@@ -265,13 +355,15 @@ def run(args):
                     failures.append("reply seqno %s not newer than %s" % (reply["seqno"], last_seqno))
                 last_seqno = reply["seqno"]
                 if last_planned is not None:
-                    periods = max(1, this - last_planned_seqno)
+                    periods = max(1, answers[0] - last_planned_seqno)
                     for i in range(6):
                         ratio = abs(planned[i] - last_planned[i]) / (AXIS_SPEED_DEG_S[i] * PERIOD_S * periods)
                         max_step_ratio = max(max_step_ratio, ratio)
-                last_planned, last_planned_seqno = planned, this
+                last_planned, last_planned_seqno = planned, answers[0]
                 q = list(planned)  # the servo follows the planned joints
                 max_move_deg = max(max_move_deg, max(abs(q[i] - q_start[i]) for i in range(6)))
+            if last_round:
+                break
             sleep = next_tick - time.monotonic()
             if sleep > 0:
                 time.sleep(sleep)
@@ -287,12 +379,25 @@ def run(args):
             daemon.kill()
             code = "killed after 10 s"
         daemon_output.close()
+        witnesses_realtime, stalls = witnesses.stop()
     if code != 0:
         failures.append("cellguardd exited with %s after SIGTERM" % code)
 
-    share = answered_on_time / sent if sent else 0.0
-    print("independent EGM peer: %d EgmRobot sent, %d EgmSensor received, %d within the period (%.2f %%)" %
-          (sent, answered, answered_on_time, 100.0 * share))
+    # From the EgmRobot the first answer came for; a late answer whose period a witness saw stalled says
+    # nothing about the daemon.
+    judged_sends = sends[first_answered:] if first_answered is not None else []
+    sent = len(judged_sends)
+    answered_on_time = sum(1 for r in judged_sends if r[3])
+    late_sends = [r[1] for r in judged_sends if not r[3]]
+    in_stall = sum(1 for t in late_sends if stalled_within(stalls, t - 100_000, t + PERIOD_NS))
+    judged = sent - in_stall
+    share = answered_on_time / judged if judged else 0.0
+    print("independent EGM peer: %d EgmRobot sent, %d EgmSensor received, %d within the period of their send; "
+          "%d late in a witnessed host stall, %d late without one: %.2f %% on time (%d stalls seen; peer %s, "
+          "witnesses %s)" %
+          (sent, answered, answered_on_time, in_stall, len(late_sends) - in_stall, 100.0 * share, len(stalls),
+           "SCHED_FIFO" if peer_realtime else "not real-time",
+           "SCHED_FIFO" if witnesses_realtime else "not real-time"))
     print("  largest planned step: %.3f of the axis speed limit; largest joint motion %.2f deg" %
           (max_step_ratio, max_move_deg))
     if first is not None:
@@ -304,7 +409,11 @@ def run(args):
         if any(abs(v) > 1e-9 for v in speed):
             failures.append("first answer with a speed: %s" % speed)
     if sent and share < args.min_answered:
-        failures.append("only %.2f %% of the EgmRobot answered within the period" % (100.0 * share))
+        failures.append("only %.2f %% of the EgmRobot answered within the period outside host stalls" %
+                        (100.0 * share))
+    if sent and answered_on_time < sent // 2:
+        failures.append("the host stalled through most of the run: %d of %d answered within the period" %
+                        (answered_on_time, sent))
     if max_step_ratio > 1.0 + 1e-9:
         failures.append("a planned step beyond the axis speed: %.3f of the limit" % max_step_ratio)
     if bad_mtype:
