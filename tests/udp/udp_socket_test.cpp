@@ -88,6 +88,16 @@ RecvResult receive_soon(UdpSocket& s, std::span<std::uint8_t> in) {
   return s.try_receive(in);
 }
 
+// `from` sends `bytes` to the bound address of `to`, which reads them with `from` as their source.
+void expect_delivered(UdpSocket& from, UdpSocket& to, std::span<const std::uint8_t> bytes) {
+  std::array<std::uint8_t, 64> in{};
+  ASSERT_EQ(from.send_to(bytes, to.local_address()).status, SendStatus::sent);
+  const RecvResult r = receive_soon(to, in);
+  ASSERT_EQ(r.status, RecvStatus::datagram);
+  EXPECT_EQ(r.from, from.local_address());
+  EXPECT_EQ(r.size, bytes.size());
+}
+
 TEST(UdpSocket, AConnectedSocketReadsOnlyItsPeerAndStillSendsAnywhere) {
   UdpSocket link(any_loopback());
   UdpSocket peer(any_loopback());
@@ -100,37 +110,24 @@ TEST(UdpSocket, AConnectedSocketReadsOnlyItsPeerAndStillSendsAnywhere) {
   std::array<std::uint8_t, 64> in{};
   for (int i = 0; i < 10; ++i)
     ASSERT_EQ(stranger.send_to(junk, link.local_address()).status, SendStatus::sent);
-  ASSERT_EQ(peer.send_to(state, link.local_address()).status, SendStatus::sent);
-  const RecvResult r = receive_soon(link, in);
-  ASSERT_EQ(r.status, RecvStatus::datagram);
-  EXPECT_EQ(r.from, peer.local_address());
-  EXPECT_EQ(r.size, state.size());
+  expect_delivered(peer, link, state);
   EXPECT_EQ(link.try_receive(in).status, RecvStatus::no_data) << "the stranger's datagrams were queued";
   // A reply to another address (an answer to a hello) is not bound to the peer.
-  ASSERT_EQ(link.send_to(state, stranger.local_address()).status, SendStatus::sent);
-  const RecvResult got = receive_soon(stranger, in);
-  ASSERT_EQ(got.status, RecvStatus::datagram);
-  EXPECT_EQ(got.from, link.local_address());
+  expect_delivered(link, stranger, state);
 }
 
 TEST(UdpSocket, DisconnectKeepsThePickedPortAndReadsAnyoneAgain) {
-  UdpSocket link(any_loopback());
-  const Address bound = link.local_address();
+  UdpSocket link(any_loopback());  // local_address(): the port the kernel picked at bind
   UdpSocket peer(any_loopback());
   UdpSocket other(any_loopback());
   ASSERT_EQ(link.connect(peer.local_address()), 0);
   ASSERT_EQ(link.disconnect(), 0);
   EXPECT_FALSE(link.connected());
   const std::array<std::uint8_t, 2> hello{7, 7};
-  std::array<std::uint8_t, 64> in{};
-  ASSERT_EQ(other.send_to(hello, bound).status, SendStatus::sent);
-  const RecvResult r = receive_soon(link, in);
-  ASSERT_EQ(r.status, RecvStatus::datagram) << "the port the kernel picked was given up on disconnect";
-  EXPECT_EQ(r.from, other.local_address());
+  expect_delivered(other, link, hello);
   // Connected to another peer in turn, and from it the replies still come from the same port.
   ASSERT_EQ(link.connect(other.local_address()), 0);
-  ASSERT_EQ(link.send_to(hello, other.local_address()).status, SendStatus::sent);
-  EXPECT_EQ(receive_soon(other, in).from, bound);
+  expect_delivered(link, other, hello);
 }
 
 TEST(UdpSocket, AClosedPeerPortIsReportedOnceAndCostsNoLaterDatagram) {
@@ -153,16 +150,12 @@ TEST(UdpSocket, AClosedPeerPortIsReportedOnceAndCostsNoLaterDatagram) {
   // Still pending when the next datagram goes out: it is sent all the same.
   ASSERT_EQ(link.send_to(bytes, gone).status, SendStatus::sent);
   ASSERT_TRUE(link.wait_readable_until(test::monotonic_us() * 1000 + 500'000'000));
-  ASSERT_EQ(link.send_to(bytes, next.local_address()).status, SendStatus::sent);
-  EXPECT_EQ(receive_soon(next, in).status, RecvStatus::datagram);
+  expect_delivered(link, next, bytes);
   // Still pending at disconnect: discarded, so the next controller's first datagram is the first read.
   ASSERT_EQ(link.send_to(bytes, gone).status, SendStatus::sent);
   ASSERT_TRUE(link.wait_readable_until(test::monotonic_us() * 1000 + 500'000'000));
   ASSERT_EQ(link.disconnect(), 0);
-  ASSERT_EQ(next.send_to(bytes, link.local_address()).status, SendStatus::sent);
-  const RecvResult r = receive_soon(link, in);
-  EXPECT_EQ(r.status, RecvStatus::datagram);
-  EXPECT_EQ(r.from, next.local_address());
+  expect_delivered(next, link, bytes);
 }
 
 TEST(UdpSocket, ARefusedConnectIsReportedAndKeepsTheEarlierPeer) {
