@@ -7,7 +7,6 @@
 #include <map>
 #include <memory>
 #include <string>
-#include <thread>
 
 #include "tools/placement/selection.hpp"
 
@@ -130,9 +129,7 @@ CbcModel build_model(const ReducedCoverage& reduced, bool coverage_objective, So
   Cbc_setMaximumSeconds(model.get(), limits.time_limit_s);
   // CBC's deterministic parallel mode (100 + threads) explores the tree in synchronised rounds: the same
   // selection for any load, and on the IRB 140's programs 1.3-1.8 times sooner on two cores than one.
-  const int threads = limits.threads > 0
-                          ? limits.threads
-                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = resolved_threads(limits.threads);
   if (threads > 1) Cbc_setParameter(model.get(), "threads", std::to_string(100 + threads).c_str());
   return model;
 }

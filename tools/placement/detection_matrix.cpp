@@ -109,6 +109,10 @@ void evaluate_sample(const control::RobotModel& robot, const control::WireModel&
 
 }  // namespace
 
+int resolved_threads(int requested) noexcept {
+  return requested > 0 ? requested : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
 DetectionMatrix compute_detection_matrix(const control::RobotModel& robot, const control::WireModel& wire,
                                          std::span<const control::Spot> nodes,
                                          std::span<const Sample> samples, const DetectionSettings& settings) {
@@ -119,10 +123,7 @@ DetectionMatrix compute_detection_matrix(const control::RobotModel& robot, const
   for (const control::Spot& spot : nodes) geometry.push_back({spot, control::host_capsules(robot, spot)});
 
   const int blocks = (sample_count + kBlock - 1) / kBlock;
-  const int threads = std::max(
-      1, std::min(blocks, settings.threads > 0
-                              ? settings.threads
-                              : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()))));
+  const int threads = std::max(1, std::min(blocks, resolved_threads(settings.threads)));
   std::atomic<int> next_block{0};
   std::atomic<int> done{0};
   std::mutex progress_mutex;

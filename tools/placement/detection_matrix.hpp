@@ -53,6 +53,10 @@ class DetectionMatrix {
   std::vector<double> max_field_;
 };
 
+// A requested thread count of the placement's parallel work (the matrix, the solver): itself, or one per
+// core for 0.
+int resolved_threads(int requested) noexcept;
+
 struct DetectionSettings {
   double range_m = 0.80;  // a person farther along the beam is not detected (detection.max_range)
   int threads = 0;        // 0: every core
