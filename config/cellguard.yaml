@@ -26,6 +26,9 @@ detection:
   model_sigma: 0.01            # m: the model's own uncertainty (spot poses, fixture positions)
   reading_lag: 0.060           # s: how old a reading's value can be; the robot or a fixture expected within
                                # d_min during that time still explains a minimum-range reading
+  fold_back_range: 0.0         # m, opt-in (0: off): after a person counted at d_min, that spot's person readings
+                               # up to this range count at d_min too (nearer than the curve's peak a body reads
+                               # 0.3-0.6 m); docs/sensing.md, "Fold-back suspicion"
   beam_half_angle: 0.03        # rad: the cone cast around each spot's axis (beam width, mounting tolerance)
   range_noise_v: 0.005         # V: noise left after the median of three, mapped through the table's slope
   calibration_error: 0.02      # relative error of a spot's calibration table

@@ -143,6 +143,21 @@ ReadingVerdict classify_reading(const DetectionParams& params, const SpotDistanc
   return {PointFate::kFault, 0.0, false};  // an unknown kind is never "no obstacle"
 }
 
+ReadingVerdict follow_fold_back(const DetectionParams& params, const ReadingVerdict& verdict,
+                                bool& suspect) noexcept {
+  if (verdict.fate == PointFate::kCounted && verdict.forced) {
+    suspect = params.fold_back_range > 0.0;
+    return verdict;
+  }
+  if (!suspect || verdict.fate == PointFate::kFault) return verdict;
+  if (verdict.fate == PointFate::kCounted && verdict.distance <= params.fold_back_range) {
+    // Counted at d_min but not forced: the level rises and evasion acts; a new stop needs a new cause.
+    return counted(params.d_min, false);
+  }
+  suspect = false;
+  return verdict;
+}
+
 void evaluate_detections(const CellModel& cell, const KinematicsData& data, const WireSegments& segments,
                          std::span<const SpotDistance> readings, SpotMemory& memory, DetectionResult& out) {
   const DetectionParams& params = cell.detection;
@@ -178,6 +193,7 @@ void evaluate_detections(const CellModel& cell, const KinematicsData& data, cons
       const ExpectedBeam beam = expect_beam(cell.robot, envelope, cell.obstacles, data, spot, params.beam);
       remember(memory, i, beam);
       verdict = classify_reading(params, reading, beam, memory.steady_fate[i], recent_nearest(memory, i));
+      verdict = follow_fold_back(params, verdict, memory.fold_back_suspect[i]);
       out.expected_m[i] = beam.range[0];
     }
     if (reading.kind != ReadingKind::kImplausibleJump) {

@@ -47,6 +47,9 @@ struct SpotMemory {
   // The fate of the spot's last reading that was not a latched jump. A jump from a reading the cell
   // explained to one it explains is the cell's own edge, not a fold-back. Unknown counts as a person.
   std::array<PointFate, kMaxSpots> steady_fate = filled(PointFate::kCounted);
+  // A person was counted at d_min on the spot and no reading since has ruled out that the body is still
+  // inside the fold-back zone (see DetectionParams::fold_back_range).
+  std::array<bool, kMaxSpots> fold_back_suspect{};
 
   // The expected beams' nearest ranges of the last cycles, per spot (a ring; `newest` is the index of this
   // cycle's). A reading's value is up to detection.reading_lag old when the controller gets it: a spot
@@ -126,5 +129,12 @@ struct RecentNearest {
 ReadingVerdict classify_reading(const DetectionParams& params, const SpotDistance& reading,
                                 const ExpectedBeam& beam, PointFate steady_fate,
                                 RecentNearest recent = {}) noexcept;
+
+// The fold-back suspicion of a spot (DetectionParams::fold_back_range, model mode) after this cycle's
+// verdict: set by a person counted at d_min; while set, a person reading within the range counts at d_min
+// too (not forced: a new stop needs a new cause); cleared by any other verdict but a fault, which leaves
+// nothing known. Returns the verdict to use.
+ReadingVerdict follow_fold_back(const DetectionParams& params, const ReadingVerdict& verdict,
+                                bool& suspect) noexcept;
 
 }  // namespace cellguard::control

@@ -162,7 +162,8 @@ CellConfig load_cell_config(const std::string& path) {
   if (root.has("detection")) {
     const YamlNode d = root["detection"];
     d.expect_keys({"d_min", "max_range", "mode", "k_sigma", "model_sigma", "beam_half_angle", "range_noise_v",
-                   "calibration_error", "self_margin", "obstacle_tolerance", "reading_lag"});
+                   "calibration_error", "self_margin", "obstacle_tolerance", "reading_lag",
+                   "fold_back_range"});
     if (d.has("d_min")) detection.d_min = d["d_min"].as_double_in(0.01, 1.0);
     if (d.has("max_range")) detection.max_range = d["max_range"].as_double_in(0.1, 1.5);
     if (!(detection.max_range > detection.d_min)) d.fail("max_range must be larger than d_min");
@@ -179,6 +180,9 @@ CellConfig load_cell_config(const std::string& path) {
     if (d.has("k_sigma")) detection.k_sigma = d["k_sigma"].as_double_in(0.5, 10.0);
     if (d.has("model_sigma")) detection.model_sigma = d["model_sigma"].as_double_in(0.0, 0.2);
     if (d.has("reading_lag")) detection.reading_lag = d["reading_lag"].as_double_in(0.0, 0.12);
+    if (d.has("fold_back_range")) {
+      detection.fold_back_range = d["fold_back_range"].as_double_in(0.0, detection.max_range);
+    }
     if (d.has("beam_half_angle")) detection.beam.half_angle_rad = d["beam_half_angle"].as_double_in(0.0, 0.3);
     if (d.has("range_noise_v")) detection.range_noise_v = d["range_noise_v"].as_double_in(0.0, 0.5);
     if (d.has("calibration_error"))

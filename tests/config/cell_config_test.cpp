@@ -158,6 +158,12 @@ TEST_F(ConfigVariant, DetectionModeAndUncertaintyKeys) {
   const std::string lag = load_variant("  reading_lag: 0.060 ", "  reading_lag: 0.5 ");
   EXPECT_NE(lag.find("detection.reading_lag"), std::string::npos) << lag;
   EXPECT_NE(lag.find("out of range"), std::string::npos) << lag;
+  load_variant("  reading_lag: 0.5 ", "  reading_lag: 0.060 ");
+  // Fold-back suspicion: off by default, at most the maximum range.
+  EXPECT_EQ(defaults.cell.detection.fold_back_range, 0.0);
+  const std::string fold = load_variant("  fold_back_range: 0.0 ", "  fold_back_range: 0.9 ");
+  EXPECT_NE(fold.find("detection.fold_back_range"), std::string::npos) << fold;
+  EXPECT_EQ(load_variant("  fold_back_range: 0.9 ", "  fold_back_range: 0.6 "), "");
 }
 
 TEST_F(ConfigVariant, OutOfRangeValueNamesTheKeyAndLine) {

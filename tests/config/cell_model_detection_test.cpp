@@ -179,6 +179,46 @@ TEST(ReadingRules, FaultsAndNothingInRangeKeepTheirMeaning) {
 }
 
 // The same rules with beams cast against the IRB 140 model and the cell of config/cellguard.yaml.
+TEST(ReadingRules, AfterAPersonAtDminTheFoldBackRangeStillCountsAtDminUntilRuledOut) {
+  DetectionParams params = model_params();
+  params.fold_back_range = 0.6;
+  const ReadingVerdict at_dmin{PointFate::kCounted, params.d_min, true};
+  const ReadingVerdict person_far{PointFate::kCounted, 0.40, false};
+  bool suspect = false;
+  // Not suspected: a person reading is taken as it is.
+  EXPECT_EQ(follow_fold_back(params, person_far, suspect).distance, 0.40);
+  EXPECT_FALSE(suspect);
+  // A person at d_min sets the suspicion; a later reading within the range counts at d_min, not forced.
+  EXPECT_TRUE(follow_fold_back(params, at_dmin, suspect).forced);
+  ASSERT_TRUE(suspect);
+  const ReadingVerdict held = follow_fold_back(params, person_far, suspect);
+  EXPECT_EQ(held.fate, PointFate::kCounted);
+  EXPECT_EQ(held.distance, params.d_min);
+  EXPECT_FALSE(held.forced);
+  EXPECT_TRUE(suspect);
+  // A fault rules nothing out.
+  EXPECT_EQ(follow_fold_back(params, {PointFate::kFault, 0.0, false}, suspect).fate, PointFate::kFault);
+  EXPECT_TRUE(suspect);
+  // Each of these rules the fold-back out: nothing in range, the cell explains the reading, a person
+  // beyond the range (then taken as it is).
+  for (const ReadingVerdict clear : {ReadingVerdict{PointFate::kNoReading, 0.0, false},
+                                     ReadingVerdict{PointFate::kKnownObstacle, 0.45, false},
+                                     ReadingVerdict{PointFate::kOccluded, 0.45, false},
+                                     ReadingVerdict{PointFate::kCounted, 0.65, false}}) {
+    suspect = true;
+    const ReadingVerdict v = follow_fold_back(params, clear, suspect);
+    EXPECT_FALSE(suspect) << static_cast<int>(clear.fate);
+    EXPECT_EQ(v.fate, clear.fate);
+    EXPECT_EQ(v.distance, clear.distance);
+  }
+  // Off (range 0): a person at d_min leaves no suspicion.
+  params.fold_back_range = 0.0;
+  suspect = false;
+  follow_fold_back(params, at_dmin, suspect);
+  EXPECT_FALSE(suspect);
+  EXPECT_EQ(follow_fold_back(params, person_far, suspect).distance, 0.40);
+}
+
 class CellModelDetection : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -276,6 +316,35 @@ TEST_F(CellModelDetection, AFoldBackOnAFreeBeamCountsAtDminAndNamesTheSpot) {
   EXPECT_EQ(r.forced_spot, i);
   ASSERT_EQ(r.count, 1);
   EXPECT_TRUE(r.point[0].forced);
+}
+
+TEST_F(CellModelDetection, ASteadyReadingAfterAMinimumRangeCountsAtDminOnlyWhenFoldBackSuspicionIsOn) {
+  JointVector q;
+  q << 0.0, 0.0, 0.0, 0.0, 0.0, 0.0;
+  pose(q);
+  const int i = find_spot(BeamTarget::kNothing, kNoHit, kNoHit);
+  ASSERT_GE(i, 0);
+  for (const double range : {0.0, 0.6}) {
+    config_.cell.detection.fold_back_range = range;
+    memory_ = SpotMemory{};
+    readings_[i] = {ReadingKind::kMinimumRange, cell().detection.d_min, 0.005};
+    ASSERT_EQ(evaluate().forced_spot, i);
+    // The body went nearer than the curve's peak (or away): the reading settles at 0.37 m.
+    readings_[i] = valid(0.37);
+    const DetectionResult r = evaluate();
+    ASSERT_EQ(r.fate[i], PointFate::kCounted);
+    EXPECT_EQ(r.forced_spot, -1) << "a steady reading is no new cause for a stop";
+    ASSERT_EQ(r.count, 1);
+    const double from_spot = (r.point[0].position - spot_origin(data_, cell().spots.spots[i])).norm();
+    EXPECT_NEAR(from_spot, range > 0.0 ? cell().detection.d_min : 0.37, 1e-9) << range;
+    // Nothing in range ends the suspicion: the next reading counts where it is.
+    readings_[i] = {ReadingKind::kNothingInRange, 0.9, 0.05};
+    EXPECT_EQ(evaluate().count, 0);
+    readings_[i] = valid(0.37);
+    const DetectionResult after = evaluate();
+    ASSERT_EQ(after.count, 1);
+    EXPECT_NEAR((after.point[0].position - spot_origin(data_, cell().spots.spots[i])).norm(), 0.37, 1e-9);
+  }
 }
 
 TEST_F(CellModelDetection, TheSpotMemoryExplainsAJumpOffAnEdgeButNotAwayFromAPerson) {
