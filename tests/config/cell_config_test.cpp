@@ -52,6 +52,35 @@ class ConfigVariant : public ::testing::Test {
   fs::path dir_;
 };
 
+TEST(CellConfig, TheSymmetricWristTableIsTheDefaultTablePlusTheMirrorImagesOfSpots18And20) {
+  const CellConfig config = load_cell_config(kConfig);
+  const control::SpotTable twenty = config.cell.spots;
+  const control::SpotTable table =
+      read_spot_table(std::string(CELLGUARD_SOURCE_DIR) + "/config/spots/irb140-22.yaml", config.cell.robot);
+  ASSERT_EQ(twenty.spots.size(), 20u);
+  ASSERT_EQ(table.spots.size(), 22u);
+  for (std::size_t i = 0; i < twenty.spots.size(); ++i) {
+    EXPECT_EQ(table.spots[i].id, twenty.spots[i].id);
+    EXPECT_EQ(table.spots[i].frame, twenty.spots[i].frame);
+    EXPECT_EQ(table.spots[i].channel, twenty.spots[i].channel);
+    EXPECT_TRUE(table.spots[i].frame_to_spot.isApprox(twenty.spots[i].frame_to_spot, 1e-12)) << i;
+  }
+  // S = diag(1, -1, 1) in the link frame: position and measuring axis mirrored, on the same link.
+  const control::Vector3 flip(1.0, -1.0, 1.0);
+  for (const auto& [mirror, original] : {std::pair{20, 17}, std::pair{21, 19}}) {
+    const control::Spot& m = table.spots[static_cast<std::size_t>(mirror)];
+    const control::Spot& o = twenty.spots[static_cast<std::size_t>(original)];
+    EXPECT_EQ(m.id, mirror + 1);
+    EXPECT_EQ(m.channel, mirror);
+    EXPECT_EQ(m.frame, o.frame);
+    EXPECT_TRUE(
+        m.frame_to_spot.translation().isApprox(o.frame_to_spot.translation().cwiseProduct(flip), 1e-3))
+        << m.id;
+    const control::Vector3 axis = m.frame_to_spot.linear().col(2);
+    EXPECT_TRUE(axis.isApprox(o.frame_to_spot.linear().col(2).cwiseProduct(flip), 1e-3)) << m.id;
+  }
+}
+
 TEST(CellConfig, LoadsTheDefaultConfiguration) {
   const CellConfig config = load_cell_config(kConfig);
   EXPECT_EQ(config.cell.robot.name, "abb_irb140");
