@@ -1,6 +1,8 @@
 # cellguard configuration of the real cell PC: the ABB IRB 140 with its IRC5 controller and the 20 Sharp
-# spots on an NI PCI-6071E (Comedi, /dev/comedi0). The robot, spot and calibration files are the same as
-# for the simulated cell (relative paths: installed, this file lives in /etc/cellguard next to them).
+# spots on an NI PCI-6071E (Comedi, /dev/comedi0). The robot and calibration files are the same as for the
+# simulated cell (relative paths: installed, this file lives in /etc/cellguard next to them). The spot table
+# is the 20-spot one, as wired. The simulated cell's default, spots/irb140-22.yaml, adds two wrist spots on
+# DAQ channels 20 and 21: mount and wire them, then name that table here and list channels 0-21.
 # Use it as the service's configuration: cp /etc/cellguard/cell-pc.yaml /etc/cellguard/cellguard.yaml
 # Units are SI (m, s, rad).
 

@@ -26,8 +26,8 @@ detection:
   model_sigma: 0.01            # m: the model's own uncertainty (spot poses, fixture positions)
   reading_lag: 0.060           # s: how old a reading's value can be; the robot or a fixture expected within
                                # d_min during that time still explains a minimum-range reading
-  fold_back_range: 0.0         # m, opt-in (0: off): after a person counted at d_min, that spot's person readings
-                               # up to this range count at d_min too (nearer than the curve's peak a body reads
+  fold_back_range: 0.60        # m (0: off): after a person counted at d_min, that spot's person readings up to
+                               # this range count at d_min too (nearer than the curve's peak a body reads
                                # 0.3-0.6 m); docs/sensing.md, "Fold-back suspicion"
   beam_half_angle: 0.03        # rad: the cone cast around each spot's axis (beam width, mounting tolerance)
   range_noise_v: 0.005         # V: noise left after the median of three, mapped through the table's slope
@@ -35,7 +35,7 @@ detection:
   self_margin: 0.03            # paper mode: points within this of the robot's capsules are self-detections
   obstacle_tolerance: 0.01     # paper mode: points within this of a known obstacle's hull belong to it
 
-spots: spots/irb140-20.yaml
+spots: spots/irb140-22.yaml
 
 # Known obstacles as vertex lists; their convex hulls are built at load time.
 obstacles:
@@ -81,7 +81,7 @@ daemon:
     # with this time constant), send_speed_ref: true (speedRef joints in each EgmSensor)
   daq:
     source: simulated          # comedi, simulated or replay
-    channels: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19]
+    channels: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21]
     sample_period: 0.004       # s (250 Hz)
     lost_after: 0.5            # s without a scan: DAQ lost (latched fault, watchdog no longer fed)
     scenario: scenarios/pick-and-place.yaml   # people and objects of the simulated cell

@@ -1,15 +1,14 @@
-# Spot table with a symmetric wrist: the 20 spots of irb140-20.yaml (same ids, links, poses and channels)
-# and 21 and 22, the mirror images of 18 (link_5) and 20 (link_6) across their link's x-z plane, on DAQ
-# channels 20 and 21. The 20-spot table looks at the wrist's -y side only. In a cell mirrored across the
-# robot's x-z plane (tools/behaviour-table --mirror) it therefore misses the arms of two-workers near the
-# wrist, and two of five seeds touch.
-# With this table and detection.fold_back_range: 0.6 every shipped scenario, as it is and mirrored
-# (seeds 1-5), is seen 100 % of the time closer than 0.15 m, and nothing touches.
-# The cost: in two-workers the wrist spots see the reach into the screw box as a minimum range, so the robot
-# holds a protective stop for 4.4-9 s and progress falls to 59 %. Figures: docs/sensing.md, "Fold-back
-# suspicion".
-# To use it, point `spots:` at this file, give the daemon's daq.channels 0-21 and set
-# detection.fold_back_range: 0.6. Format and frames as in irb140-20.yaml.
+# Spot table of the simulated cell (config/cellguard.yaml): the 20 spots of irb140-20.yaml (same ids,
+# links, poses and channels) and 21 and 22, the mirror images of 18 (link_5) and 20 (link_6) across their
+# link's x-z plane, on DAQ channels 20 and 21, so that the wrist looks to both sides.
+# The 20-spot table looks at the wrist's -y side only. In a cell mirrored across the robot's x-z plane
+# (tools/behaviour-table --mirror) it misses the arms of two-workers beside the wrist, and two of five
+# seeds touch.
+# With this table and detection.fold_back_range: 0.6 every shipped scenario, as it is and mirrored (seeds
+# 1-5), is seen 100 % of the time closer than 0.15 m, and nothing touches.
+# The cost: in two-workers the wrist spots see the reach into the screw box as a minimum range, and the
+# robot holds a protective stop while the arm is there. Figures: docs/sensing.md, "Fold-back suspicion".
+# Format and frames as in irb140-20.yaml.
 format: cellguard-spots/1
 spots:
   - {id: 1, link: link_1, xyz: [0.02, 0.13, 0.12], direction: [0, 1, 0], channel: 0, calibration: nominal}

@@ -54,9 +54,10 @@ class ConfigVariant : public ::testing::Test {
 
 TEST(CellConfig, TheSymmetricWristTableIsTheDefaultTablePlusTheMirrorImagesOfSpots18And20) {
   const CellConfig config = load_cell_config(kConfig);
-  const control::SpotTable twenty = config.cell.spots;
-  const control::SpotTable table =
-      read_spot_table(std::string(CELLGUARD_SOURCE_DIR) + "/config/spots/irb140-22.yaml", config.cell.robot);
+  const std::string spots = std::string(CELLGUARD_SOURCE_DIR) + "/config/spots/";
+  const control::SpotTable twenty = read_spot_table(spots + "irb140-20.yaml", config.cell.robot);
+  const control::SpotTable table = config.cell.spots;
+  EXPECT_EQ(config.spots_path, spots + "irb140-22.yaml");
   ASSERT_EQ(twenty.spots.size(), 20u);
   ASSERT_EQ(table.spots.size(), 22u);
   for (std::size_t i = 0; i < twenty.spots.size(); ++i) {
@@ -84,7 +85,7 @@ TEST(CellConfig, TheSymmetricWristTableIsTheDefaultTablePlusTheMirrorImagesOfSpo
 TEST(CellConfig, LoadsTheDefaultConfiguration) {
   const CellConfig config = load_cell_config(kConfig);
   EXPECT_EQ(config.cell.robot.name, "abb_irb140");
-  EXPECT_EQ(config.cell.spots.spots.size(), 20u);
+  EXPECT_EQ(config.cell.spots.spots.size(), 22u);
   EXPECT_EQ(config.cell.wire.segments.size(), 6u);
   EXPECT_EQ(config.cell.obstacles.size(), 5u);  // floor, two tables, the screw box and its support
   EXPECT_DOUBLE_EQ(config.cell.detection.d_min, 0.20);
@@ -141,7 +142,7 @@ TEST(CellConfig, ConvexHullsContainTheirInsideOnly) {
 // A calibration table carries the id of the spot it was made for (`spot:`); loaded for another spot it is
 // refused, naming both, instead of converting that spot's voltages with someone else's curve.
 TEST_F(ConfigVariant, ACalibrationTableLoadsOnlyForItsOwnSpot) {
-  const fs::path spots = dir_ / "spots/irb140-20.yaml";
+  const fs::path spots = dir_ / "spots/irb140-22.yaml";
   const std::string original = read_file(spots.string());
   const auto with_table = [&](const std::string& entry) {
     std::string text = original;
@@ -188,9 +189,9 @@ TEST_F(ConfigVariant, DetectionModeAndUncertaintyKeys) {
   EXPECT_NE(lag.find("detection.reading_lag"), std::string::npos) << lag;
   EXPECT_NE(lag.find("out of range"), std::string::npos) << lag;
   load_variant("  reading_lag: 0.5 ", "  reading_lag: 0.060 ");
-  // Fold-back suspicion: off by default, at most the maximum range.
-  EXPECT_EQ(defaults.cell.detection.fold_back_range, 0.0);
-  const std::string fold = load_variant("  fold_back_range: 0.0 ", "  fold_back_range: 0.9 ");
+  // Fold-back suspicion: 0.6 m in the shipped configuration, at most the maximum range.
+  EXPECT_EQ(defaults.cell.detection.fold_back_range, 0.60);
+  const std::string fold = load_variant("  fold_back_range: 0.60 ", "  fold_back_range: 0.9 ");
   EXPECT_NE(fold.find("detection.fold_back_range"), std::string::npos) << fold;
   EXPECT_EQ(load_variant("  fold_back_range: 0.9 ", "  fold_back_range: 0.6 "), "");
 }
@@ -224,15 +225,15 @@ TEST_F(ConfigVariant, UnknownFrameInTheWireModel) {
 }
 
 TEST_F(ConfigVariant, SpotTableErrorsNameTheSpotFile) {
-  std::string message = load_variant("{id: 3, link: link_2", "{id: 2, link: link_2", "spots/irb140-20.yaml");
-  EXPECT_NE(message.find("irb140-20.yaml:"), std::string::npos) << message;
+  std::string message = load_variant("{id: 3, link: link_2", "{id: 2, link: link_2", "spots/irb140-22.yaml");
+  EXPECT_NE(message.find("irb140-22.yaml:"), std::string::npos) << message;
   EXPECT_NE(message.find("spots[2].id: duplicate spot id 2"), std::string::npos) << message;
 }
 
 TEST_F(ConfigVariant, SpotDirectionMustNotBeZero) {
   const std::string message =
       load_variant("xyz: [0.02, 0.13, 0.12], direction: [0, 1, 0]",
-                   "xyz: [0.02, 0.13, 0.12], direction: [0, 0, 0]", "spots/irb140-20.yaml");
+                   "xyz: [0.02, 0.13, 0.12], direction: [0, 0, 0]", "spots/irb140-22.yaml");
   EXPECT_NE(message.find("spots[0].direction: must not be zero"), std::string::npos) << message;
 }
 

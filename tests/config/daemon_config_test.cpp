@@ -269,9 +269,10 @@ TEST(DaemonConfigShipped, CellPcExampleLoads) {
   const std::string path = kConfigDir + "/cell-pc.yaml";
   const CellConfig cell = load_cell_config(path);
   const CellConfig simulated = load_cell_config(kConfigDir + "/cellguard.yaml");
-  EXPECT_EQ(cell.urdf_path, simulated.urdf_path);  // the same robot and spot files
-  EXPECT_EQ(cell.spots_path, simulated.spots_path);
+  EXPECT_EQ(cell.urdf_path, simulated.urdf_path);  // the same robot; the 20 spots as wired
+  EXPECT_EQ(cell.spots_path, fs::path(kConfigDir + "/spots/irb140-20.yaml").lexically_normal().string());
   EXPECT_EQ(cell.cell.spots.spots.size(), 20u);
+  EXPECT_EQ(simulated.cell.spots.spots.size(), 22u);
 
   const DaemonConfig config = load_daemon_config(path);
   EXPECT_EQ(config.daq.source, DaqSource::comedi);

@@ -168,7 +168,7 @@ TEST_F(Detection, FaultsAreCountedAndNeverReadAsNoObstacle) {
   // A frame shorter than the table: the missing spots are faults.
   DetectionResult short_frame;
   evaluate_detections(cell(), data_, segments_, std::span(readings_).first(10), short_frame);
-  EXPECT_EQ(short_frame.faults, 2 + 10);
+  EXPECT_EQ(short_frame.faults, 2 + static_cast<int>(readings_.size()) - 10);
 }
 
 }  // namespace

@@ -207,7 +207,7 @@ TEST(SimulatedCell, ConfiguredSpotsSitOnTheirLinks) {
   const control::CellModel& model = cell_config().cell;
   SimulatedCell cell(Scenario{}, model.spots, model.robot, 1);
   const CellSample& sample = cell.step(0.0, kinematics_at(control::JointVector::Zero()));
-  ASSERT_EQ(sample.count, 20u);
+  ASSERT_EQ(sample.count, 22u);
   for (std::size_t i = 0; i < sample.count; ++i) {
     EXPECT_NE(cell.host_capsules(i), 0u) << "spot " << model.spots.spots[i].id;
     EXPECT_TRUE(sample.hit[i] == HitKind::kNone || sample.true_distance_m[i] > 0.01)

@@ -38,7 +38,7 @@ TEST(SimdaqSource, InfoDescribesTheSimulatedBoard) {
   RecordingClock clock;
   auto source = configured_source(joints, {}, clock);
   const daq::SourceInfo& info = source->info();
-  EXPECT_EQ(info.channel_count, 20);
+  EXPECT_EQ(info.channel_count, 22);
   EXPECT_EQ(info.period_ns, 4'000'000);
   EXPECT_TRUE(info.has_counts);
   EXPECT_TRUE(info.has_volts);
@@ -46,7 +46,7 @@ TEST(SimdaqSource, InfoDescribesTheSimulatedBoard) {
   EXPECT_EQ(info.range_min_v, 0.0);
   EXPECT_EQ(info.range_max_v, 5.0);
   EXPECT_EQ(info.calibration, daq::Calibration::linear);
-  for (std::size_t i = 0; i < 20; ++i) {
+  for (std::size_t i = 0; i < 22; ++i) {
     EXPECT_EQ(source->spot_of_channel(i), static_cast<int>(i)) << "scan channel " << i;
   }
 }
@@ -68,18 +68,18 @@ TEST(SimdaqSource, CountsEqualTheSimulatedCellAtTheSameTimeAndPose) {
     joints.set(q, control::JointVector::Zero());
     ASSERT_EQ(source.read_scan(scan), daq::DaqError::ok);
     ASSERT_TRUE(scan.valid);
-    ASSERT_EQ(scan.channel_count, 20);
+    ASSERT_EQ(scan.channel_count, 22);
     EXPECT_DOUBLE_EQ(source.scan_time_s(n), 0.004 * static_cast<double>(n));
     const simcell::CellSample& expected =
         reference.step(source.scan_time_s(n), simcell::testing::kinematics_at(q));
-    for (std::size_t i = 0; i < 20; ++i) {
+    for (std::size_t i = 0; i < 22; ++i) {
       ASSERT_EQ(scan.counts[i], expected.counts[i]) << "scan " << n << " channel " << i;
       ASSERT_EQ(scan.volts[i], daq::to_physical(scan.counts[i], linear)) << "scan " << n << " channel " << i;
       live_codes += scan.counts[i] > 0 ? 1 : 0;
     }
     ASSERT_EQ(source.cell().true_min_separation(), reference.true_min_separation());
   }
-  EXPECT_GT(live_codes, 3000 * 20 / 2);  // the comparison was not of empty scans
+  EXPECT_GT(live_codes, 3000 * 22 / 2);  // the comparison was not of empty scans
 }
 
 TEST(SimdaqSource, TimestampsAndNumbersAdvanceByThePeriod) {
@@ -114,7 +114,7 @@ TEST(SimdaqSource, NoJointStateGivesInvalidScansNeverCounts) {
     ASSERT_EQ(source->read_scan(scan), daq::DaqError::ok);
     EXPECT_FALSE(scan.valid);
     EXPECT_EQ(scan.scan_number, static_cast<std::uint64_t>(n));
-    for (std::size_t i = 0; i < 20; ++i) {
+    for (std::size_t i = 0; i < 22; ++i) {
       EXPECT_EQ(scan.counts[i], 0);
       EXPECT_TRUE(std::isnan(scan.volts[i]));
     }

@@ -53,6 +53,9 @@ class ReloadTest : public ::testing::Test {
  protected:
   void SetUp() override {
     fs::copy(std::string(CELLGUARD_SOURCE_DIR) + "/config", dir_.file("config"), fs::copy_options::recursive);
+    // The tests edit the 20-spot table (its last spot is id 20 on channel 19).
+    edit(main(), "spots: spots/irb140-22.yaml", "spots: spots/irb140-20.yaml");
+    edit(main(), ", 18, 19, 20, 21]", ", 18, 19]");
     running_ = load_config(main());
     pristine_main_ = read_text(main());
   }

@@ -24,7 +24,7 @@ if [ "$with_daemon" = 1 ]; then
 else
   [ ! -e "$dest$bindir/cellguardd" ] || fail "cellguardd is installed although the target does not exist"
 fi
-for f in cellguard.yaml cell-pc.yaml robots/irb140.urdf spots/irb140-20.yaml calibration/nominal.yaml \
+for f in cellguard.yaml cell-pc.yaml robots/irb140.urdf spots/irb140-20.yaml spots/irb140-22.yaml calibration/nominal.yaml \
          calibration/spot-07.yaml calibration/spot-07-pairs.csv scenarios/pick-and-place.yaml; do
   expect 644 "$confdir/$f"
 done

@@ -36,7 +36,7 @@ for script in postinst prerm postrm; do
   dpkg-deb --ctrl-tarfile "$deb" | tar -xOf - "./$script" | sh -n || fail "$script is not valid sh"
 done
 conffiles=$(dpkg-deb --ctrl-tarfile "$deb" | tar -xOf - ./conffiles)
-for f in cellguard.yaml cell-pc.yaml spots/irb140-20.yaml; do
+for f in cellguard.yaml cell-pc.yaml spots/irb140-20.yaml spots/irb140-22.yaml; do
   printf '%s\n' "$conffiles" | grep -qx "$confdir/$f" || fail "$confdir/$f is not a conffile"
 done
 
@@ -51,7 +51,7 @@ expect -rw-r--r-- "$unitdir/cellguard.service"
 expect -rw-r--r-- "$sysusersdir/cellguard.conf"
 expect -rw-r--r-- "$tmpfilesdir/cellguard.conf"
 expect -rw-r--r-- "$udevdir/91-cellguard-comedi.rules"
-for f in cellguard.yaml cell-pc.yaml robots/irb140.urdf spots/irb140-20.yaml calibration/spot-07.yaml; do
+for f in cellguard.yaml cell-pc.yaml robots/irb140.urdf spots/irb140-20.yaml spots/irb140-22.yaml calibration/spot-07.yaml; do
   expect -rw-r--r-- "$confdir/$f"
 done
 echo "check_package: control data and contents as expected"
