@@ -5,7 +5,7 @@
 # (tools/behaviour-table --mirror) it misses the arms of two-workers beside the wrist, and two of five
 # seeds touch.
 # With this table and detection.fold_back_range: 0.6 every shipped scenario, as it is and mirrored (seeds
-# 1-5), is seen 100 % of the time closer than 0.15 m, and nothing touches.
+# 1-10), is seen 99.9-100 % of the time closer than 0.15 m, and nothing touches.
 # The cost: in two-workers the wrist spots see the reach into the screw box as a minimum range, and the
 # robot holds a protective stop while the arm is there. Figures: docs/sensing.md, "Fold-back suspicion".
 # Format and frames as in irb140-20.yaml.

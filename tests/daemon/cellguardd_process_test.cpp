@@ -224,7 +224,7 @@ TEST_F(CellguarddProcessTest, NotifiesAnswersReloadsAndStopsCleanlyOnSigterm) {
   EXPECT_NE(read_text(output).find("control:"), std::string::npos) << "no statistics at the end";
 
   cyclelog::LogReader reader(log);
-  EXPECT_EQ(reader.header().spot_count, 20);
+  EXPECT_EQ(reader.header().spot_count, 22);
   while (reader.next() != cyclelog::LogReader::Item::kEnd) {
   }
   EXPECT_FALSE(reader.truncated()) << reader.valid_bytes() << " of " << reader.file_bytes() << " bytes whole";

@@ -130,7 +130,7 @@ TEST_F(DaemonRuntimeTest, StartsCommandsSteadilyAndRecordsItsCycles) {
   // The recorder's view: one record per control cycle, ~250 per second, nearly all on fresh states.
   const LogSummary log = read_log(d.daemon().log_path());
   EXPECT_FALSE(log.truncated);
-  EXPECT_EQ(log.spot_count, 20);
+  EXPECT_EQ(log.spot_count, 22);
   // The header carries the thresholds the controller ran with (config/thresholds/derived.yaml).
   EXPECT_DOUBLE_EQ(log.delta_th, config::load_controller_params(kConfig).delta_th);
   EXPECT_DOUBLE_EQ(log.period_s, 0.004);
@@ -146,7 +146,7 @@ TEST_F(DaemonRuntimeTest, StartsCommandsSteadilyAndRecordsItsCycles) {
     if (r.t_s >= a && r.t_s < b) {
       ++in_window;
       if (r.robot_fresh) ++fresh;
-      EXPECT_EQ(r.counts.size(), 20u);
+      EXPECT_EQ(r.counts.size(), 22u);
     }
   }
   const double rate = static_cast<double>(in_window) / (b - a);
@@ -179,14 +179,14 @@ TEST_F(DaemonRuntimeTest, ReloadAppliesAValidFileAndRejectsATypoWhileCommanding)
   const std::string table = dir_.file("spot-07.yaml");
   const std::string table_text = read_text(source_path("config/calibration/spot-07.yaml"));
   write_text(table, table_text);
-  std::string spots = read_text(source_path("config/spots/irb140-20.yaml"));
+  std::string spots = read_text(source_path("config/spots/irb140-22.yaml"));
   const std::size_t spot7 = spots.find("{id: 7,");
   ASSERT_NE(spot7, std::string::npos);
   const std::size_t nominal = spots.find("calibration: nominal", spot7);
   ASSERT_NE(nominal, std::string::npos);
   spots.replace(nominal, std::string("calibration: nominal").size(), "calibration: " + table);
   write_text(dir_.file("spots.yaml"), spots);
-  ASSERT_TRUE(replace_once(text, "spots: " + source_path("config/spots/irb140-20.yaml"),
+  ASSERT_TRUE(replace_once(text, "spots: " + source_path("config/spots/irb140-22.yaml"),
                            "spots: " + dir_.file("spots.yaml")));
   write_text(config, text);
   DaemonThread d(options(config));

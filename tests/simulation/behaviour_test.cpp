@@ -61,7 +61,7 @@ constexpr double kMinRelativeProgress = 0.68;
 // shortfall is printed. two-workers: the wrist spots see the reach into the screw box beside the waiting
 // tool as a minimum range, and the protective stop holds while the arm is there (docs/sensing.md,
 // "Fold-back suspicion"). The longest reach lasts 8 s and the stop clears stop_clear (1 s) after it: stops
-// of 4.4-9 s, and the task waits meanwhile (59-60 % of the empty run in seeds 1-8).
+// of 4.1-9 s, and the task waits meanwhile (57-60 % of the empty run in seeds 1-10).
 struct Allowance {
   double max_stop_s = kMaxStopS;
   double min_relative_progress = kMinRelativeProgress;
