@@ -24,6 +24,8 @@ detection:
   d_min: 0.20
   self_margin: 0.03
   obstacle_tolerance: 0.01
+  fold_back_range: 0.60        # m: after a person at d_min, that spot's readings up to this range count at d_min
+                               # until ruled out (docs/sensing.md, "Fold-back suspicion"); 0: off
 
 spots: spots/irb140-20.yaml
 

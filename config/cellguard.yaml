@@ -1,4 +1,4 @@
-# cellguard configuration: the simulated cell with an ABB IRB 140 and the 20-spot example table.
+# cellguard configuration: the simulated cell with an ABB IRB 140 and the 22-spot example table.
 # Units are SI (m, s, rad). Relative paths are relative to this file.
 
 robot:
@@ -81,7 +81,7 @@ daemon:
     # with this time constant), send_speed_ref: true (speedRef joints in each EgmSensor)
   daq:
     source: simulated          # comedi, simulated or replay
-    channels: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21]
+    channels: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21]  # one per spot (built-in: 0-19)
     sample_period: 0.004       # s (250 Hz)
     lost_after: 0.5            # s without a scan: DAQ lost (latched fault, watchdog no longer fed)
     scenario: scenarios/pick-and-place.yaml   # people and objects of the simulated cell

@@ -38,8 +38,9 @@ struct DetectionParams {
   // Model mode: after a person counted at d_min (a reading below it, or an unexplained jump), the spot's
   // later person readings up to this range still count at d_min: nearer than the curve's peak a body reads
   // 0.3-0.6 m, so a steady reading there may be the same body, closer. Released by "nothing in range", a
-  // reading beyond this range or one the model explains (docs/sensing.md, "Fold-back suspicion"). 0: off.
-  double fold_back_range = 0.60;
+  // reading beyond this range or one the model explains (docs/sensing.md, "Fold-back suspicion"). 0: off
+  // (the built-in default, so that logs recorded without the key replay as they ran).
+  double fold_back_range = 0.0;
   BeamParams beam;
   // The uncertainty of a reading (sensing::SensingConfig): voltage noise through the calibration's slope
   // and the calibration's relative error.

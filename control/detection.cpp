@@ -145,11 +145,16 @@ ReadingVerdict classify_reading(const DetectionParams& params, const SpotDistanc
 
 ReadingVerdict follow_fold_back(const DetectionParams& params, const ReadingVerdict& verdict,
                                 bool& suspect) noexcept {
-  if (verdict.fate == PointFate::kCounted && verdict.forced) {
-    suspect = params.fold_back_range > 0.0;
+  const bool on = params.fold_back_range > 0.0;
+  // A person at d_min sets it; so does a fault, during which a body may have come in unseen.
+  if ((verdict.fate == PointFate::kCounted && verdict.forced) || verdict.fate == PointFate::kFault) {
+    suspect = on;
     return verdict;
   }
-  if (!suspect || verdict.fate == PointFate::kFault) return verdict;
+  if (!on) suspect = false;
+  // Occluded: the spot has no view this cycle (or reads farther than the robot it expects, as a body in
+  // front of that link within the fold-back zone would), which rules nothing out.
+  if (!suspect || verdict.fate == PointFate::kOccluded) return verdict;
   if (verdict.fate == PointFate::kCounted && verdict.distance <= params.fold_back_range) {
     // Counted at d_min but not forced: the level rises and evasion acts; a new stop needs a new cause.
     return counted(params.d_min, false);

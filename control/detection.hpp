@@ -47,9 +47,10 @@ struct SpotMemory {
   // The fate of the spot's last reading that was not a latched jump. A jump from a reading the cell
   // explained to one it explains is the cell's own edge, not a fold-back. Unknown counts as a person.
   std::array<PointFate, kMaxSpots> steady_fate = filled(PointFate::kCounted);
-  // A person was counted at d_min on the spot and no reading since has ruled out that the body is still
-  // inside the fold-back zone (see DetectionParams::fold_back_range).
-  std::array<bool, kMaxSpots> fold_back_suspect{};
+  // A person was counted at d_min on the spot (or it was faulty, or nothing is known yet) and no reading
+  // since has ruled out that a body is inside the fold-back zone (see DetectionParams::fold_back_range).
+  // Starts set, like steady_fate: after a start or a reset nothing has been ruled out.
+  std::array<bool, kMaxSpots> fold_back_suspect = filled_bool(true);
 
   // The expected beams' nearest ranges of the last cycles, per spot (a ring; `newest` is the index of this
   // cycle's). A reading's value is up to detection.reading_lag old when the controller gets it: a spot
@@ -63,6 +64,11 @@ struct SpotMemory {
   int lag_cycles = 0;
 
  private:
+  static constexpr std::array<bool, kMaxSpots> filled_bool(bool value) {
+    std::array<bool, kMaxSpots> a{};
+    a.fill(value);
+    return a;
+  }
   static constexpr std::array<PointFate, kMaxSpots> filled(PointFate fate) {
     std::array<PointFate, kMaxSpots> a{};
     a.fill(fate);
@@ -131,9 +137,10 @@ ReadingVerdict classify_reading(const DetectionParams& params, const SpotDistanc
                                 RecentNearest recent = {}) noexcept;
 
 // The fold-back suspicion of a spot (DetectionParams::fold_back_range, model mode) after this cycle's
-// verdict: set by a person counted at d_min; while set, a person reading within the range counts at d_min
-// too (not forced: a new stop needs a new cause); cleared by any other verdict but a fault, which leaves
-// nothing known. Returns the verdict to use.
+// verdict: set by a person counted at d_min or by a fault; while set, a person reading within the range
+// counts at d_min too (not forced: it keeps the level high and the evasion acting, but a new stop needs a new
+// cause); cleared by nothing in range, a reading beyond the range or one the model explains as the cell or
+// the robot; an occluded spot rules nothing out. Off (range 0): never set. Returns the verdict to use.
 ReadingVerdict follow_fold_back(const DetectionParams& params, const ReadingVerdict& verdict,
                                 bool& suspect) noexcept;
 

@@ -5,7 +5,8 @@
 #   validation set 91.6 % (95 % CI 90.6 % - 92.6 %), gap to the optimum 0.00 %;
 #   the configured table irb140-20.yaml on the same sets: 52.5 % / 52.6 %.
 # In the closed loop (docs/placement.md, "In the closed loop") it sees people standing next to the robot but
-#   misses hands reaching in at the tables: the default configuration keeps irb140-20.yaml.
+#   misses hands reaching in at the tables: the simulated cell keeps irb140-22.yaml (irb140-20.yaml and the
+#   mirror images of its wrist spots 18 and 20), the real cell PC irb140-20.yaml.
 format: cellguard-spots/1
 spots:
   - {id: 1, link: link_1, xyz: [0.1331, -0.0532, 0.075], direction: [0.9048, -0.4258, 0], channel: 0, calibration: nominal}

@@ -8,7 +8,8 @@
 # the others sit on the upper arm, the forearm, the wrist and the flange, tilted 40 degrees towards the
 # tool, where people reach in: a greedy selection from rings of candidates around every link (8 directions,
 # 3 tilts) by how often their beams meet a person in the close approaches (< 0.25 m) of the shipped
-# scenarios, mirrored for symmetry. The 20 spots of the first table looked at the tables and the floor
+# scenarios, mirrored for symmetry (but for the wrist: 17-20 look up and to the -y side only;
+# irb140-22.yaml adds the mirror images of 18 and 20). The 20 spots of the first table looked at the tables and the floor
 # around the tool and saw none of the hands reaching in.
 format: cellguard-spots/1
 spots:

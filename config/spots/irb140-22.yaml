@@ -2,8 +2,8 @@
 # links, poses and channels) and 21 and 22, the mirror images of 18 (link_5) and 20 (link_6) across their
 # link's x-z plane, on DAQ channels 20 and 21, so that the wrist looks to both sides.
 # The 20-spot table looks at the wrist's -y side only. In a cell mirrored across the robot's x-z plane
-# (tools/behaviour-table --mirror) it misses the arms of two-workers beside the wrist, and two of five
-# seeds touch.
+# (tools/behaviour-table --mirror) it misses the arms of two-workers beside the wrist: seeds 2 and 3 of
+# 1-10 touch, 8 and 10 come within 3 mm.
 # With this table and detection.fold_back_range: 0.6 every shipped scenario, as it is and mirrored (seeds
 # 1-10), is seen 99.9-100 % of the time closer than 0.15 m, and nothing touches.
 # The cost: in two-workers the wrist spots see the reach into the screw box as a minimum range, and the

@@ -182,6 +182,9 @@ CellConfig load_cell_config(const std::string& path) {
     if (d.has("reading_lag")) detection.reading_lag = d["reading_lag"].as_double_in(0.0, 0.12);
     if (d.has("fold_back_range")) {
       detection.fold_back_range = d["fold_back_range"].as_double_in(0.0, detection.max_range);
+      if (detection.fold_back_range > 0.0 && detection.fold_back_range < detection.d_min) {
+        d["fold_back_range"].fail("must be 0 (off) or at least d_min");
+      }
     }
     if (d.has("beam_half_angle")) detection.beam.half_angle_rad = d["beam_half_angle"].as_double_in(0.0, 0.3);
     if (d.has("range_noise_v")) detection.range_noise_v = d["range_noise_v"].as_double_in(0.0, 0.5);

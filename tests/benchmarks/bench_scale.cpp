@@ -4,9 +4,9 @@
 // what a 4 ms period has to absorb.
 //
 // The configuration is config/cellguard.yaml with the pick-and-place scenario, the robot at the task's
-// start pose and moving. A table of N spots takes the first N of the 20-spot table; above 20, the extra
-// spots are copies of the table's spots turned by 0.5 rad about their mounting's x axis, so that they look
-// elsewhere. Detecting spots read 0.30-0.40 m, the others nothing in range. The log bytes are those of
+// start pose and moving. A table of N spots takes the first N of the configured table; above its size, the
+// extra spots are copies of the table's spots turned by 0.5 rad about their mounting's x axis, so that they
+// look elsewhere. Detecting spots read 0.30-0.40 m, the others nothing in range. The log bytes are those of
 // cyclelog::LogWriter writing the records that cyclelog::fill_record makes of these cycles.
 //
 //   bench_scale --cycles 100000 --scale-cycles 20000 [--part step|scale|all]

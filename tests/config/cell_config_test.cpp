@@ -189,9 +189,14 @@ TEST_F(ConfigVariant, DetectionModeAndUncertaintyKeys) {
   EXPECT_NE(lag.find("detection.reading_lag"), std::string::npos) << lag;
   EXPECT_NE(lag.find("out of range"), std::string::npos) << lag;
   load_variant("  reading_lag: 0.5 ", "  reading_lag: 0.060 ");
-  // Fold-back suspicion: 0.6 m in the shipped configuration, at most the maximum range.
+  // Fold-back suspicion: 0.6 m in the shipped configuration (the built-in default is 0, off), 0 or from
+  // d_min to the maximum range.
+  EXPECT_EQ(control::DetectionParams{}.fold_back_range, 0.0);
   EXPECT_EQ(defaults.cell.detection.fold_back_range, 0.60);
-  const std::string fold = load_variant("  fold_back_range: 0.60 ", "  fold_back_range: 0.9 ");
+  const std::string small = load_variant("  fold_back_range: 0.60 ", "  fold_back_range: 0.10 ");
+  EXPECT_NE(small.find("detection.fold_back_range: must be 0 (off) or at least d_min"), std::string::npos)
+      << small;
+  const std::string fold = load_variant("  fold_back_range: 0.10 ", "  fold_back_range: 0.9 ");
   EXPECT_NE(fold.find("detection.fold_back_range"), std::string::npos) << fold;
   EXPECT_EQ(load_variant("  fold_back_range: 0.9 ", "  fold_back_range: 0.6 "), "");
 }

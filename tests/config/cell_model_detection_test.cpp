@@ -196,27 +196,43 @@ TEST(ReadingRules, AfterAPersonAtDminTheFoldBackRangeStillCountsAtDminUntilRuled
   EXPECT_EQ(held.distance, params.d_min);
   EXPECT_FALSE(held.forced);
   EXPECT_TRUE(suspect);
-  // A fault rules nothing out.
+  // A fault and an occluded spot rule nothing out.
   EXPECT_EQ(follow_fold_back(params, {PointFate::kFault, 0.0, false}, suspect).fate, PointFate::kFault);
   EXPECT_TRUE(suspect);
-  // Each of these rules the fold-back out: nothing in range, the cell explains the reading, a person
-  // beyond the range (then taken as it is).
-  for (const ReadingVerdict clear : {ReadingVerdict{PointFate::kNoReading, 0.0, false},
-                                     ReadingVerdict{PointFate::kKnownObstacle, 0.45, false},
-                                     ReadingVerdict{PointFate::kOccluded, 0.45, false},
-                                     ReadingVerdict{PointFate::kCounted, 0.65, false}}) {
+  EXPECT_EQ(follow_fold_back(params, {PointFate::kOccluded, 0.45, false}, suspect).fate,
+            PointFate::kOccluded);
+  EXPECT_TRUE(suspect);
+  // Each of these rules the fold-back out: nothing in range, the cell or the robot explains the reading, a
+  // person beyond the range (then taken as it is).
+  for (const ReadingVerdict clear :
+       {ReadingVerdict{PointFate::kNoReading, 0.0, false},
+        ReadingVerdict{PointFate::kKnownObstacle, 0.45, false}, ReadingVerdict{PointFate::kSelf, 0.45, false},
+        ReadingVerdict{PointFate::kCounted, 0.65, false}}) {
     suspect = true;
     const ReadingVerdict v = follow_fold_back(params, clear, suspect);
     EXPECT_FALSE(suspect) << static_cast<int>(clear.fate);
     EXPECT_EQ(v.fate, clear.fate);
     EXPECT_EQ(v.distance, clear.distance);
   }
-  // Off (range 0): a person at d_min leaves no suspicion.
+  // A fault sets it: a body may have come in while the spot could not see.
+  suspect = false;
+  follow_fold_back(params, {PointFate::kFault, 0.0, false}, suspect);
+  EXPECT_TRUE(suspect);
+  EXPECT_EQ(follow_fold_back(params, person_far, suspect).distance, params.d_min);
+  // After a start or a reset nothing is ruled out yet.
+  const SpotMemory fresh;
+  EXPECT_TRUE(
+      std::all_of(fresh.fold_back_suspect.begin(), fresh.fold_back_suspect.end(), [](bool s) { return s; }));
+  // Off (range 0): neither a person at d_min nor a fault leaves a suspicion, and a left-over one is dropped.
   params.fold_back_range = 0.0;
   suspect = false;
   follow_fold_back(params, at_dmin, suspect);
   EXPECT_FALSE(suspect);
+  follow_fold_back(params, {PointFate::kFault, 0.0, false}, suspect);
+  EXPECT_FALSE(suspect);
+  suspect = true;
   EXPECT_EQ(follow_fold_back(params, person_far, suspect).distance, 0.40);
+  EXPECT_FALSE(suspect);
 }
 
 class CellModelDetection : public ::testing::Test {

@@ -1,6 +1,6 @@
 #pragma once
 // Test helpers for the simulated DAQ: a clock that records its sleeps, a one-post cell with two spots whose
-// distances are known analytically, and the configured cell (IRB 140, 20 spots).
+// distances are known analytically, and the configured cell (IRB 140, the 22 spots of config/cellguard.yaml).
 
 #include <algorithm>
 #include <cstdint>
