@@ -50,7 +50,7 @@ struct SpotMemory {
   // A person was counted at d_min on the spot (or it was faulty, or nothing is known yet) and no reading
   // since has ruled out that a body is inside the fold-back zone (see DetectionParams::fold_back_range).
   // Starts set, like steady_fate: after a start or a reset nothing has been ruled out.
-  std::array<bool, kMaxSpots> fold_back_suspect = filled_bool(true);
+  std::array<bool, kMaxSpots> fold_back_suspect = filled(true);
 
   // The expected beams' nearest ranges of the last cycles, per spot (a ring; `newest` is the index of this
   // cycle's). A reading's value is up to detection.reading_lag old when the controller gets it: a spot
@@ -64,14 +64,10 @@ struct SpotMemory {
   int lag_cycles = 0;
 
  private:
-  static constexpr std::array<bool, kMaxSpots> filled_bool(bool value) {
-    std::array<bool, kMaxSpots> a{};
+  template <typename T>
+  static constexpr std::array<T, kMaxSpots> filled(T value) {
+    std::array<T, kMaxSpots> a{};
     a.fill(value);
-    return a;
-  }
-  static constexpr std::array<PointFate, kMaxSpots> filled(PointFate fate) {
-    std::array<PointFate, kMaxSpots> a{};
-    a.fill(fate);
     return a;
   }
 };

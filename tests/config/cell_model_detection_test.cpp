@@ -268,6 +268,11 @@ class CellModelDetection : public ::testing::Test {
     }
     return -1;
   }
+  // The robot at q = 0 and a spot whose whole beam meets nothing there.
+  int free_spot_at_zero_pose() {
+    pose(JointVector::Zero());
+    return find_spot(BeamTarget::kNothing, kNoHit, kNoHit);
+  }
   // Searches a grid of arm poses for one in which a spot's whole beam meets `target` between the given
   // ranges; leaves the model in that pose.
   int find_view(BeamTarget target, double min_range, double max_range) {
@@ -321,10 +326,7 @@ TEST_F(CellModelDetection, ASpotLookingAtItsOwnRobotSeesItselfAndIsOccludedBehin
 }
 
 TEST_F(CellModelDetection, AFoldBackOnAFreeBeamCountsAtDminAndNamesTheSpot) {
-  JointVector q;
-  q << 0.0, 0.0, 0.0, 0.0, 0.0, 0.0;
-  pose(q);
-  const int i = find_spot(BeamTarget::kNothing, kNoHit, kNoHit);
+  const int i = free_spot_at_zero_pose();
   ASSERT_GE(i, 0);
   readings_[i] = {ReadingKind::kMinimumRange, cell().detection.d_min, 0.005};
   const DetectionResult r = evaluate();
@@ -335,10 +337,7 @@ TEST_F(CellModelDetection, AFoldBackOnAFreeBeamCountsAtDminAndNamesTheSpot) {
 }
 
 TEST_F(CellModelDetection, ASteadyReadingAfterAMinimumRangeCountsAtDminOnlyWhenFoldBackSuspicionIsOn) {
-  JointVector q;
-  q << 0.0, 0.0, 0.0, 0.0, 0.0, 0.0;
-  pose(q);
-  const int i = find_spot(BeamTarget::kNothing, kNoHit, kNoHit);
+  const int i = free_spot_at_zero_pose();
   ASSERT_GE(i, 0);
   for (const double range : {0.0, 0.6}) {
     config_.cell.detection.fold_back_range = range;
