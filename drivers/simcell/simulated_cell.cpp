@@ -152,26 +152,38 @@ const CellSample& SimulatedCell::step(double t, const control::KinematicsData& k
   return sample_;
 }
 
-double SimulatedCell::person_separation(std::size_t p) const noexcept {
-  double best = kNoHit;
+void SimulatedCell::approach_of(std::size_t p, ClosestApproach& best) const noexcept {
+  const auto consider = [&best, p](double d, std::size_t part, std::size_t capsule) {
+    if (d < best.distance_m) {
+      best.distance_m = d;
+      best.person = p;
+      best.part = part;
+      best.robot_capsule = capsule;
+      best.robot_frame = -1;  // filled in by the caller
+    }
+  };
   for (std::size_t c = 0; c < robot_count_; ++c) {
     const CapsuleShape& link = robot_capsules_[c];
-    for (const CapsuleShape& body : person_capsules_[p]) {
-      best = std::min(best, capsule_capsule_distance(body, link));
+    for (std::size_t part = 0; part < kPersonCapsules; ++part) {
+      consider(capsule_capsule_distance(person_capsules_[p][part], link), part, c);
     }
-    if (has_board_[p]) {
-      best = std::min(best, capsule_box_distance(link, boards_[p]));
-    }
+    if (has_board_[p]) consider(capsule_box_distance(link, boards_[p]), ClosestApproach::kBoardPart, c);
   }
+}
+
+ClosestApproach SimulatedCell::closest_approach() const noexcept {
+  ClosestApproach best;
+  for (std::size_t p = 0; p < tracks_.size(); ++p) approach_of(p, best);
+  if (best.distance_m < kNoHit) best.robot_frame = robot_local_[best.robot_capsule].frame;
   return best;
 }
 
-double SimulatedCell::true_min_separation() const noexcept {
-  double best = kNoHit;
-  for (std::size_t p = 0; p < tracks_.size(); ++p) {
-    best = std::min(best, person_separation(p));
-  }
-  return best;
+double SimulatedCell::person_separation(std::size_t p) const noexcept {
+  ClosestApproach best;
+  approach_of(p, best);
+  return best.distance_m;
 }
+
+double SimulatedCell::true_min_separation() const noexcept { return closest_approach().distance_m; }
 
 }  // namespace cellguard::simcell

@@ -30,6 +30,17 @@ struct RayHit {
   std::size_t index = 0;  // person, object or robot capsule index
 };
 
+// Where a person and the robot are nearest: which person, which part of the body (a PersonCapsule, or
+// kBoardPart for a carried board) and which robot capsule (and the frame it is fixed to).
+struct ClosestApproach {
+  static constexpr std::size_t kBoardPart = kPersonCapsules;
+  double distance_m = kNoHit;  // +inf without people
+  std::size_t person = 0;
+  std::size_t part = 0;
+  std::size_t robot_capsule = 0;
+  int robot_frame = control::kBaseFrame;
+};
+
 // One step's output, in the order of the spot table.
 struct CellSample {
   double time_s = 0.0;
@@ -56,6 +67,8 @@ class SimulatedCell {
   double true_min_separation() const noexcept;
   // The same for one person.
   double person_separation(std::size_t person) const noexcept;
+  // The pair behind true_min_separation(): what of whom came nearest to which part of the robot.
+  ClosestApproach closest_approach() const noexcept;
 
   // First hit of a ray in the scene of the last step. Robot capsules whose bit is set in
   // ignored_robot_capsules are left out, and so are robot capsules that contain the ray's origin (their
@@ -77,6 +90,8 @@ class SimulatedCell {
   std::uint32_t host_capsules(std::size_t spot_index) const noexcept { return host_mask_[spot_index]; }
 
  private:
+  // Lowers `best` to person p's nearest pair where it is nearer (robot_frame left to the caller).
+  void approach_of(std::size_t person, ClosestApproach& best) const noexcept;
   struct Bound {
     Vector3 centre = Vector3::Zero();
     double radius = 0.0;

@@ -98,6 +98,30 @@ TEST(SimulatedCell, BoardsAndObjectsAreHit) {
   EXPECT_NEAR(s2.true_distance_m[0], 0.45, 1e-12);
 }
 
+TEST(SimulatedCell, TheClosestApproachNamesThePersonThePartAndTheRobotFrame) {
+  PostCell post;
+  // A second capsule on frame 3 (its transform is the identity here), beside the post at y = 0.6.
+  post.robot.capsules.push_back({3, Vector3(0, 0.6, 0.9), Vector3(0, 0.6, 1.1), 0.05});
+  Scenario scenario;
+  scenario.people.push_back(standing_person("far", {2.0, 0.0}));
+  PersonSpec reacher = standing_person("reacher", {0.8, 0.6});  // faces the post; the hand within reach
+  reacher.reaches.push_back(ReachSpec{simcell::Arm::kRight, 0.0, 10.0, 0.0, Vector3(0.15, 0.6, 1.0)});
+  scenario.people.push_back(reacher);
+  SimulatedCell cell(scenario, post.spots, post.robot, 1);
+  cell.step(1.0, post.kinematics);
+  const ClosestApproach closest = cell.closest_approach();
+  EXPECT_EQ(closest.person, 1u);
+  EXPECT_EQ(closest.part, static_cast<std::size_t>(simcell::PersonCapsule::kArmRight));
+  EXPECT_EQ(closest.robot_capsule, 1u);
+  EXPECT_EQ(closest.robot_frame, 3);
+  EXPECT_EQ(closest.distance_m, cell.true_min_separation());
+  EXPECT_NEAR(closest.distance_m, 0.15 - 0.05 - 0.05, 1e-9);  // the hand, not the torso 0.61 m away
+
+  SimulatedCell empty(Scenario{}, post.spots, post.robot, 1);
+  empty.step(0.0, post.kinematics);
+  EXPECT_EQ(empty.closest_approach().distance_m, kNoHit);
+}
+
 TEST(SimulatedCell, MinSeparationMatchesTheAnalyticCase) {
   PostCell post;
   Scenario scenario;

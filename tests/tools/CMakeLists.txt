@@ -46,3 +46,28 @@ add_test(NAME xenomai_build_check.not_a_xenomai_tree
           "${_xenomai_check}" "${CMAKE_SOURCE_DIR}/docs")
 set_tests_properties(xenomai_build_check.not_a_xenomai_tree PROPERTIES
   PASS_REGULAR_EXPRESSION "exit 2: .*/docs: not a Xenomai source tree")
+
+# tools/random-scenarios: the same seed writes the same files, another seed other files, and every file is a
+# scenario the simulator accepts (loaded and run for a moment with the shipped cell).
+set(_random_dir "${CMAKE_CURRENT_BINARY_DIR}/random-scenarios")
+add_test(NAME random_scenarios.valid_and_reproducible
+  COMMAND bash -c [=[
+    set -e
+    rm -rf "$1"; mkdir -p "$1"
+    "$2" --count 7 --seed 5 --out "$1/a" 2>/dev/null
+    "$2" --count 7 --seed 5 --out "$1/b" 2>/dev/null
+    "$2" --count 7 --seed 6 --out "$1/c" 2>/dev/null
+    diff -r "$1/a" "$1/b"
+    for f in "$1"/a/*.yaml; do
+      if cmp -s "$f" "$1/c/$(basename "$f" | sed 's/-5-/-6-/')"; then echo "seed 6 wrote $f again"; exit 1; fi
+      "$3" simulate --scenario "$f" --duration 0.4 --out "$1/run.cglog" --quiet >/dev/null
+    done
+    echo "7 random scenarios valid"
+  ]=] _ "${_random_dir}" "${CMAKE_SOURCE_DIR}/tools/random-scenarios" "$<TARGET_FILE:cellguard>")
+set_tests_properties(random_scenarios.valid_and_reproducible PROPERTIES
+  PASS_REGULAR_EXPRESSION "7 random scenarios valid")
+add_test(NAME random_scenarios.refuses_a_bad_count
+  COMMAND bash -c "out=$(\"$0\" --count 0 --out \"$1\" 2>&1); rc=$?; echo \"exit $rc: $out\"; [ $rc -eq 2 ]"
+          "${CMAKE_SOURCE_DIR}/tools/random-scenarios" "${_random_dir}/bad")
+set_tests_properties(random_scenarios.refuses_a_bad_count PROPERTIES
+  PASS_REGULAR_EXPRESSION "exit 2: .*--count: must be 1-10000")

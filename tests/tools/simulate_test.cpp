@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <regex>
 #include <sstream>
 #include <string>
 
@@ -62,6 +63,12 @@ TEST_F(SimulateCommand, PrintsTheSummaryAndTheSpeed) {
   EXPECT_NE(r.out.find("3000 cycles, 12.00 s"), std::string::npos) << r.out;
   for (const char* level : {"low", "medium", "high", "stop"}) EXPECT_NE(r.out.find(level), std::string::npos);
   EXPECT_NE(r.out.find("minimum separation"), std::string::npos);
+  // pick-and-place has people: where they came nearest, e.g. "...: worker-box's right arm and link_6, ...".
+  EXPECT_TRUE(std::regex_search(
+      r.out, std::regex("\n  closest approach: [0-9.]+ m at [0-9.]+ s: worker-(box|support)'s "
+                        "(head|torso|left arm|right arm|left leg|right leg) and "
+                        "(base_link|link_[1-6]|tool0), level (low|medium|high|stop)\n")))
+      << r.out;
   EXPECT_NE(r.out.find("\n  stops by cause: "), std::string::npos) << r.out;
   // The simulator's task clock reaches the summary: the pick-and-place task runs within 12 s.
   EXPECT_NE(r.out.find(" s nominal ("), std::string::npos) << r.out;

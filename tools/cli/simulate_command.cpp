@@ -27,6 +27,41 @@ namespace {
 
 constexpr int kExitFailure = 1;
 
+const char* body_part_name(std::size_t part) noexcept {
+  using simcell::PersonCapsule;
+  switch (static_cast<PersonCapsule>(part)) {
+    case PersonCapsule::kHead:
+      return "head";
+    case PersonCapsule::kTorsoCentre:
+    case PersonCapsule::kTorsoLeft:
+    case PersonCapsule::kTorsoRight:
+      return "torso";
+    case PersonCapsule::kLegLeft:
+      return "left leg";
+    case PersonCapsule::kLegRight:
+      return "right leg";
+    case PersonCapsule::kArmLeft:
+      return "left arm";
+    case PersonCapsule::kArmRight:
+      return "right arm";
+  }
+  return part == simcell::ClosestApproach::kBoardPart ? "board" : "body";
+}
+
+// "0.048 m at 8.880 s: person-1's left arm and link_3, level low": where to look when a close approach
+// went unseen (which link's spots, which side).
+std::string describe_closest(const simcell::ClosestApproach& closest, double time_s,
+                             control::DangerLevel level, const simcell::Scenario& scenario,
+                             const control::RobotModel& robot) {
+  const std::string& who = closest.person < scenario.people.size() ? scenario.people[closest.person].name
+                                                                   : std::string("a person");
+  const std::string& link = robot.frame_names[static_cast<std::size_t>(closest.robot_frame)];
+  char head[64];
+  std::snprintf(head, sizeof head, "%.3f m at %.3f s: ", closest.distance_m, time_s);
+  return head + who + "'s " + body_part_name(closest.part) + " and " + link + ", level " +
+         control::to_string(level);
+}
+
 struct SimulateOptions {
   std::string config_path;
   std::string scenario_path;
@@ -66,12 +101,20 @@ int run_simulate(const SimulateOptions& options) {
   const double period = config.params.period_s;
   const auto cycles = static_cast<std::uint64_t>(std::llround(duration / period));
   sim::RunSummary summary;
+  simcell::ClosestApproach closest;  // over the run, with when and at which level
+  double closest_time_s = 0.0;
+  control::DangerLevel closest_level = control::DangerLevel::kLow;
   auto record = std::make_unique<cyclelog::CycleRecord>();
   const auto wall_start = std::chrono::steady_clock::now();
   int next_progress = 1;
   for (std::uint64_t i = 0; i < cycles; ++i) {
     const sim::CycleTrace& trace = loop.step();
     summary.add(sim::figures_of(trace, period));
+    if (trace.closest.distance_m < closest.distance_m) {
+      closest = trace.closest;
+      closest_time_s = trace.time_s;
+      closest_level = trace.output->level;
+    }
 
     cyclelog::RawInputs raw;
     raw.cycle = static_cast<std::int64_t>(trace.cycle);
@@ -100,6 +143,11 @@ int run_simulate(const SimulateOptions& options) {
   std::cout << "scenario " << scenario.name << " (" << options.scenario_path << "), seed " << options.seed
             << '\n';
   summary.print(std::cout);
+  if (closest.distance_m < simcell::kNoHit) {
+    std::cout << "  closest approach: "
+              << describe_closest(closest, closest_time_s, closest_level, scenario, config.cell.robot)
+              << '\n';
+  }
   char line[160];
   std::snprintf(line, sizeof line, "%.1f s simulated in %.2f s: %.0fx real time\nlog: %s (%llu bytes)\n",
                 duration, wall_s, wall_s > 0.0 ? duration / wall_s : 0.0, options.out_path.c_str(),

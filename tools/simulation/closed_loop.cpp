@@ -70,7 +70,8 @@ const CycleTrace& ClosedLoop::step() noexcept {
 
   trace_.cycle = cycle_;
   trace_.time_s = t;
-  trace_.min_separation_m = cell_.true_min_separation();
+  trace_.closest = cell_.closest_approach();
+  trace_.min_separation_m = trace_.closest.distance_m;
   ++cycle_;
   return trace_;
 }

@@ -39,7 +39,8 @@ struct CycleTrace {
   const sensing::SensingFrame* sensing = nullptr;
   const control::CycleInput* input = nullptr;
   const control::CycleOutput* output = nullptr;
-  double min_separation_m = 0.0;  // the simulator's true person-robot distance (+inf without people)
+  double min_separation_m = 0.0;     // the simulator's true person-robot distance (+inf without people)
+  simcell::ClosestApproach closest;  // what of whom was that near to which part of the robot
 };
 
 // The figures of one traced cycle, for RunSummary.
