@@ -26,6 +26,7 @@ detection:
   obstacle_tolerance: 0.01
   fold_back_range: 0.60        # m: after a person at d_min, that spot's readings up to this range count at d_min
                                # until ruled out (docs/sensing.md, "Fold-back suspicion"); 0: off
+  covered_hold: true           # a hand on a spot reads like an empty beam: docs/sensing.md, "Covered spots"
 
 spots: spots/irb140-20.yaml
 

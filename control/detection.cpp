@@ -163,6 +163,42 @@ ReadingVerdict follow_fold_back(const DetectionParams& params, const ReadingVerd
   return verdict;
 }
 
+// On the fold-back branch a suspect spot's person reading from kCoveredFrom to the fold-back range may be a
+// body within a few centimetres; while such readings rise, it may be closing in: if nothing in range
+// follows, a hand may be on the sensor (covered_spot_rule).
+void follow_cover_band(const DetectionParams& params, const ReadingVerdict& verdict,
+                       const SpotDistance& reading, bool robot_still, int i, SpotMemory& memory) noexcept {
+  const bool suspect = memory.fold_back_suspect[i];
+  // Only while the robot stands still do the readings move with the person alone: a moving arm changes
+  // them by itself (its own motion past an arm or a torso at 0.3-0.6 m).
+  const bool in_band = robot_still && suspect && verdict.fate == PointFate::kCounted && !verdict.forced &&
+                       reading.kind == ReadingKind::kValid && reading.distance >= kCoveredFrom &&
+                       reading.distance <= params.fold_back_range;
+  if (in_band) {
+    const bool rose = reading.distance >= memory.near_reading[i] + kCoverRise;
+    memory.since_rise[i] = rose ? 0 : std::min(memory.since_rise[i] + 1, kNeverRose);
+    if (rose || reading.distance < memory.near_reading[i]) memory.near_reading[i] = reading.distance;
+  } else if (verdict.fate == PointFate::kCounted && verdict.forced) {
+    memory.near_reading[i] = params.d_min;  // the first reading in the band is a rise from here
+    memory.since_rise[i] = kNeverRose;
+  } else if (!memory.covered[i]) {
+    memory.near_reading[i] = 0.0;
+    memory.since_rise[i] = kNeverRose;
+  }
+  memory.last_near[i] = in_band && memory.since_rise[i] <= memory.cover_window_cycles;
+}
+
+bool covered_spot_rule(const DetectionParams& params, const ReadingVerdict& verdict, bool suspect,
+                       bool near_before, bool& covered) noexcept {
+  // A reading that is not "nothing in range" ends it (and so does the fold-back range 0: off).
+  if (!params.covered_hold || !(params.fold_back_range > 0.0) || verdict.fate != PointFate::kNoReading) {
+    covered = false;
+    return false;
+  }
+  covered = covered || (suspect && near_before);
+  return covered;
+}
+
 void evaluate_detections(const CellModel& cell, const KinematicsData& data, const WireSegments& segments,
                          std::span<const SpotDistance> readings, SpotMemory& memory, DetectionResult& out) {
   const DetectionParams& params = cell.detection;
@@ -187,6 +223,24 @@ void evaluate_detections(const CellModel& cell, const KinematicsData& data, cons
   for (int s = 0; s < segment_count; ++s) prepared[s] = prepare_segment(segments.segment[s]);
   const std::span<const PreparedSegment> field_segments(prepared.data(),
                                                         static_cast<std::size_t>(segment_count));
+  const auto add_point = [&](int i, const ReadingVerdict& verdict) {
+    const Spot& spot = cell.spots.spots[i];
+    DetectedPoint& p = out.point[out.count++];
+    p.spot = i;
+    p.frame = spot.frame;
+    p.position = reconstruct_point(data, spot, verdict.distance);
+    p.forced = verdict.forced;
+    if (verdict.forced && (out.forced_spot < 0 || i < out.forced_spot)) out.forced_spot = i;
+    p.field = danger_field(field_segments, p.position, params.gains);
+    out.link_vector[spot.frame] += p.field.vector;
+    const double magnitude = p.field.vector.norm();
+    if (magnitude > out.cdf_n) {
+      out.cdf_n = magnitude;
+      out.cdf_n_spot = i;
+    }
+  };
+  std::array<bool, kMaxSpots> covered_now{};
+  const bool robot_still = data.qd.cwiseAbs().maxCoeff() <= kCoverStill;
   for (int i = 0; i < n; ++i) {
     const Spot& spot = cell.spots.spots[i];
     const SpotDistance& reading = readings[i];
@@ -198,7 +252,11 @@ void evaluate_detections(const CellModel& cell, const KinematicsData& data, cons
       const ExpectedBeam beam = expect_beam(cell.robot, envelope, cell.obstacles, data, spot, params.beam);
       remember(memory, i, beam);
       verdict = classify_reading(params, reading, beam, memory.steady_fate[i], recent_nearest(memory, i));
-      verdict = follow_fold_back(params, verdict, memory.fold_back_suspect[i]);
+      covered_now[i] = covered_spot_rule(params, verdict, memory.fold_back_suspect[i],
+                                         robot_still && memory.last_near[i], memory.covered[i]);
+      follow_cover_band(params, verdict, reading, robot_still, i, memory);
+      // A covered spot stays suspect; what it becomes is decided once the other spots are known (below).
+      if (!covered_now[i]) verdict = follow_fold_back(params, verdict, memory.fold_back_suspect[i]);
       out.expected_m[i] = beam.range[0];
     }
     if (reading.kind != ReadingKind::kImplausibleJump) {
@@ -212,19 +270,21 @@ void evaluate_detections(const CellModel& cell, const KinematicsData& data, cons
     }
     if (verdict.fate == PointFate::kOccluded) ++out.occluded;
     if (verdict.fate != PointFate::kCounted) continue;
-
-    DetectedPoint& p = out.point[out.count++];
-    p.spot = i;
-    p.frame = spot.frame;
-    p.position = reconstruct_point(data, spot, verdict.distance);
-    p.forced = verdict.forced;
-    if (verdict.forced && out.forced_spot < 0) out.forced_spot = i;
-    p.field = danger_field(field_segments, p.position, params.gains);
-    out.link_vector[spot.frame] += p.field.vector;
-    const double magnitude = p.field.vector.norm();
-    if (magnitude > out.cdf_n) {
-      out.cdf_n = magnitude;
-      out.cdf_n_spot = i;
+    add_point(i, verdict);
+  }
+  // Covered spots: a person at d_min on each while someone is still counted elsewhere (the hand on the sensor
+  // belongs to a person the other spots see); with nobody counted the spot is clear.
+  const int others = out.count;
+  for (int i = 0; i < n; ++i) {
+    if (!covered_now[i]) continue;
+    if (others > 0) {
+      out.fate[i] = PointFate::kCounted;
+      memory.steady_fate[i] = PointFate::kCounted;
+      add_point(i, {PointFate::kCounted, params.d_min, true});
+    } else {
+      memory.covered[i] = false;
+      memory.fold_back_suspect[i] = false;
+      memory.last_near[i] = false;
     }
   }
   // Spots without a reading this cycle (table longer than the frame) are faults, never "no obstacle".

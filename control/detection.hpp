@@ -42,6 +42,16 @@ enum class PointFate : std::uint8_t {
 // detection.reading_lag at control periods down to 2 ms.
 inline constexpr int kExpectationHistory = 32;
 
+// A body coming onto a sensor at 0.1 m/s or faster crosses the last 3 cm (where the fold-back branch reads
+// 0.30 m and more) within this time; a reading that has stood still longer is a body that stays put.
+inline constexpr double kCoverWindow = 0.30;  // s
+// A rise of a fold-back reading by at least this counts as a body closing in (above the sensor's noise).
+inline constexpr double kCoverRise = 0.05;  // m
+inline constexpr int kNeverRose = 1 << 20;
+// The covered-spot rule looks at a spot only while every joint is slower than this (the robot holds a stop
+// or stands): then a reading changes with the person alone.
+inline constexpr double kCoverStill = 0.01;  // rad/s
+
 // What the detection remembers of each spot between cycles (part of the controller's state).
 struct SpotMemory {
   // The fate of the spot's last reading that was not a latched jump. A jump from a reading the cell
@@ -51,6 +61,19 @@ struct SpotMemory {
   // since has ruled out that a body is inside the fold-back zone (see DetectionParams::fold_back_range).
   // Starts set, like steady_fate: after a start or a reset nothing has been ruled out.
   std::array<bool, kMaxSpots> fold_back_suspect = filled(true);
+  // The spot's last reading, while fold-back suspect, counted a person from kCoveredFrom to the fold-back
+  // range, and such readings rose (the apparent distance grows as a body closes in on the fold-back branch)
+  // within the last cover_window_cycles: a body may be coming onto the sensor.
+  std::array<bool, kMaxSpots> last_near = filled(false);
+  std::array<double, kMaxSpots> near_reading =
+      filled(0.0);  // m: the last such reading (d_min after a forced one)
+  std::array<int, kMaxSpots> since_rise = filled(kNeverRose);  // cycles since such a reading rose
+  // Cycles that kCoverWindow spans, set by the owner from the control period like lag_cycles.
+  int cover_window_cycles = 75;
+  // The spot went from a person within the fold-back range straight to "nothing in range" and has read
+  // nothing since: a hand on the sensor reads like that (at contact a Sharp spot's output falls to what an
+  // empty beam gives), and so does an arm drawn away sideways. See covered_spot_rule().
+  std::array<bool, kMaxSpots> covered = filled(false);
 
   // The expected beams' nearest ranges of the last cycles, per spot (a ring; `newest` is the index of this
   // cycle's). A reading's value is up to detection.reading_lag old when the controller gets it: a spot
@@ -131,6 +154,21 @@ struct RecentNearest {
 ReadingVerdict classify_reading(const DetectionParams& params, const SpotDistance& reading,
                                 const ExpectedBeam& beam, PointFate steady_fate,
                                 RecentNearest recent = {}) noexcept;
+
+// The shortest reading after which "nothing in range" may be a hand on the sensor: on the fold-back branch
+// of a Sharp GP2Y0A21 a body 3-6 cm away reads 0.30-0.60 m and one at contact reads like an empty beam, while
+// a body at 8-14 cm reads 0.14-0.25 m (docs/sensing.md, "Covered spots").
+inline constexpr double kCoveredFrom = 0.30;  // m
+
+// The covered-spot rule (model mode, DetectionParams::covered_hold with fold_back_range): a fold-back suspect
+// spot whose
+// reading goes from a person at kCoveredFrom to the fold-back range straight to "nothing in range" may have a
+// hand on it. While it keeps
+// reading nothing and another spot still counts a person this cycle, it counts a person at d_min, forced (the
+// protective stop holds); once no other spot counts anyone, or it reads anything else, it is clear. Returns
+// whether the spot is covered this cycle; `covered` is its SpotMemory entry, `near_before` last_near.
+bool covered_spot_rule(const DetectionParams& params, const ReadingVerdict& verdict, bool suspect,
+                       bool near_before, bool& covered) noexcept;
 
 // The fold-back suspicion of a spot (DetectionParams::fold_back_range, model mode) after this cycle's
 // verdict: set by a person counted at d_min or by a fault; while set, a person reading within the range

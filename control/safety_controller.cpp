@@ -170,6 +170,8 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
   // 2.-3. Detected points, danger field, per-link vectors (8) and CDF_n.
   if (readings_usable) {
     state.spot_memory.lag_cycles = reading_lag_cycles(cell.detection.reading_lag, params.period_s);
+    state.spot_memory.cover_window_cycles =
+        params.period_s > 0.0 ? static_cast<int>(std::ceil(kCoverWindow / params.period_s)) : 0;
     evaluate_detections(
         cell, measured_, segments_,
         std::span<const SpotDistance>(input.spots.data(), static_cast<std::size_t>(configured)),

@@ -162,8 +162,8 @@ CellConfig load_cell_config(const std::string& path) {
   if (root.has("detection")) {
     const YamlNode d = root["detection"];
     d.expect_keys({"d_min", "max_range", "mode", "k_sigma", "model_sigma", "beam_half_angle", "range_noise_v",
-                   "calibration_error", "self_margin", "obstacle_tolerance", "reading_lag",
-                   "fold_back_range"});
+                   "calibration_error", "self_margin", "obstacle_tolerance", "reading_lag", "fold_back_range",
+                   "covered_hold"});
     if (d.has("d_min")) detection.d_min = d["d_min"].as_double_in(0.01, 1.0);
     if (d.has("max_range")) detection.max_range = d["max_range"].as_double_in(0.1, 1.5);
     if (!(detection.max_range > detection.d_min)) d.fail("max_range must be larger than d_min");
@@ -184,6 +184,12 @@ CellConfig load_cell_config(const std::string& path) {
       detection.fold_back_range = d["fold_back_range"].as_double_in(0.0, detection.max_range);
       if (detection.fold_back_range > 0.0 && detection.fold_back_range < detection.d_min) {
         d["fold_back_range"].fail("must be 0 (off) or at least d_min");
+      }
+    }
+    if (d.has("covered_hold")) {
+      detection.covered_hold = d["covered_hold"].as_bool();
+      if (detection.covered_hold && !(detection.fold_back_range > 0.0)) {
+        d["covered_hold"].fail("needs fold_back_range (the spot must be fold-back suspect to be covered)");
       }
     }
     if (d.has("beam_half_angle")) detection.beam.half_angle_rad = d["beam_half_angle"].as_double_in(0.0, 0.3);

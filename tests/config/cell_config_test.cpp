@@ -199,6 +199,14 @@ TEST_F(ConfigVariant, DetectionModeAndUncertaintyKeys) {
   const std::string fold = load_variant("  fold_back_range: 0.10 ", "  fold_back_range: 0.9 ");
   EXPECT_NE(fold.find("detection.fold_back_range"), std::string::npos) << fold;
   EXPECT_EQ(load_variant("  fold_back_range: 0.9 ", "  fold_back_range: 0.6 "), "");
+  // Covered spots: on in the shipped configuration, off built in; only with fold-back suspicion.
+  EXPECT_FALSE(control::DetectionParams{}.covered_hold);
+  EXPECT_TRUE(defaults.cell.detection.covered_hold);
+  const std::string without = load_variant("  fold_back_range: 0.6 ", "  fold_back_range: 0 ");
+  EXPECT_NE(without.find("detection.covered_hold: needs fold_back_range"), std::string::npos) << without;
+  const std::string word = load_variant("  covered_hold: true ", "  covered_hold: maybe ");
+  EXPECT_NE(word.find("detection.covered_hold"), std::string::npos) << word;
+  EXPECT_EQ(load_variant("  covered_hold: maybe ", "  covered_hold: false "), "");
 }
 
 TEST_F(ConfigVariant, OutOfRangeValueNamesTheKeyAndLine) {

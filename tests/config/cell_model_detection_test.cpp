@@ -362,6 +362,84 @@ TEST_F(CellModelDetection, ASteadyReadingAfterAMinimumRangeCountsAtDminOnlyWhenF
   }
 }
 
+TEST_F(CellModelDetection, AHandComingOntoASpotHoldsTheStopWhileThePersonIsStillSeenElsewhere) {
+  pose(JointVector::Zero());
+  std::vector<int> free;
+  for (std::size_t k = 0; k < cell().spots.spots.size(); ++k) {
+    const ExpectedBeam b = beam(static_cast<int>(k));
+    if (std::all_of(b.target.begin(), b.target.end(), [](BeamTarget t) { return t == BeamTarget::kNothing; }))
+      free.push_back(static_cast<int>(k));
+  }
+  ASSERT_GE(free.size(), 2u) << "two spots with a free beam at q = 0";
+  const int i = free[0];
+  const int j = free[1];
+  ASSERT_TRUE(cell().detection.covered_hold) << "the shipped configuration holds covered spots";
+  const SpotDistance nothing{ReadingKind::kNothingInRange, 0.9, 0.05};
+  // Spot i: a body at d_min, then closer on the fold-back branch (the reading rises), then at contact
+  // (nothing in range); spot j sees the same person's torso at 0.6 m. Returns the last cycle's result.
+  const auto hand_onto_i = [&](bool others_see, int steady_cycles) {
+    memory_ = SpotMemory{};
+    readings_.assign(cell().spots.spots.size(), nothing);
+    readings_[j] = others_see ? valid(0.6) : nothing;
+    readings_[i] = {ReadingKind::kMinimumRange, cell().detection.d_min, 0.005};
+    EXPECT_EQ(evaluate().forced_spot, i);
+    readings_[i] = valid(0.35);
+    evaluate();
+    readings_[i] = valid(0.50);
+    for (int k = 0; k <= steady_cycles; ++k) evaluate();
+    readings_[i] = nothing;
+    return evaluate();
+  };
+  const DetectionResult held = hand_onto_i(true, 0);
+  EXPECT_EQ(held.fate[i], PointFate::kCounted);
+  EXPECT_EQ(held.forced_spot, i) << "a hand on the sensor reads like an empty beam: the stop holds";
+  for (int k = 0; k < 500; ++k) ASSERT_EQ(evaluate().forced_spot, i) << "still nothing, still someone there";
+  readings_[j] = nothing;  // the person is gone from every beam: the spot is clear
+  const DetectionResult gone = evaluate();
+  EXPECT_EQ(gone.fate[i], PointFate::kNoReading);
+  EXPECT_EQ(gone.forced_spot, -1);
+  EXPECT_EQ(gone.count, 0);
+  readings_[j] = valid(0.6);  // and stays clear when the person is seen again
+  EXPECT_EQ(evaluate().forced_spot, -1);
+
+  // Nobody seen elsewhere: nothing in range clears the spot at once.
+  EXPECT_EQ(hand_onto_i(false, 0).forced_spot, -1);
+  // A reading that stood still for longer than the window is a body that stays put, then drew away.
+  EXPECT_EQ(hand_onto_i(true, memory_.cover_window_cycles + 1).forced_spot, -1);
+  // Another reading than nothing ends it.
+  hand_onto_i(true, 0);
+  readings_[i] = valid(0.7);
+  EXPECT_EQ(evaluate().forced_spot, -1);
+  // While the robot moves, the readings move with it: no hold.
+  update_kinematics(cell().robot, JointVector::Zero(), JointVector::Constant(0.05), data_);
+  EXPECT_EQ(hand_onto_i(true, 0).forced_spot, -1);
+  pose(JointVector::Zero());
+  // Off: the spot is clear.
+  config_.cell.detection.covered_hold = false;
+  EXPECT_EQ(hand_onto_i(true, 0).forced_spot, -1);
+}
+
+TEST(ReadingRules, ACoveredSpotIsOnlyOneThatWentFromNearStraightToNothing) {
+  DetectionParams params;
+  params.fold_back_range = 0.6;
+  params.covered_hold = true;
+  bool covered = false;
+  const ReadingVerdict nothing{PointFate::kNoReading, 0.0, false};
+  EXPECT_FALSE(covered_spot_rule(params, nothing, true, false, covered));  // no near reading before
+  EXPECT_FALSE(covered_spot_rule(params, nothing, false, true, covered));  // not suspect
+  EXPECT_TRUE(covered_spot_rule(params, nothing, true, true, covered));
+  EXPECT_TRUE(covered_spot_rule(params, nothing, false, false, covered))
+      << "stays covered while it reads nothing";
+  EXPECT_FALSE(covered_spot_rule(params, {PointFate::kCounted, 0.7, false}, true, false, covered));
+  EXPECT_FALSE(covered);
+  EXPECT_FALSE(covered_spot_rule(params, {PointFate::kFault, 0.0, false}, true, true, covered));
+  params.covered_hold = false;
+  EXPECT_FALSE(covered_spot_rule(params, nothing, true, true, covered));
+  params.covered_hold = true;
+  params.fold_back_range = 0.0;
+  EXPECT_FALSE(covered_spot_rule(params, nothing, true, true, covered));
+}
+
 TEST_F(CellModelDetection, TheSpotMemoryExplainsAJumpOffAnEdgeButNotAwayFromAPerson) {
   const int i = find_view(BeamTarget::kObstacle, 0.30, 0.75);
   ASSERT_GE(i, 0);

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "tests/support/run_command.hpp"
@@ -51,6 +52,72 @@ TEST(PlacementCommand, OptimiseWritesATableAndAReportThatEvaluateReproduces) {
   EXPECT_DOUBLE_EQ(evaluated["detection_validation"].get<double>(), validation);
   EXPECT_EQ(evaluated["nodes"], 4);
   fs::remove_all(table.parent_path());
+}
+
+TEST(PlacementCommand, KeepExtendsATableForTheSamplesItDoesNotDetect) {
+  const fs::path table = scratch("kept.yaml");
+  const fs::path report = scratch("kept.json");
+  const std::string kept = std::string(CELLGUARD_SOURCE_DIR) + "/config/spots/irb140-20.yaml";
+  const auto run = run_program("cellguard", "placement optimise --keep " + kept +
+                                                " --spots 3 --samples 256 --validation 192 --seed 3 --out " +
+                                                table.string() + " --report " + report.string());
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  EXPECT_NE(run.out.find("placement: keeping the 20 spots of"), std::string::npos) << run.out;
+  const nlohmann::json figures = read_json(report);
+  EXPECT_EQ(figures["spots"], 23);
+  EXPECT_EQ(figures["kept"]["spots"], 20);
+  const int left = figures["kept"]["samples_left"];
+  EXPECT_LT(left, 256);
+  // The new spots detect samples the kept ones miss: the table does better than the kept one alone.
+  const auto alone = run_program(
+      "cellguard", "placement evaluate " + kept + " --samples 256 --validation 192 --seed 3 --json");
+  ASSERT_EQ(alone.exit_code, 0) << alone.out;
+  const nlohmann::json kept_figures = nlohmann::json::parse(alone.out.substr(alone.out.find('{')));
+  EXPECT_DOUBLE_EQ(kept_figures["detection_optimisation"].get<double>(), (256.0 - left) / 256.0);
+  EXPECT_GT(figures["detection_optimisation"].get<double>(),
+            kept_figures["detection_optimisation"].get<double>());
+  // The kept spots come first as they were; the new ones are 21-23 on channels 20-22.
+  std::ifstream in(table);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("{id: 1, link: link_1"), std::string::npos) << text;
+  EXPECT_NE(text.find("{id: 23, "), std::string::npos) << text;
+  EXPECT_NE(text.find("channel: 22, calibration: nominal}"), std::string::npos) << text;
+  EXPECT_EQ(text.find("{id: 24, "), std::string::npos) << text;
+
+  const auto not_coverage =
+      run_program("cellguard", "placement optimise --keep " + kept + " --spots 3 --objective paper --out " +
+                                   table.string());
+  EXPECT_EQ(not_coverage.exit_code, 2) << not_coverage.out;
+  const auto too_many =
+      run_program("cellguard", "placement optimise --keep " + kept + " --spots 13 --out " + table.string());
+  EXPECT_EQ(too_many.exit_code, 2) << too_many.out;
+  EXPECT_NE(too_many.out.find("would exceed 32"), std::string::npos) << too_many.out;
+  fs::remove_all(table.parent_path());
+}
+
+TEST(PlacementCommand, TheCloseApproachTableSeesHandsNearTheArmInTheTaskPosesMoreOften) {
+  const std::string root = CELLGUARD_SOURCE_DIR;
+  const std::string common =
+      " --setup " + root + "/config/placement/irb140-close.yaml --tasks " + root +
+      "/config/scenarios/pick-and-place.yaml " + root +
+      "/config/scenarios/two-workers.yaml --samples 400 --validation 400 --seed 5 --json";
+  const auto figure = [&](const std::string& table) {
+    const auto run =
+        run_program("cellguard", "placement evaluate " + root + "/config/spots/" + table + common);
+    EXPECT_EQ(run.exit_code, 0) << run.out;
+    EXPECT_NE(run.out.find("task poses of 2 scenario(s)"), std::string::npos) << run.out;
+    return nlohmann::json::parse(run.out.substr(run.out.find('{')))["detection_validation"].get<double>();
+  };
+  // A seed the table was not made with; the table keeps the 22 spots and adds 8.
+  const double kept = figure("irb140-22.yaml");
+  const double close = figure("irb140-30-close.yaml");
+  EXPECT_GT(close, kept + 0.05) << kept << " -> " << close;
+  // --tasks needs close approaches in the set-up.
+  const auto plain =
+      run_program("cellguard", "placement evaluate " + root + "/config/spots/irb140-22.yaml --tasks " + root +
+                                   "/config/scenarios/two-workers.yaml");
+  EXPECT_EQ(plain.exit_code, 2) << plain.out;
+  EXPECT_NE(plain.out.find("person.close_reach is 0"), std::string::npos) << plain.out;
 }
 
 TEST(PlacementCommand, BadInputIsOneLineAndExitCodeTwo) {

@@ -13,6 +13,7 @@
 #include "control/beam_model.hpp"
 #include "control/kinematics.hpp"
 #include "daemon/config/cell_config.hpp"
+#include "daemon/config/yaml_reader.hpp"
 #include "tools/placement/candidate_nodes.hpp"
 #include "tools/placement/detection_matrix.hpp"
 #include "tools/placement/placement_setup.hpp"
@@ -280,6 +281,25 @@ TEST(PlacementNodes, NodesWhoseBeamMeetsTheRobotInTheZeroPoseAreDropped) {
   }
 }
 
+// A spot on the column (link_1), 0.22 m above the floor, looking along +x at q = 0.
+control::Spot forward_column_spot(const control::RobotModel& robot) {
+  control::Spot spot;
+  spot.frame = robot.frame_index("link_1");
+  spot.frame_to_spot.translation() = control::Vector3(0.145, 0.0, 0.12);
+  spot.frame_to_spot.linear() =
+      Eigen::Quaterniond::FromTwoVectors(control::Vector3::UnitZ(), control::Vector3::UnitX())
+          .toRotationMatrix();
+  return spot;
+}
+
+// The robot at q = 0 and a person standing side-on on the x axis, `x` from the base.
+Sample side_on_at(double x) {
+  Sample sample;
+  sample.pose.position = {x, 0.0};
+  sample.pose.heading = {0.0, 1.0};
+  return sample;
+}
+
 TEST(PlacementSamples, DeterministicPerSeedAndIndependentOfTheCount) {
   const auto& robot = cell().cell.robot;
   const std::vector<Sample> a = generate_samples(robot, setup().person, 40, 11, SampleSet::kOptimisation);
@@ -331,6 +351,120 @@ TEST(PlacementSamples, AReachingPersonFacesTheToolWithOneHandOnItsWay) {
   }
 }
 
+// The distance from a point to the surface of the robot at q (negative inside a capsule).
+double robot_surface_distance(const control::RobotModel& robot, const control::JointVector& q,
+                              const control::Vector3& point, int only_frame = -1) {
+  control::KinematicsData data;
+  control::update_kinematics(robot, q, control::JointVector::Zero(), data);
+  double nearest = std::numeric_limits<double>::infinity();
+  for (const control::Capsule& capsule : robot.capsules) {
+    if (only_frame >= 0 && capsule.frame != only_frame) continue;
+    const control::Vector3 a = data.frame[static_cast<std::size_t>(capsule.frame)] * capsule.a;
+    const control::Vector3 b = data.frame[static_cast<std::size_t>(capsule.frame)] * capsule.b;
+    const double u = (b - a).squaredNorm() > 0
+                         ? std::clamp((point - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0)
+                         : 0.0;
+    nearest = std::min(nearest, (point - (a + u * (b - a))).norm() - capsule.radius);
+  }
+  return nearest;
+}
+
+TEST(PlacementSetup, TheCloseApproachKeysAreReadAndCheckedWithFileLineAndKey) {
+  const auto write = [](const std::string& name, const std::string& person) {
+    const std::string path = (std::filesystem::temp_directory_path() / name).string();
+    std::ofstream(path) << "format: cellguard-placement/1\nregions:\n  - {link: link_5, surface: side}\n"
+                        << "person:\n"
+                        << person;
+    return path;
+  };
+  const PlacementSetup read = load_placement_setup(write(
+      "setup_close.yaml",
+      "  close_reach: 0.5\n  close_gap: [0.05, 0.2]\n  close_seen_within: 0.4\n  close_links: [link_5]\n"));
+  EXPECT_EQ(read.person.close_reach, 0.5);
+  EXPECT_EQ(read.person.close_gap_min_m, 0.05);
+  EXPECT_EQ(read.person.close_gap_max_m, 0.2);
+  EXPECT_EQ(read.person.close_seen_within_m, 0.4);
+  EXPECT_EQ(read.person.close_links, std::vector<std::string>{"link_5"});
+  const PlacementSetup defaults = load_placement_setup(write("setup_plain.yaml", "  reach: 0.2\n"));
+  EXPECT_EQ(defaults.person.close_reach, 0.0);
+  EXPECT_TRUE(defaults.person.close_links.empty());
+  const auto refused = [&](const std::string& person, const std::string& key) {
+    try {
+      load_placement_setup(write("setup_bad.yaml", person));
+      ADD_FAILURE() << "accepted: " << person;
+    } catch (const config::ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("setup_bad.yaml:"), std::string::npos) << e.what();
+    }
+  };
+  refused("  close_reach: 1.5\n", "close_reach");
+  refused("  close_gap: [0.3, 0.1]\n", "close_gap");
+  refused("  close_links: []\n", "close_links");
+  refused("  close_seen_within: 0\n", "close_seen_within");
+}
+
+TEST(PlacementSamples, ACloseApproachHoldsOneHandNearTheChosenLinks) {
+  const auto& robot = cell().cell.robot;
+  PersonRegion close = setup().person;
+  close.close_reach = 1.0;
+  close.close_gap_min_m = 0.05;
+  close.close_gap_max_m = 0.15;
+  close.close_links = {"link_5"};
+  const std::vector<Sample> samples = generate_samples(robot, close, 40, 6, SampleSet::kOptimisation);
+  const int wrist = robot.frame_index("link_5");
+  for (const Sample& sample : samples) {
+    ASSERT_TRUE(sample.close);
+    ASSERT_NE(sample.pose.hand_set[0], sample.pose.hand_set[1]);  // exactly one hand held out
+    const std::size_t arm = sample.pose.hand_set[0] ? 0 : 1;
+    const control::Vector3& hand = sample.pose.hand[arm];
+    // The hand (its centre: the arm capsule's end) lies at the drawn gap from the wrist's capsule.
+    const double gap = robot_surface_distance(robot, sample.q, hand, wrist);
+    EXPECT_GE(gap, 0.05 - 0.011);
+    EXPECT_LE(gap, 0.15 + 0.011);
+    EXPECT_GE(hand.z(), 0.2 - 0.011);
+    EXPECT_GT(person_link_distance(robot, sample), 0.0);  // never inside the robot
+    // Facing the hand's target.
+    const Eigen::Vector2d towards = (hand.head<2>() - sample.pose.position).normalized();
+    EXPECT_GT(sample.pose.heading.dot(towards), 0.9);
+  }
+  // The dummy's samples do not change when the close share is 0.
+  PersonRegion none = close;
+  none.close_reach = 0.0;
+  const std::vector<Sample> dummy = generate_samples(robot, none, 10, 6, SampleSet::kOptimisation);
+  const std::vector<Sample> shipped =
+      generate_samples(robot, setup().person, 10, 6, SampleSet::kOptimisation);
+  for (std::size_t i = 0; i < dummy.size(); ++i) {
+    EXPECT_FALSE(dummy[i].close);
+    EXPECT_EQ(dummy[i].q, shipped[i].q);
+    EXPECT_EQ(dummy[i].pose.position, shipped[i].pose.position);
+  }
+  PersonRegion unknown = close;
+  unknown.close_links = {"link_9"};
+  EXPECT_THROW(generate_samples(robot, unknown, 1, 6, SampleSet::kOptimisation), std::invalid_argument);
+}
+
+TEST(PlacementDetection, ACloseApproachCountsOnlyWhereTheBeamMeetsThePersonNearTheRobot) {
+  const auto& robot = cell().cell.robot;
+  // Zero pose: the spot on link_1 looking along +x sees the legs of a person standing side-on at 1.0 m, the
+  // point it meets 0.57 m from the nearest capsule (the wrist's, above it). As a close approach that is too
+  // far from the robot at 0.45 m and seen at 0.70 m.
+  const control::Spot spot = forward_column_spot(robot);
+  const Sample standing = side_on_at(1.0);
+  Sample close = standing;
+  close.close = true;
+  const std::vector<Sample> samples{standing, close};
+  const std::vector<control::Spot> spots{spot};
+  DetectionSettings near;
+  near.close_seen_within_m = 0.45;
+  DetectionSettings wide;
+  wide.close_seen_within_m = 0.70;
+  const DetectionMatrix a = compute_detection_matrix(robot, cell().cell.wire, spots, samples, near);
+  const DetectionMatrix b = compute_detection_matrix(robot, cell().cell.wire, spots, samples, wide);
+  EXPECT_TRUE(a.detects(0, 0));  // the rule is for close approaches only
+  EXPECT_FALSE(a.detects(0, 1));
+  EXPECT_TRUE(b.detects(0, 1));
+}
+
 TEST(PlacementDetection, TheMatrixDoesNotDependOnTheThreads) {
   const auto& robot = cell().cell.robot;
   const std::vector<CandidateNode> nodes = generate_candidate_nodes(robot, setup(), 0.8);
@@ -362,15 +496,8 @@ TEST(PlacementDetection, APersonInFrontWithinRangeIsSeen) {
   const auto& robot = cell().cell.robot;
   // Zero pose: the spot on link_1 looking along +x at 0.22 m height sees the legs of a person standing
   // side-on at 0.7 m on the x axis, not one behind the robot, and not one past the range.
-  control::Spot spot;
-  spot.frame = robot.frame_index("link_1");
-  spot.frame_to_spot.translation() = control::Vector3(0.145, 0.0, 0.12);
-  spot.frame_to_spot.linear() =
-      Eigen::Quaterniond::FromTwoVectors(control::Vector3::UnitZ(), control::Vector3::UnitX())
-          .toRotationMatrix();
-  Sample front;
-  front.pose.position = {0.7, 0.0};
-  front.pose.heading = {0.0, 1.0};
+  const control::Spot spot = forward_column_spot(robot);
+  const Sample front = side_on_at(0.7);
   Sample behind = front;
   behind.pose.position = {-0.7, 0.0};
   Sample far = front;
@@ -405,6 +532,36 @@ TEST(PlacementReport, TheSpotTableLoadsInTheDaemonsFormat) {
     EXPECT_LT((table.spots[i].frame_to_spot.linear().col(2) - chosen[i].frame_to_spot.linear().col(2)).norm(),
               1e-4);
   }
+  std::filesystem::remove(path);
+}
+
+TEST(PlacementReport, AnExtendedTableKeepsItsSpotsAndNumbersTheNewOnesAfterThem) {
+  const auto& robot = cell().cell.robot;
+  const std::vector<CandidateNode> nodes = generate_candidate_nodes(robot, setup(), 0.8);
+  std::vector<control::Spot> spots;
+  control::Spot kept_a = nodes[3].spot;
+  kept_a.id = 7;
+  kept_a.channel = 12;
+  control::Spot kept_b = nodes[9].spot;
+  kept_b.id = 2;
+  kept_b.channel = 4;
+  spots = {kept_a, kept_b, nodes[20].spot, nodes[40].spot};
+  const std::string path = (std::filesystem::temp_directory_path() / "placement_test_kept.yaml").string();
+  {
+    std::ofstream out(path);
+    out << spot_table_yaml(robot, spots, {"extended by a test"}, 2);
+  }
+  const control::SpotTable table = config::read_spot_table(path, robot);
+  ASSERT_EQ(table.spots.size(), 4u);
+  EXPECT_EQ(table.spots[0].id, 7);
+  EXPECT_EQ(table.spots[0].channel, 12);
+  EXPECT_EQ(table.spots[1].id, 2);
+  EXPECT_EQ(table.spots[1].channel, 4);
+  EXPECT_EQ(table.spots[2].id, 8);  // after the largest kept id and channel
+  EXPECT_EQ(table.spots[2].channel, 13);
+  EXPECT_EQ(table.spots[3].id, 9);
+  EXPECT_EQ(table.spots[3].channel, 14);
+  EXPECT_EQ(table.spots[3].frame, nodes[40].spot.frame);
   std::filesystem::remove(path);
 }
 

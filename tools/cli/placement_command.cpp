@@ -15,12 +15,14 @@
 #include <string>
 
 #include "daemon/config/cell_config.hpp"
+#include "daemon/config/controller_config.hpp"
 #include "tools/placement/candidate_nodes.hpp"
 #include "tools/placement/detection_matrix.hpp"
 #include "tools/placement/placement_setup.hpp"
 #include "tools/placement/report.hpp"
 #include "tools/placement/samples.hpp"
 #include "tools/placement/selection.hpp"
+#include "tools/simulation/start_pose.hpp"
 
 namespace cellguard::tools {
 namespace {
@@ -44,6 +46,7 @@ struct CommonOptions {
   int validation = 3000;
   std::uint64_t seed = 1;
   int threads = 0;
+  std::vector<std::string> task_scenarios;  // --tasks: close approaches in these scenarios' task poses
 };
 
 struct OptimiseOptions {
@@ -55,6 +58,7 @@ struct OptimiseOptions {
   std::string out_path;
   std::string report_path;
   std::string curve_path;
+  std::string keep_path;  // a table to extend: its spots stay, --spots more are chosen
 };
 
 struct EvaluateOptions {
@@ -81,6 +85,37 @@ struct Problem {
   std::vector<Sample> validation;
 };
 
+// The joint configurations along one cycle of each scenario's task, every kTaskPoseStep of task time, each
+// solved from the one before (the first from the simulator's start pose), so that they follow one branch
+// as the robot does.
+constexpr double kTaskPoseStep = 0.1;  // s
+
+std::vector<control::JointVector> task_poses(const CommonOptions& options) {
+  std::vector<control::JointVector> poses;
+  for (const std::string& scenario : options.task_scenarios) {
+    if (!fs::exists(scenario)) refuse(scenario + ": no such scenario (--tasks)");
+    const control::ControllerConfig config = config::load_controller_config(options.config_path, scenario);
+    control::JointVector q = sim::default_seed();
+    const double cycle = config.task.cycle_duration();
+    for (double t = 0.0; t <= cycle; t += kTaskPoseStep) {
+      const sim::StartPoseResult solved =
+          sim::solve_tcp_pose(config.cell.robot, config.task.sample(t).pose, q);
+      if (!solved.converged) {
+        char when[32];
+        std::snprintf(when, sizeof when, "%.1f", t);
+        refuse(scenario + ": the task pose at " + when + " s is out of the robot's reach (--tasks)");
+      }
+      q = solved.q;
+      poses.push_back(q);
+    }
+  }
+  if (!poses.empty()) {
+    std::cerr << "placement: " << poses.size() << " task poses of " << options.task_scenarios.size()
+              << " scenario(s) for the close approaches\n";
+  }
+  return poses;
+}
+
 Problem load_problem(const CommonOptions& options) {
   if (options.samples < 1 || options.samples > 1000000) refuse("--samples must lie in 1..1000000");
   if (options.validation < 1 || options.validation > 1000000) refuse("--validation must lie in 1..1000000");
@@ -94,10 +129,15 @@ Problem load_problem(const CommonOptions& options) {
     refuse(problem.setup_path + ": no such placement set-up (see --setup)");
   problem.setup = placement::load_placement_setup(problem.setup_path);
   const auto& robot = problem.cell.cell.robot;
+  if (!options.task_scenarios.empty() && !(problem.setup.person.close_reach > 0.0)) {
+    refuse("--tasks places the robot of the close approaches, and " + problem.setup_path +
+           " has none (person.close_reach is 0)");
+  }
+  const std::vector<control::JointVector> poses = task_poses(options);
   problem.optimisation = placement::generate_samples(robot, problem.setup.person, options.samples,
-                                                     options.seed, SampleSet::kOptimisation);
+                                                     options.seed, SampleSet::kOptimisation, poses);
   problem.validation = placement::generate_samples(robot, problem.setup.person, options.validation,
-                                                   options.seed, SampleSet::kValidation);
+                                                   options.seed, SampleSet::kValidation, poses);
   return problem;
 }
 
@@ -117,6 +157,7 @@ DetectionMatrix detection(const Problem& problem, std::span<const control::Spot>
                           std::span<const Sample> samples, int threads, const std::string& what) {
   placement::DetectionSettings settings;
   settings.range_m = problem.cell.cell.detection.max_range;
+  settings.close_seen_within_m = problem.setup.person.close_seen_within_m;
   settings.threads = threads;
   if (!what.empty()) settings.progress = progress_printer(what);
   return placement::compute_detection_matrix(problem.cell.cell.robot, problem.cell.cell.wire, spots, samples,
@@ -238,8 +279,37 @@ void run_optimise(const OptimiseOptions& options) {
   if (!(options.p_thr > 0.0 && options.p_thr <= 1.0)) refuse("--p-thr must lie in (0, 1]");
   if (!fs::exists(fs::absolute(options.out_path).parent_path()))
     refuse(options.out_path + ": no such folder");
+  if (!options.keep_path.empty()) {
+    if (options.objective != "coverage") refuse("--keep extends a table by maximum coverage only");
+    if (!options.curve_path.empty()) refuse("--curve starts from no spot; it is not drawn with --keep");
+    if (!fs::exists(options.keep_path)) refuse(options.keep_path + ": no such spot table (--keep)");
+  }
   const Problem problem = load_problem(options.common);
   const auto& robot = problem.cell.cell.robot;
+  // --keep: the kept table's spots stay; the new ones are chosen for the samples it does not detect.
+  std::vector<control::Spot> kept;
+  std::vector<Sample> to_cover = problem.optimisation;
+  if (!options.keep_path.empty()) {
+    kept = config::read_spot_table(options.keep_path, robot).spots;
+    if (kept.size() + static_cast<std::size_t>(options.spots) >
+        static_cast<std::size_t>(control::kMaxSpots)) {
+      refuse(options.keep_path + " has " + std::to_string(kept.size()) + " spots: with --spots " +
+             std::to_string(options.spots) + " the table would exceed " + std::to_string(control::kMaxSpots));
+    }
+    const DetectionMatrix kept_matrix =
+        detection(problem, kept, problem.optimisation, options.common.threads, "");
+    to_cover.clear();
+    for (int s = 0; s < kept_matrix.samples(); ++s) {
+      bool seen = false;
+      for (int n = 0; n < kept_matrix.nodes() && !seen; ++n) seen = kept_matrix.detects(n, s);
+      if (!seen) to_cover.push_back(problem.optimisation[static_cast<std::size_t>(s)]);
+    }
+    std::cerr << "placement: keeping the " << kept.size() << " spots of " << options.keep_path
+              << ", which detect " << problem.optimisation.size() - to_cover.size() << " of "
+              << problem.optimisation.size() << " samples; choosing " << options.spots
+              << " more for the other " << to_cover.size() << "\n";
+    if (to_cover.empty()) refuse("the kept table already detects every sample of the optimisation set");
+  }
   const double range_m = problem.cell.cell.detection.max_range;
   const std::vector<placement::CandidateNode> nodes =
       placement::generate_candidate_nodes(robot, problem.setup, range_m);
@@ -254,11 +324,11 @@ void run_optimise(const OptimiseOptions& options) {
 
   const auto matrix_began = Clock::now();
   const DetectionMatrix matrix =
-      detection(problem, node_spots, problem.optimisation, options.common.threads, "detection matrix");
+      detection(problem, node_spots, to_cover, options.common.threads, "detection matrix");
   const double matrix_s = seconds_since(matrix_began);
   const double all_nodes_detection =
       static_cast<double>(placement::covered_samples(matrix, all_of(matrix.nodes()))) / matrix.samples();
-  const double out_of_range = out_of_range_fraction(problem, problem.optimisation);
+  const double out_of_range = out_of_range_fraction(problem, to_cover);
   std::cerr << "placement: detection matrix " << matrix.nodes() << " x " << matrix.samples() << " in "
             << fixed(matrix_s, 2) << " s; all nodes together detect " << percent(all_nodes_detection)
             << "; in " << percent(out_of_range)
@@ -293,16 +363,24 @@ void run_optimise(const OptimiseOptions& options) {
   }
 
   // The table as written (rounded to 0.1 mm) is what the figures are measured on.
-  std::vector<control::Spot> chosen;
+  std::vector<control::Spot> chosen = kept;
   for (const int n : selection.nodes) chosen.push_back(node_spots[static_cast<std::size_t>(n)]);
-  const TableFigures chosen_optimisation{placement::covered_samples(matrix, selection.nodes),
-                                         matrix.samples()};
   std::ostringstream command;
-  command << "cellguard placement optimise --spots " << options.spots << " --objective " << options.objective;
+  command << "cellguard placement optimise";
+  if (!kept.empty()) command << " --keep " << fs::path(options.keep_path).filename().string();
+  command << " --spots " << options.spots << " --objective " << options.objective;
   if (options.objective == "min-spots") command << " --p-thr " << options.p_thr;
   std::ostringstream sets;
   sets << "--samples " << options.common.samples << " --validation " << options.common.validation
-       << " --seed " << options.common.seed << " --out " << fs::path(options.out_path).filename().string();
+       << " --seed " << options.common.seed;
+  if (!options.common.setup_path.empty())
+    sets << " --setup " << fs::path(options.common.setup_path).filename().string();
+  if (!options.common.task_scenarios.empty()) {
+    sets << " --tasks";
+    for (const std::string& scenario : options.common.task_scenarios)
+      sets << ' ' << fs::path(scenario).filename().string();
+  }
+  sets << " --out " << fs::path(options.out_path).filename().string();
   const std::string method = options.objective == "coverage" ? "maximum coverage solved exactly (CBC)"
                              : options.objective == "paper"
                                  ? "the paper's cost CF (top n)"
@@ -310,15 +388,21 @@ void run_optimise(const OptimiseOptions& options) {
   std::vector<std::string> header{
       "Made by `" + command.str(),
       "  " + sets.str() + "` (docs/placement.md):",
-      "  " + std::to_string(chosen.size()) + " of " + std::to_string(nodes.size()) + " candidate nodes of " +
-          fs::path(problem.setup_path).filename().string() + ", " + method + ".",
+      "  " +
+          (kept.empty() ? std::string()
+                        : "the " + std::to_string(kept.size()) + " spots of " +
+                              fs::path(options.keep_path).filename().string() + " and ") +
+          std::to_string(selection.nodes.size()) + " of " + std::to_string(nodes.size()) +
+          " candidate nodes of " + fs::path(problem.setup_path).filename().string() + ", " + method + ".",
   };
   {
     std::ofstream out(options.out_path);
     if (!out) refuse(options.out_path + ": cannot be written");
-    out << placement::spot_table_yaml(robot, chosen, header);
+    out << placement::spot_table_yaml(robot, chosen, header, kept.size());
   }
   const control::SpotTable written = config::read_spot_table(options.out_path, robot);
+  const TableFigures chosen_optimisation =
+      table_figures(problem, written.spots, problem.optimisation, options.common.threads);
   const TableFigures validation =
       table_figures(problem, written.spots, problem.validation, options.common.threads);
   const TableFigures reference_optimisation =
@@ -337,7 +421,7 @@ void run_optimise(const OptimiseOptions& options) {
                    percent(reference_validation.fraction()) + ".");
   {
     std::ofstream out(options.out_path);
-    out << placement::spot_table_yaml(robot, chosen, header);
+    out << placement::spot_table_yaml(robot, chosen, header, kept.size());
   }
 
   nlohmann::json report = figures_json(chosen_optimisation, validation);
@@ -348,7 +432,7 @@ void run_optimise(const OptimiseOptions& options) {
   report["proven_optimal"] = selection.proven_optimal;
   report["spots"] = chosen.size();
   report["nodes"] = nodes.size();
-  report["samples"] = matrix.samples();
+  report["samples"] = static_cast<int>(problem.optimisation.size());
   report["validation"] = validation.samples;
   report["seed"] = options.common.seed;
   report["time_matrix_s"] = matrix_s;
@@ -358,6 +442,11 @@ void run_optimise(const OptimiseOptions& options) {
   report["detection_all_nodes"] = all_nodes_detection;
   report["out_of_range"] = out_of_range;
   report["chosen_nodes"] = selection.nodes;
+  if (!kept.empty()) {
+    report["kept"] = {{"table", options.keep_path},
+                      {"spots", kept.size()},
+                      {"samples_left", static_cast<int>(to_cover.size())}};
+  }
   report["reference"] = figures_json(reference_optimisation, reference_validation);
   report["reference"]["table"] = problem.cell.spots_path;
   report["reference"]["spots"] = problem.cell.cell.spots.spots.size();
@@ -435,6 +524,9 @@ void add_common_options(CLI::App* command, CommonOptions& options) {
   command->add_option("--validation", options.validation, "samples of the validation set")
       ->capture_default_str();
   command->add_option("--seed", options.seed, "seed of both sample sets")->capture_default_str();
+  command->add_option("--tasks", options.task_scenarios,
+                      "scenario files: the close approaches (person.close_reach of the set-up) put the robot "
+                      "in their tasks' poses, every 0.1 s of one cycle, instead of uniform joints");
   command
       ->add_option("--threads", options.threads,
                    "threads for the detection matrices and the solver (0: every core)")
@@ -462,6 +554,10 @@ void add_placement_command(CLI::App& app) {
   optimise_command->add_option("--out", optimise->out_path, "spot table to write (cellguard-spots/1)")
       ->required();
   optimise_command->add_option("--report", optimise->report_path, "report to write (JSON)");
+  optimise_command->add_option(
+      "--keep", optimise->keep_path,
+      "spot table to extend: its spots stay as they are (ids, channels, calibrations) "
+      "and --spots more are chosen for the samples it does not detect");
   optimise_command->add_option("--curve", optimise->curve_path,
                                "PNG of detection against the number of spots (and a CSV beside it)");
   add_common_options(optimise_command, optimise->common);

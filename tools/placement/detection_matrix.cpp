@@ -73,9 +73,22 @@ struct NodeGeometry {
   std::uint32_t host = 0;
 };
 
+// Distance from a point to the surface of the robot's envelope (negative inside a capsule).
+double envelope_distance(const control::RobotEnvelope& envelope, const Vector3& point) {
+  double nearest = control::kNoHit;
+  for (int c = 0; c < envelope.count; ++c) {
+    const Vector3 axis = envelope.b[c] - envelope.a[c];
+    const double length2 = axis.squaredNorm();
+    const double u = length2 > 0.0 ? std::clamp((point - envelope.a[c]).dot(axis) / length2, 0.0, 1.0) : 0.0;
+    nearest = std::min(nearest, (point - (envelope.a[c] + u * axis)).norm() - envelope.radius[c]);
+  }
+  return nearest;
+}
+
 void evaluate_sample(const control::RobotModel& robot, const control::WireModel& wire,
-                     std::span<const NodeGeometry> nodes, const Sample& sample, int s, double range_m,
-                     DetectionMatrix& out) {
+                     std::span<const NodeGeometry> nodes, const Sample& sample, int s,
+                     const DetectionSettings& settings, DetectionMatrix& out) {
+  const double range_m = settings.range_m;
   control::KinematicsData data;
   control::update_kinematics(robot, sample.q, control::JointVector::Zero(), data);
   control::RobotEnvelope envelope;
@@ -100,7 +113,9 @@ void evaluate_sample(const control::RobotModel& robot, const control::WireModel&
       shadowed = control::ray_capsule(ray, envelope.a[c], envelope.b[c], envelope.radius[c]) < person_t;
     }
     if (shadowed) continue;
-    const double field = static_field(segments.view(), ray.origin + person_t * ray.direction);
+    const Vector3 hit = ray.origin + person_t * ray.direction;
+    if (sample.close && !(envelope_distance(envelope, hit) <= settings.close_seen_within_m)) continue;
+    const double field = static_field(segments.view(), hit);
     out.set_detection(static_cast<int>(n), s, field);
     max_field = std::max(max_field, field);  // the sampled surface may miss the detected point's peak
   }
@@ -131,8 +146,7 @@ DetectionMatrix compute_detection_matrix(const control::RobotModel& robot, const
     for (int block = next_block++; block < blocks; block = next_block++) {
       const int end = std::min(sample_count, (block + 1) * kBlock);
       for (int s = block * kBlock; s < end; ++s) {
-        evaluate_sample(robot, wire, geometry, samples[static_cast<std::size_t>(s)], s, settings.range_m,
-                        matrix);
+        evaluate_sample(robot, wire, geometry, samples[static_cast<std::size_t>(s)], s, settings, matrix);
       }
       const int finished = done += end - block * kBlock;
       if (settings.progress) {

@@ -59,13 +59,17 @@ int resolved_threads(int requested) noexcept;
 
 struct DetectionSettings {
   double range_m = 0.80;  // a person farther along the beam is not detected (detection.max_range)
-  int threads = 0;        // 0: every core
+  // A close-approach sample (Sample::close) is detected only where the beam meets the person at most this
+  // far from the robot's surface (PersonRegion::close_seen_within_m).
+  double close_seen_within_m = 0.45;
+  int threads = 0;  // 0: every core
   // Called now and then with (samples done, samples); from any thread, never concurrently.
   std::function<void(int, int)> progress;
 };
 
 // A node detects a sample when its beam meets the person within range before it meets the robot (all but
-// the capsules the spot sits on). The result does not depend on the number of threads.
+// the capsules the spot sits on), for a close approach also near enough to the robot's surface. The result
+// does not depend on the number of threads.
 DetectionMatrix compute_detection_matrix(const control::RobotModel& robot, const control::WireModel& wire,
                                          std::span<const control::Spot> nodes,
                                          std::span<const Sample> samples, const DetectionSettings& settings);

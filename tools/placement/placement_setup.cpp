@@ -34,7 +34,8 @@ NodeRegion read_region(const YamlNode& node) {
 }
 
 PersonRegion read_person(const YamlNode& node) {
-  node.expect_keys({"radius", "azimuth", "stature", "reach"});
+  node.expect_keys({"radius", "azimuth", "stature", "reach", "close_reach", "close_gap", "close_seen_within",
+                    "close_links"});
   PersonRegion person;
   const auto read_range = [&](const char* key, double lo, double hi, double& min, double& max) {
     if (!node.has(key)) return;
@@ -50,6 +51,15 @@ PersonRegion read_person(const YamlNode& node) {
   read_range("stature", simcell::kMinStature, simcell::kMaxStature, person.stature_min_m,
              person.stature_max_m);
   if (node.has("reach")) person.reach = node["reach"].as_double_in(0.0, 1.0);
+  if (node.has("close_reach")) person.close_reach = node["close_reach"].as_double_in(0.0, 1.0);
+  read_range("close_gap", 0.0, 0.8, person.close_gap_min_m, person.close_gap_max_m);
+  if (node.has("close_seen_within"))
+    person.close_seen_within_m = node["close_seen_within"].as_double_in(0.01, 2.0);
+  if (node.has("close_links")) {
+    const YamlNode links = node["close_links"];
+    for (std::size_t i = 0; i < links.size(); ++i) person.close_links.push_back(links.at(i).as_string());
+    if (person.close_links.empty()) links.fail("needs at least one link (or leave the key out)");
+  }
   return person;
 }
 

@@ -27,7 +27,12 @@ struct NodeRegion {
 
 // The person: position of the body's centre uniform over an annulus sector around the base axis, heading
 // uniform, stature uniform; arms hanging (the simulated cell's dummy). In a share `reach` of the samples
-// the person instead faces the tool and reaches for it with one arm (as people do at the tables).
+// the person instead faces the tool and reaches for it with one arm (as people do at the tables). In a
+// share `close_reach` a hand is held near the robot instead: a gap of close_gap from a random point of a
+// link beyond the column (or of close_links), the person standing where the arm reaches it. Such a close
+// approach counts as detected only by a beam that meets the person within close_seen_within of the robot's
+// surface: a torso seen 0.6 m away while the hand is at the wrist does not raise the level
+// (docs/placement.md).
 struct PersonRegion {
   double radius_min_m = 0.45;
   double radius_max_m = 1.05;
@@ -36,6 +41,12 @@ struct PersonRegion {
   double stature_min_m = simcell::kMinStature;
   double stature_max_m = simcell::kMaxStature;
   double reach = 0.0;
+  double close_reach = 0.0;
+  double close_gap_min_m = 0.03;
+  double close_gap_max_m = 0.25;
+  double close_seen_within_m = 0.45;
+  std::vector<std::string>
+      close_links;  // links whose capsules the close targets are near; empty: beyond the column
 };
 
 struct PlacementSetup {

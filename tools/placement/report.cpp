@@ -1,5 +1,6 @@
 #include "tools/placement/report.hpp"
 
+#include <algorithm>
 #include <boost/math/distributions/beta.hpp>
 #include <cstdio>
 
@@ -38,17 +39,26 @@ std::string vector_text(const control::Vector3& v) {
 }  // namespace
 
 std::string spot_table_yaml(const control::RobotModel& robot, const std::vector<control::Spot>& spots,
-                            const std::vector<std::string>& header) {
+                            const std::vector<std::string>& header, std::size_t kept) {
   std::string out;
   for (const std::string& line : header) out += line.empty() ? "#\n" : "# " + line + "\n";
   out += "format: cellguard-spots/1\nspots:\n";
+  int next_id = 1;
+  int next_channel = 0;
+  for (std::size_t i = 0; i < kept && i < spots.size(); ++i) {
+    next_id = std::max(next_id, spots[i].id + 1);
+    next_channel = std::max(next_channel, spots[i].channel + 1);
+  }
   for (std::size_t i = 0; i < spots.size(); ++i) {
     const control::Spot& spot = spots[i];
-    out += "  - {id: " + std::to_string(i + 1) +
+    const bool keep = i < kept;
+    const std::string calibration = keep && !spot.calibration.empty() ? spot.calibration : "nominal";
+    out += "  - {id: " + std::to_string(keep ? spot.id : next_id++) +
            ", link: " + robot.frame_names[static_cast<std::size_t>(spot.frame)] +
            ", xyz: " + vector_text(spot.frame_to_spot.translation()) +
            ", direction: " + vector_text(spot.frame_to_spot.linear().col(2)) +
-           ", channel: " + std::to_string(i) + ", calibration: nominal}\n";
+           ", channel: " + std::to_string(keep ? spot.channel : next_channel++) +
+           ", calibration: " + calibration + "}\n";
   }
   return out;
 }

@@ -1,5 +1,6 @@
 #include "tools/placement/samples.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -21,11 +22,95 @@ double uniform(std::mt19937_64& engine, double lo, double hi) {
   return lo + (hi - lo) * (static_cast<double>(engine() >> 11) * 0x1.0p-53);
 }
 
-Sample draw(const control::RobotModel& robot, const PersonRegion& region, std::mt19937_64& engine) {
-  Sample sample;
+void draw_joints(const control::RobotModel& robot, std::mt19937_64& engine, Sample& sample) {
   for (int j = 0; j < control::kNumJoints; ++j) {
     sample.q[j] = uniform(engine, robot.joints[j].lower, robot.joints[j].upper);
   }
+}
+
+// A close approach: a target at a gap from a random point of a random capsule on a link beyond the column
+// (those are what moves near people's hands), the person standing 0.3-0.7 m from it horizontally, facing
+// it, and one hand on it. Targets below kLowestHand, or that the arm does not reach, are drawn again.
+constexpr double kLowestHand = 0.20;                  // m above the floor
+constexpr double kHandOnTarget = 0.01;                // m
+constexpr double kStanceFromTarget[] = {0.30, 0.70};  // m, horizontally
+
+// The capsules a close target may be near: those of close_links, or of every link beyond the column.
+std::vector<std::size_t> close_capsules(const control::RobotModel& robot, const PersonRegion& region) {
+  std::vector<int> frames;
+  for (const std::string& link : region.close_links) {
+    const int frame = robot.frame_index(link);
+    if (frame < 0) throw std::invalid_argument("placement: person.close_links: no link named " + link);
+    frames.push_back(frame);
+  }
+  std::vector<std::size_t> eligible;
+  for (std::size_t c = 0; c < robot.capsules.size(); ++c) {
+    const int frame = robot.capsules[c].frame;
+    if (frames.empty() ? frame >= 2 : std::find(frames.begin(), frames.end(), frame) != frames.end())
+      eligible.push_back(c);
+  }
+  if (region.close_reach > 0.0 && eligible.empty()) {
+    throw std::invalid_argument("placement: person.close_links: those links have no collision capsule");
+  }
+  return eligible;
+}
+
+Sample draw_close(const control::RobotModel& robot, const PersonRegion& region,
+                  const std::vector<std::size_t>& eligible, std::span<const control::JointVector> poses,
+                  std::mt19937_64& engine) {
+  Sample sample;
+  sample.close = true;
+  for (int attempt = 0; attempt < kMaxDraws; ++attempt) {
+    if (poses.empty()) {
+      draw_joints(robot, engine, sample);
+    } else {
+      sample.q =
+          poses[std::min(poses.size() - 1, static_cast<std::size_t>(uniform(engine, 0.0, 1.0) *
+                                                                    static_cast<double>(poses.size())))];
+    }
+    control::KinematicsData data;
+    control::update_kinematics(robot, sample.q, control::JointVector::Zero(), data);
+    const auto pick =
+        std::min(eligible.size() - 1, static_cast<std::size_t>(uniform(engine, 0.0, 1.0) * eligible.size()));
+    const control::Capsule& capsule = robot.capsules[eligible[pick]];
+    const control::Transform& frame = data.frame[static_cast<std::size_t>(capsule.frame)];
+    const control::Vector3 a = frame * capsule.a;
+    const control::Vector3 b = frame * capsule.b;
+    const control::Vector3 on_axis = a + uniform(engine, 0.0, 1.0) * (b - a);
+    // A direction uniform on the sphere (z uniform, azimuth uniform).
+    const double z = uniform(engine, -1.0, 1.0);
+    const double phi = uniform(engine, -3.141592653589793, 3.141592653589793);
+    const double rho = std::sqrt(std::max(0.0, 1.0 - z * z));
+    const control::Vector3 direction(rho * std::cos(phi), rho * std::sin(phi), z);
+    const double gap = uniform(engine, region.close_gap_min_m, region.close_gap_max_m);
+    const control::Vector3 target = on_axis + (capsule.radius + gap) * direction;
+    const double stance_angle = uniform(engine, -3.141592653589793, 3.141592653589793);
+    const double stance = uniform(engine, kStanceFromTarget[0], kStanceFromTarget[1]);
+    sample.pose.position =
+        target.head<2>() + stance * Eigen::Vector2d(std::cos(stance_angle), std::sin(stance_angle));
+    sample.pose.heading = (target.head<2>() - sample.pose.position).normalized();
+    sample.dimensions.stature_m = uniform(engine, region.stature_min_m, region.stature_max_m);
+    const auto arm = uniform(engine, 0.0, 1.0) < 0.5 ? simcell::Arm::kLeft : simcell::Arm::kRight;
+    if (target.z() < kLowestHand) continue;
+    const auto side = static_cast<std::size_t>(arm);
+    sample.pose.hand = {control::Vector3::Zero(), control::Vector3::Zero()};
+    sample.pose.hand_set = {false, false};
+    sample.pose.hand[side] = simcell::reaching_hand(sample.dimensions, sample.pose, arm, target);
+    sample.pose.hand_set[side] = true;
+    if ((sample.pose.hand[side] - target).norm() <= kHandOnTarget) return sample;
+  }
+  throw std::invalid_argument("placement: no close approach found whose hand reaches its target");
+}
+
+Sample draw(const control::RobotModel& robot, const PersonRegion& region,
+            const std::vector<std::size_t>& close_eligible, std::span<const control::JointVector> close_poses,
+            std::mt19937_64& engine) {
+  // Drawn first and only with a close share, so that the samples of a set-up without it stay as they were.
+  if (region.close_reach > 0.0 && uniform(engine, 0.0, 1.0) < region.close_reach) {
+    return draw_close(robot, region, close_eligible, close_poses, engine);
+  }
+  Sample sample;
+  draw_joints(robot, engine, sample);
   // Uniform over the annulus' area: the radius goes with the square root.
   const double r2 =
       uniform(engine, region.radius_min_m * region.radius_min_m, region.radius_max_m * region.radius_max_m);
@@ -95,19 +180,21 @@ double person_link_distance(const control::RobotModel& robot, const Sample& samp
 }
 
 std::vector<Sample> generate_samples(const control::RobotModel& robot, const PersonRegion& region, int count,
-                                     std::uint64_t seed, SampleSet set) {
+                                     std::uint64_t seed, SampleSet set,
+                                     std::span<const control::JointVector> close_poses) {
   std::vector<Sample> samples;
   samples.reserve(static_cast<std::size_t>(std::max(count, 0)));
   const std::uint64_t set_seed = simcell::derive_seed(seed, static_cast<std::uint64_t>(set));
+  const std::vector<std::size_t> close_eligible = close_capsules(robot, region);
   for (int i = 0; i < count; ++i) {
     std::mt19937_64 engine(simcell::derive_seed(set_seed, static_cast<std::uint64_t>(i)));
     int draws = 0;
-    Sample sample = draw(robot, region, engine);
+    Sample sample = draw(robot, region, close_eligible, close_poses, engine);
     while (!admissible(robot, sample)) {
       if (++draws == kMaxDraws) {
         throw std::invalid_argument("placement: the person region leaves no room next to the robot");
       }
-      sample = draw(robot, region, engine);
+      sample = draw(robot, region, close_eligible, close_poses, engine);
     }
     samples.push_back(sample);
   }

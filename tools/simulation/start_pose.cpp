@@ -12,16 +12,20 @@ control::JointVector default_seed() {
 }
 
 StartPoseResult solve_start_pose(const control::ControllerConfig& config, const control::JointVector& seed) {
+  return solve_tcp_pose(config.cell.robot, config.task.sample(0.0).pose, seed);
+}
+
+StartPoseResult solve_tcp_pose(const control::RobotModel& robot, const control::TaskPose& target,
+                               const control::JointVector& seed) {
   constexpr int kIterations = 300;
   constexpr double kMaxStep = 0.2;  // rad per iteration, keeps the iteration on one branch
-  const control::TaskPose target = config.task.sample(0.0).pose;
-  const auto& joints = config.cell.robot.joints;
+  const auto& joints = robot.joints;
   control::KinematicsData data;
   control::DampedInverse inverse;
   StartPoseResult result;
   result.q = seed;
   for (int i = 0; i < kIterations; ++i) {
-    control::update_kinematics(config.cell.robot, result.q, control::JointVector::Zero(), data);
+    control::update_kinematics(robot, result.q, control::JointVector::Zero(), data);
     const control::Transform& tcp = data.frame[control::kTcpFrame];
     control::TaskVector error;
     error.head<3>() = target.position - tcp.translation();

@@ -15,6 +15,11 @@ struct StartPoseResult {
 
 StartPoseResult solve_start_pose(const control::ControllerConfig& config, const control::JointVector& seed);
 
+// The same for any TCP pose: from `seed`, in steps of at most 0.2 rad, so that a seed near the answer (the
+// previous pose of a path) keeps the solution on its branch.
+StartPoseResult solve_tcp_pose(const control::RobotModel& robot, const control::TaskPose& target,
+                               const control::JointVector& seed);
+
 // The seed used by default: elbow up, wrist bent away from the q5 = 0 singularity.
 control::JointVector default_seed();
 
