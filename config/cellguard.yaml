@@ -29,8 +29,9 @@ detection:
   fold_back_range: 0.60        # m (0: off): after a person counted at d_min, that spot's person readings up to
                                # this range count at d_min too (nearer than the curve's peak a body reads
                                # 0.3-0.6 m); docs/sensing.md, "Fold-back suspicion"
-  covered_hold: true           # a suspect spot going from 0.30 m or more straight to nothing in range may have a
-                               # hand on it: it holds the stop while another spot sees a person; "Covered spots"
+  covered_hold: true           # a suspect spot going from a rising 0.30 m or more straight to nothing in range
+                               # (robot still) may have a hand on it: it holds the stop while another spot sees a
+                               # person within 1 m; docs/sensing.md, "Covered spots"
   beam_half_angle: 0.03        # rad: the cone cast around each spot's axis (beam width, mounting tolerance)
   range_noise_v: 0.005         # V: noise left after the median of three, mapped through the table's slope
   calibration_error: 0.02      # relative error of a spot's calibration table

@@ -41,10 +41,11 @@ struct DetectionParams {
   // reading beyond this range or one the model explains (docs/sensing.md, "Fold-back suspicion"). 0: off
   // (the built-in default, so that logs recorded without the key replay as they ran).
   double fold_back_range = 0.0;
-  // Model mode, with fold_back_range: a suspect spot whose reading goes from a person at 0.30 m or more
-  // straight to "nothing in range" may have a hand on it (at contact a Sharp spot reads like an empty beam);
-  // it counts at d_min, forced, while another spot still counts a person (docs/sensing.md, "Covered
-  // spots"). Off by default, so that logs recorded without the key replay as they ran.
+  // Model mode, with fold_back_range: a suspect spot whose reading rose from 0.30 m on and then went
+  // straight to "nothing in range", the robot standing still, may have a hand on it (at contact a Sharp spot
+  // reads like an empty beam); it counts at d_min, forced, while another spot counts a person within 1 m of
+  // it (docs/sensing.md, "Covered spots"). Off by default, so that logs recorded without the key replay as
+  // they ran.
   bool covered_hold = false;
   BeamParams beam;
   // The uncertainty of a reading (sensing::SensingConfig): voltage noise through the calibration's slope

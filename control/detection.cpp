@@ -175,6 +175,8 @@ void follow_cover_band(const DetectionParams& params, const ReadingVerdict& verd
                        reading.kind == ReadingKind::kValid && reading.distance >= kCoveredFrom &&
                        reading.distance <= params.fold_back_range;
   if (in_band) {
+    // The first reading in the band after anything but a forced one is where the body stands, not a rise.
+    if (memory.near_reading[i] == 0.0) memory.near_reading[i] = reading.distance;
     const bool rose = reading.distance >= memory.near_reading[i] + kCoverRise;
     memory.since_rise[i] = rose ? 0 : std::min(memory.since_rise[i] + 1, kNeverRose);
     if (rose || reading.distance < memory.near_reading[i]) memory.near_reading[i] = reading.distance;
@@ -272,17 +274,26 @@ void evaluate_detections(const CellModel& cell, const KinematicsData& data, cons
     if (verdict.fate != PointFate::kCounted) continue;
     add_point(i, verdict);
   }
-  // Covered spots: a person at d_min on each while someone is still counted elsewhere (the hand on the sensor
-  // belongs to a person the other spots see); with nobody counted the spot is clear.
+  // Covered spots: a person at d_min on each while someone is still counted within kCoveredReach of it, or
+  // a spot is faulty (the hand on the sensor belongs to a person the other spots see, and a faulty spot may
+  // be seeing him). Only once that has lasted cover_window_cycles in a row is the spot clear: one cycle in
+  // which the other spots lose the person does not end it.
   const int others = out.count;
   for (int i = 0; i < n; ++i) {
     if (!covered_now[i]) continue;
-    if (others > 0) {
+    const Vector3 origin = spot_origin(data, cell.spots.spots[i]);
+    bool someone = out.faults > 0;
+    for (int k = 0; k < others && !someone; ++k) {
+      someone = (out.point[k].position - origin).norm() <= kCoveredReach;
+    }
+    memory.covered_quiet[i] = someone ? 0 : memory.covered_quiet[i] + 1;
+    if (memory.covered_quiet[i] <= memory.cover_window_cycles) {
       out.fate[i] = PointFate::kCounted;
       memory.steady_fate[i] = PointFate::kCounted;
       add_point(i, {PointFate::kCounted, params.d_min, true});
     } else {
       memory.covered[i] = false;
+      memory.covered_quiet[i] = 0;
       memory.fold_back_suspect[i] = false;
       memory.last_near[i] = false;
     }

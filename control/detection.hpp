@@ -51,6 +51,10 @@ inline constexpr int kNeverRose = 1 << 20;
 // The covered-spot rule looks at a spot only while every joint is slower than this (the robot holds a stop
 // or stands): then a reading changes with the person alone.
 inline constexpr double kCoverStill = 0.01;  // rad/s
+// A covered spot's hand belongs to a person seen by another spot within this distance of it (an arm's reach
+// from the shoulder, 0.85 m, and half a torso): a person farther away, or an unmodelled object, does not
+// keep it covered.
+inline constexpr double kCoveredReach = 1.0;  // m
 
 // What the detection remembers of each spot between cycles (part of the controller's state).
 struct SpotMemory {
@@ -65,8 +69,8 @@ struct SpotMemory {
   // range, and such readings rose (the apparent distance grows as a body closes in on the fold-back branch)
   // within the last cover_window_cycles: a body may be coming onto the sensor.
   std::array<bool, kMaxSpots> last_near = filled(false);
-  std::array<double, kMaxSpots> near_reading =
-      filled(0.0);  // m: the last such reading (d_min after a forced one)
+  // m: the last such reading (d_min after a forced one, 0 when none)
+  std::array<double, kMaxSpots> near_reading = filled(0.0);
   std::array<int, kMaxSpots> since_rise = filled(kNeverRose);  // cycles since such a reading rose
   // Cycles that kCoverWindow spans, set by the owner from the control period like lag_cycles.
   int cover_window_cycles = 75;
@@ -74,6 +78,7 @@ struct SpotMemory {
   // nothing since: a hand on the sensor reads like that (at contact a Sharp spot's output falls to what an
   // empty beam gives), and so does an arm drawn away sideways. See covered_spot_rule().
   std::array<bool, kMaxSpots> covered = filled(false);
+  std::array<int, kMaxSpots> covered_quiet = filled(0);  // cycles in a row with nobody near a covered spot
 
   // The expected beams' nearest ranges of the last cycles, per spot (a ring; `newest` is the index of this
   // cycle's). A reading's value is up to detection.reading_lag old when the controller gets it: a spot
@@ -161,12 +166,12 @@ ReadingVerdict classify_reading(const DetectionParams& params, const SpotDistanc
 inline constexpr double kCoveredFrom = 0.30;  // m
 
 // The covered-spot rule (model mode, DetectionParams::covered_hold with fold_back_range): a fold-back suspect
-// spot whose
-// reading goes from a person at kCoveredFrom to the fold-back range straight to "nothing in range" may have a
-// hand on it. While it keeps
-// reading nothing and another spot still counts a person this cycle, it counts a person at d_min, forced (the
-// protective stop holds); once no other spot counts anyone, or it reads anything else, it is clear. Returns
-// whether the spot is covered this cycle; `covered` is its SpotMemory entry, `near_before` last_near.
+// spot whose reading rose within the band from kCoveredFrom to the fold-back range and then goes straight to
+// "nothing in range", while the robot stands still, may have a hand on it. While it keeps reading nothing,
+// evaluate_detections counts a person at d_min on it, forced (the protective stop holds), as long as another
+// spot counts a person within kCoveredReach of it or a spot is faulty; it is clear once neither has been so
+// for kCoverWindow, or once it reads anything else. Returns whether the spot is covered this cycle;
+// `covered` is its SpotMemory entry, `near_before` its last_near.
 bool covered_spot_rule(const DetectionParams& params, const ReadingVerdict& verdict, bool suspect,
                        bool near_before, bool& covered) noexcept;
 

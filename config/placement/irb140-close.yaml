@@ -17,5 +17,5 @@ regions:
 person:
   stature: [1.50, 1.95]
   close_reach: 1.0             # every sample a close approach
-  close_gap: [0.03, 0.25]      # m from the link's surface to the hand
+  close_gap: [0.03, 0.25]      # m from the link's surface to the hand's centre (arm radius 0.05 m)
   close_seen_within: 0.45      # m from the robot's surface to the point a beam meets

@@ -191,6 +191,9 @@ CellConfig load_cell_config(const std::string& path) {
       if (detection.covered_hold && !(detection.fold_back_range > 0.0)) {
         d["covered_hold"].fail("needs fold_back_range (the spot must be fold-back suspect to be covered)");
       }
+      if (detection.covered_hold && detection.mode != control::DetectionMode::kModel) {
+        d["covered_hold"].fail("acts in mode: model only");
+      }
     }
     if (d.has("beam_half_angle")) detection.beam.half_angle_rad = d["beam_half_angle"].as_double_in(0.0, 0.3);
     if (d.has("range_noise_v")) detection.range_noise_v = d["range_noise_v"].as_double_in(0.0, 0.5);

@@ -177,7 +177,12 @@ TEST_F(ConfigVariant, DetectionModeAndUncertaintyKeys) {
   EXPECT_EQ(defaults.cell.detection.k_sigma, 3.0);
   EXPECT_EQ(defaults.cell.detection.max_range, 0.80);
   EXPECT_EQ(defaults.cell.detection.beam.half_angle_rad, 0.03);
-  EXPECT_EQ(load_variant("  mode: model ", "  mode: paper "), "");
+  // Paper mode has no covered spots: the shipped covered_hold is refused there, and paper mode loads without
+  // it.
+  const std::string paper = load_variant("  mode: model ", "  mode: paper ");
+  EXPECT_NE(paper.find("detection.covered_hold: acts in mode: model only"), std::string::npos) << paper;
+  EXPECT_EQ(load_variant("  covered_hold: true ", "  covered_hold: false "), "");
+  load_variant("  covered_hold: false ", "  covered_hold: true ");
   const std::string bad = load_variant("  mode: paper ", "  mode: magic ");
   EXPECT_NE(bad.find("detection.mode: must be model or paper, not 'magic'"), std::string::npos) << bad;
   load_variant("  mode: magic ", "  mode: model ");

@@ -339,6 +339,7 @@ TEST_F(CellModelDetection, AFoldBackOnAFreeBeamCountsAtDminAndNamesTheSpot) {
 TEST_F(CellModelDetection, ASteadyReadingAfterAMinimumRangeCountsAtDminOnlyWhenFoldBackSuspicionIsOn) {
   const int i = free_spot_at_zero_pose();
   ASSERT_GE(i, 0);
+  config_.cell.detection.covered_hold = false;  // the fold-back suspicion alone (covered spots: below)
   for (const double range : {0.0, 0.6}) {
     config_.cell.detection.fold_back_range = range;
     memory_ = SpotMemory{};
@@ -371,16 +372,27 @@ TEST_F(CellModelDetection, AHandComingOntoASpotHoldsTheStopWhileThePersonIsStill
       free.push_back(static_cast<int>(k));
   }
   ASSERT_GE(free.size(), 2u) << "two spots with a free beam at q = 0";
+  // Spot j sees the person within reach of spot i (kCoveredReach), spot far one farther away.
   const int i = free[0];
-  const int j = free[1];
+  const auto point_at = [&](int k, double d) { return reconstruct_point(data_, cell().spots.spots[k], d); };
+  const Vector3 origin_i = spot_origin(data_, cell().spots.spots[i]);
+  int j = -1;
+  int far = -1;
+  for (std::size_t k = 1; k < free.size(); ++k) {
+    const double from_i = (point_at(free[k], 0.7) - origin_i).norm();
+    if (j < 0 && from_i < kCoveredReach - 0.1) j = free[k];
+    if (far < 0 && from_i > kCoveredReach + 0.1) far = free[k];
+  }
+  ASSERT_GE(j, 0) << "a free spot that sees a point within reach of spot " << i;
   ASSERT_TRUE(cell().detection.covered_hold) << "the shipped configuration holds covered spots";
   const SpotDistance nothing{ReadingKind::kNothingInRange, 0.9, 0.05};
   // Spot i: a body at d_min, then closer on the fold-back branch (the reading rises), then at contact
-  // (nothing in range); spot j sees the same person's torso at 0.6 m. Returns the last cycle's result.
+  // (nothing in range); spot j sees the same person's torso at 0.7 m (beyond the fold-back range). Returns
+  // the last cycle's result.
   const auto hand_onto_i = [&](bool others_see, int steady_cycles) {
     memory_ = SpotMemory{};
     readings_.assign(cell().spots.spots.size(), nothing);
-    readings_[j] = others_see ? valid(0.6) : nothing;
+    readings_[j] = others_see ? valid(0.7) : nothing;
     readings_[i] = {ReadingKind::kMinimumRange, cell().detection.d_min, 0.005};
     EXPECT_EQ(evaluate().forced_spot, i);
     readings_[i] = valid(0.35);
@@ -394,18 +406,47 @@ TEST_F(CellModelDetection, AHandComingOntoASpotHoldsTheStopWhileThePersonIsStill
   EXPECT_EQ(held.fate[i], PointFate::kCounted);
   EXPECT_EQ(held.forced_spot, i) << "a hand on the sensor reads like an empty beam: the stop holds";
   for (int k = 0; k < 500; ++k) ASSERT_EQ(evaluate().forced_spot, i) << "still nothing, still someone there";
-  readings_[j] = nothing;  // the person is gone from every beam: the spot is clear
-  const DetectionResult gone = evaluate();
+  readings_[j] = nothing;  // one cycle without the person does not end it
+  EXPECT_EQ(evaluate().forced_spot, i);
+  readings_[j] = valid(0.7);
+  EXPECT_EQ(evaluate().forced_spot, i);
+  readings_[j] = {ReadingKind::kFault, 0.0, 0.0};  // nor does a faulty spot, which may be seeing him
+  for (int k = 0; k < 2 * memory_.cover_window_cycles; ++k) evaluate();
+  readings_[j] = nothing;
+  EXPECT_EQ(evaluate().forced_spot, i);
+  readings_[j] = nothing;  // the person is gone from every beam for kCoverWindow: the spot is clear
+  DetectionResult gone;
+  for (int k = 0; k <= memory_.cover_window_cycles; ++k) gone = evaluate();
   EXPECT_EQ(gone.fate[i], PointFate::kNoReading);
   EXPECT_EQ(gone.forced_spot, -1);
   EXPECT_EQ(gone.count, 0);
-  readings_[j] = valid(0.6);  // and stays clear when the person is seen again
+  readings_[j] = valid(0.7);  // and stays clear when the person is seen again
   EXPECT_EQ(evaluate().forced_spot, -1);
 
-  // Nobody seen elsewhere: nothing in range clears the spot at once.
-  EXPECT_EQ(hand_onto_i(false, 0).forced_spot, -1);
+  // Nobody seen elsewhere: nothing in range clears the spot after kCoverWindow.
+  const auto cleared_after_window = [&](const DetectionResult& first) {
+    if (first.forced_spot != i) return false;
+    DetectionResult r;
+    for (int k = 0; k < memory_.cover_window_cycles; ++k) r = evaluate();
+    return r.forced_spot == -1;
+  };
+  EXPECT_TRUE(cleared_after_window(hand_onto_i(false, 0)));
+  // Someone seen only farther than kCoveredReach from the covered spot does not keep it covered.
+  ASSERT_GE(far, 0) << "a free spot that sees a point out of reach of spot " << i;
+  const int near_one = j;
+  j = far;
+  EXPECT_TRUE(cleared_after_window(hand_onto_i(true, 0)));
+  j = near_one;
   // A reading that stood still for longer than the window is a body that stays put, then drew away.
   EXPECT_EQ(hand_onto_i(true, memory_.cover_window_cycles + 1).forced_spot, -1);
+  // A reading that appears in the band without a minimum range before it is where a body stands: no rise.
+  memory_ = SpotMemory{};
+  readings_.assign(cell().spots.spots.size(), nothing);
+  readings_[j] = valid(0.7);
+  readings_[i] = valid(0.50);
+  evaluate();
+  readings_[i] = nothing;
+  EXPECT_EQ(evaluate().forced_spot, -1);
   // Another reading than nothing ends it.
   hand_onto_i(true, 0);
   readings_[i] = valid(0.7);

@@ -58,9 +58,16 @@ add_test(NAME random_scenarios.valid_and_reproducible
     "$2" --count 7 --seed 5 --out "$1/b" 2>/dev/null
     "$2" --count 7 --seed 6 --out "$1/c" 2>/dev/null
     diff -r "$1/a" "$1/b"
+    strip() { grep -v -e '^#' -e '^name:' -e '^description:' "$1"; }
     for f in "$1"/a/*.yaml; do
-      if cmp -s "$f" "$1/c/$(basename "$f" | sed 's/-5-/-6-/')"; then echo "seed 6 wrote $f again"; exit 1; fi
-      "$3" simulate --scenario "$f" --duration 0.4 --out "$1/run.cglog" --quiet >/dev/null
+      other="$1/c/$(basename "$f" | sed 's/-5-/-6-/')"
+      if [ "$(strip "$f")" = "$(strip "$other")" ]; then echo "seed 6 wrote $f again"; exit 1; fi
+    done
+    # Two of them for long enough that their people walk in (the others load and start).
+    n=0
+    for f in "$1"/a/*.yaml; do
+      n=$((n + 1)); duration=0.4; [ $n -le 2 ] && duration=30
+      "$3" simulate --scenario "$f" --duration $duration --out "$1/run.cglog" --quiet >/dev/null
     done
     echo "7 random scenarios valid"
   ]=] _ "${_random_dir}" "${CMAKE_SOURCE_DIR}/tools/random-scenarios" "$<TARGET_FILE:cellguard>")

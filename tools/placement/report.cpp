@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <boost/math/distributions/beta.hpp>
 #include <cstdio>
+#include <filesystem>
 
 namespace cellguard::placement {
 
@@ -52,7 +53,10 @@ std::string spot_table_yaml(const control::RobotModel& robot, const std::vector<
   for (std::size_t i = 0; i < spots.size(); ++i) {
     const control::Spot& spot = spots[i];
     const bool keep = i < kept;
-    const std::string calibration = keep && !spot.calibration.empty() ? spot.calibration : "nominal";
+    // A kept calibration was resolved against the kept table's folder: written absolute, it resolves from
+    // wherever the new table lies.
+    const std::string calibration =
+        keep && !spot.calibration.empty() ? std::filesystem::absolute(spot.calibration).string() : "nominal";
     out += "  - {id: " + std::to_string(keep ? spot.id : next_id++) +
            ", link: " + robot.frame_names[static_cast<std::size_t>(spot.frame)] +
            ", xyz: " + vector_text(spot.frame_to_spot.translation()) +
