@@ -12,6 +12,7 @@
 
 #include "control/beam_model.hpp"
 #include "control/kinematics.hpp"
+#include "control/point_filters.hpp"
 #include "daemon/config/cell_config.hpp"
 #include "daemon/config/yaml_reader.hpp"
 #include "tools/placement/candidate_nodes.hpp"
@@ -359,12 +360,9 @@ double robot_surface_distance(const control::RobotModel& robot, const control::J
   double nearest = std::numeric_limits<double>::infinity();
   for (const control::Capsule& capsule : robot.capsules) {
     if (only_frame >= 0 && capsule.frame != only_frame) continue;
-    const control::Vector3 a = data.frame[static_cast<std::size_t>(capsule.frame)] * capsule.a;
-    const control::Vector3 b = data.frame[static_cast<std::size_t>(capsule.frame)] * capsule.b;
-    const double u = (b - a).squaredNorm() > 0
-                         ? std::clamp((point - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0)
-                         : 0.0;
-    nearest = std::min(nearest, (point - (a + u * (b - a))).norm() - capsule.radius);
+    const control::Transform& frame = data.frame[static_cast<std::size_t>(capsule.frame)];
+    nearest = std::min(
+        nearest, control::distance_to_segment(point, frame * capsule.a, frame * capsule.b) - capsule.radius);
   }
   return nearest;
 }

@@ -10,6 +10,7 @@
 #include "control/beam_model.hpp"
 #include "control/danger_field.hpp"
 #include "control/kinematics.hpp"
+#include "control/point_filters.hpp"
 #include "control/ray_cast.hpp"
 
 namespace cellguard::placement {
@@ -77,10 +78,8 @@ struct NodeGeometry {
 double envelope_distance(const control::RobotEnvelope& envelope, const Vector3& point) {
   double nearest = control::kNoHit;
   for (int c = 0; c < envelope.count; ++c) {
-    const Vector3 axis = envelope.b[c] - envelope.a[c];
-    const double length2 = axis.squaredNorm();
-    const double u = length2 > 0.0 ? std::clamp((point - envelope.a[c]).dot(axis) / length2, 0.0, 1.0) : 0.0;
-    nearest = std::min(nearest, (point - (envelope.a[c] + u * axis)).norm() - envelope.radius[c]);
+    nearest = std::min(
+        nearest, control::distance_to_segment(point, envelope.a[c], envelope.b[c]) - envelope.radius[c]);
   }
   return nearest;
 }
