@@ -12,6 +12,7 @@ robot:
   tcp:
     xyz: [0.0, 0.0, 0.10]
     rpy: [0.0, 0.0, 0.0]
+  tool_radius: 0.02  # the tool as a capsule from tool0 to the TCP (m): measure the cell's own tool
 
 danger_field:
   wire_frames: [base_link, link_1, link_2, link_3, link_4, link_5, link_6, tcp]

@@ -7,6 +7,8 @@ robot:
   tcp:                         # tool centre point relative to tool_frame (tool0: z along the flange axis)
     xyz: [0.0, 0.0, 0.10]
     rpy: [0.0, 0.0, 0.0]
+  tool_radius: 0.02             # the tool (the screw gripper) as a capsule from tool0 to the TCP, m;
+                               # 0: no tool geometry. Spots expect to see it; separations include it
 
 danger_field:
   # Wire model (paper eq. 3-5): segments between consecutive frame origins from the base to the tool.

@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "control/beam_model.hpp"
 #include "daemon/config/convex_hull.hpp"
 #include "daemon/config/yaml_reader.hpp"
 #include "drivers/sensing/spot_count.hpp"
@@ -115,7 +116,7 @@ CellConfig load_cell_config(const std::string& path) {
 
   // Robot model.
   const YamlNode robot = root["robot"];
-  robot.expect_keys({"urdf", "tool_frame", "tcp"});
+  robot.expect_keys({"urdf", "tool_frame", "tcp", "tool_radius"});
   config.urdf_path = resolve_file(robot["urdf"], path);
   control::UrdfOptions urdf_options;
   urdf_options.tool_frame = robot.get_string("tool_frame", "");
@@ -124,6 +125,24 @@ CellConfig load_cell_config(const std::string& path) {
     config.cell.robot = control::load_urdf_model(config.urdf_path, urdf_options);
   } catch (const control::ModelError& e) {
     robot["urdf"].fail(e.what());
+  }
+  // The tool: a capsule from the tool frame's origin to the TCP, fixed to the tool frame. It is part of the
+  // robot for everything that looks at the robot's surface: what the spots expect to see, the self margin,
+  // the simulator's beams and separations.
+  if (robot.has("tool_radius")) {
+    const double radius = robot["tool_radius"].as_double_in(0.0, 0.5);
+    if (radius > 0.0) {
+      control::Capsule tool;
+      tool.frame = control::kToolFrame;
+      tool.b = config.cell.robot.tool_to_tcp.translation();
+      tool.radius = radius;
+      if (config.cell.robot.capsules.size() >= control::kMaxEnvelopeCapsules) {
+        robot["tool_radius"].fail("the robot model has " + std::to_string(config.cell.robot.capsules.size()) +
+                                  " capsules already; at most " +
+                                  std::to_string(control::kMaxEnvelopeCapsules) + " are modelled");
+      }
+      config.cell.robot.capsules.push_back(tool);
+    }
   }
   const control::RobotModel& model = config.cell.robot;
 

@@ -2,9 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
+#include "control/beam_model.hpp"
 #include "control/kinematics.hpp"
 #include "daemon/config/sensing_setup.hpp"
 #include "daemon/config/yaml_reader.hpp"
@@ -99,6 +101,50 @@ TEST(CellConfig, LoadsTheDefaultConfiguration) {
   }
   // The simulated cell's sensors follow the nominal curve: no spot has a table of its own.
   for (const control::Spot& s : config.cell.spots.spots) EXPECT_TRUE(s.calibration.empty()) << s.id;
+}
+
+TEST(CellConfig, TheToolIsACapsuleFromTheToolFrameToTheTcpThatTheSpotsExpectToSee) {
+  CellConfig config = load_cell_config(kConfig);
+  control::CellModel& cell = config.cell;
+  ASSERT_FALSE(cell.robot.capsules.empty());
+  const control::Capsule& tool = cell.robot.capsules.back();
+  EXPECT_EQ(tool.frame, control::kToolFrame);
+  EXPECT_TRUE(tool.a.isZero());
+  EXPECT_TRUE(tool.b.isApprox(control::Vector3(0, 0, 0.1)));
+  EXPECT_DOUBLE_EQ(tool.radius, 0.02);
+
+  // A spot 0.10 m beside the tool's axis, halfway along it, looking at it: it expects the robot itself
+  // 0.08 m away (the tool's surface); without the tool's capsule its beam meets nothing there.
+  control::Spot spot;
+  spot.frame = control::kToolFrame;
+  spot.frame_to_spot = control::Transform::Identity();
+  spot.frame_to_spot.translation() = control::Vector3(0.10, 0.0, 0.05);
+  spot.frame_to_spot.linear() = Eigen::AngleAxisd(-M_PI / 2.0, control::Vector3::UnitY()).toRotationMatrix();
+  control::KinematicsData data;
+  control::JointVector q;
+  q << 0.0, 0.3, -0.2, 0.0, 0.8, 0.0;
+  control::update_kinematics(cell.robot, q, control::JointVector::Zero(), data);
+  const control::ExpectedBeam with_tool =
+      control::expect_beam(cell.robot, cell.obstacles, data, spot, cell.detection.beam);
+  EXPECT_EQ(with_tool.nearest_target, control::BeamTarget::kRobot);
+  EXPECT_NEAR(with_tool.nearest_m, 0.08, 1e-3);
+  cell.robot.capsules.pop_back();
+  const control::ExpectedBeam without_tool =
+      control::expect_beam(cell.robot, cell.obstacles, data, spot, cell.detection.beam);
+  EXPECT_GT(without_tool.nearest_m, 0.2);
+}
+
+TEST_F(ConfigVariant, WithoutToolRadiusTheRobotIsItsUrdfCapsulesOnly) {
+  const std::size_t with_tool = load_cell_config(kConfig).cell.robot.capsules.size();
+  EXPECT_EQ(load_variant("  tool_radius: 0.02", "  tool_radius: 0.0"), "");
+  const CellConfig config = load_cell_config((dir_ / "cellguard.yaml").string());
+  EXPECT_EQ(config.cell.robot.capsules.size(), with_tool - 1);
+  for (const control::Capsule& c : config.cell.robot.capsules) EXPECT_NE(c.frame, control::kToolFrame);
+}
+
+TEST_F(ConfigVariant, ANegativeToolRadiusIsRefused) {
+  const std::string message = load_variant("  tool_radius: 0.02", "  tool_radius: -0.03");
+  EXPECT_NE(message.find("robot.tool_radius"), std::string::npos) << message;
 }
 
 TEST(CellConfig, ExampleSpotsSitOnTheSurfaceAndLookOutwards) {

@@ -29,7 +29,6 @@ constexpr double kJointMargin = 0.2;         // rad from either position limit
 constexpr double kWristMargin = 0.5;         // rad: |q5| at least this
 constexpr double kSingularValueMin = 0.05;   // of the TCP Jacobian (m/rad and rad/rad rows mixed)
 constexpr double kObstacleClearance = 0.03;  // m between a capsule's surface and a known obstacle
-constexpr double kToolRadius = 0.02;         // m, the tool between flange and TCP (no URDF geometry)
 
 // A lower bound of the distance from a point to a convex polytope (exact off the faces): the largest plane
 // distance. Negative inside.
@@ -66,7 +65,7 @@ void check_configuration(const control::CellModel& cell, const JointVector& q, d
   figures.singular_value = std::min(figures.singular_value, svd.singularValues()(5));
   EXPECT_GE(svd.singularValues()(5), kSingularValueMin) << "t " << t << " near a singularity";
 
-  // The arm's capsules and the tool, sampled along their axes.
+  // The arm's capsules and the tool (robot.tool_radius), sampled along their axes.
   struct Piece {
     Vector3 a, b;
     double radius;
@@ -77,8 +76,9 @@ void check_configuration(const control::CellModel& cell, const JointVector& q, d
     const control::Transform& f = data.frame[static_cast<std::size_t>(c.frame)];
     pieces.push_back({f * c.a, f * c.b, c.radius, c.frame});
   }
-  pieces.push_back({data.frame[control::kToolFrame].translation(),
-                    data.frame[control::kTcpFrame].translation(), kToolRadius, control::kTcpFrame});
+  const bool has_tool = std::any_of(robot.capsules.begin(), robot.capsules.end(),
+                                    [](const control::Capsule& c) { return c.frame == control::kToolFrame; });
+  EXPECT_TRUE(has_tool) << "the configuration has no tool capsule (robot.tool_radius)";
   for (const control::ConvexPolytope& obstacle : cell.obstacles) {
     const bool floor = obstacle.name == "floor";
     for (const Piece& piece : pieces) {

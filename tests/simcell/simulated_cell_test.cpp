@@ -225,6 +225,30 @@ TEST(SimulatedCell, RefusesFaultsOnUnknownSpots) {
   }
 }
 
+TEST(SimulatedCell, SeparationsIncludeTheTool) {
+  // At home the tool points forward from the flange (x 0.515 m, z 0.712 m) to the TCP 0.10 m ahead. A hand
+  // reaching to 0.105 m ahead of the TCP meets the tool's tip (x 0.615 + 0.02) about 0.08 m before the
+  // flange's own capsule (x 0.515 + 0.04).
+  control::RobotModel robot = cell_config().cell.robot;
+  const control::KinematicsData home = kinematics_at(control::JointVector::Zero());
+  const Vector3 tcp = home.frame[control::kTcpFrame].translation();
+  Scenario scenario;
+  PersonSpec reacher = standing_person("reacher", {1.2, 0.0});
+  reacher.reaches.push_back(ReachSpec{simcell::Arm::kRight, 0.0, 10.0, 0.0, tcp + Vector3(0.105, 0, 0)});
+  scenario.people.push_back(reacher);
+  SimulatedCell with_tool(scenario, cell_config().cell.spots, robot, 1);
+  with_tool.step(1.0, home);
+  EXPECT_EQ(with_tool.closest_approach().robot_frame, control::kToolFrame);
+
+  ASSERT_EQ(robot.capsules.back().frame, control::kToolFrame);
+  robot.capsules.pop_back();
+  SimulatedCell without_tool(scenario, cell_config().cell.spots, robot, 1);
+  without_tool.step(1.0, home);
+  EXPECT_NE(without_tool.closest_approach().robot_frame, control::kToolFrame);
+  EXPECT_NEAR(without_tool.true_min_separation() - with_tool.true_min_separation(),
+              (0.615 + 0.02) - (0.515 + 0.04), 0.01);
+}
+
 TEST(SimulatedCell, ConfiguredSpotsSitOnTheirLinks) {
   // Every spot of the example table lies on (or just off) a capsule of its own link, and with nothing
   // around the robot at home no spot reads its own link.
