@@ -104,6 +104,15 @@ std::string prometheus_text(const supervisor::DaemonStatus& s) {
   w.sample("link_missed_periods_total", "", static_cast<double>(s.link.missed_periods));
   w.family("link_dropped_datagrams_total", "counter", "datagrams dropped by the link rules");
   w.sample("link_dropped_datagrams_total", "", static_cast<double>(s.link.dropped_datagrams));
+  w.family("link_late_answers_total", "counter", "robot states the control step did not answer in time");
+  w.sample("link_late_answers_total", "", static_cast<double>(s.link.late_answers));
+  w.family("link_held_answers_total", "counter", "answers that held the robot (braked)");
+  w.sample("link_held_answers_total", "", static_cast<double>(s.link.held_answers));
+  w.family("link_send_failures_total", "counter", "datagrams the socket refused to send");
+  w.sample("link_send_failures_total", "", static_cast<double>(s.link.send_failures));
+  w.family("link_peer_filter_failures_total", "counter",
+           "times the kernel refused to pin or release the session's peer");
+  w.sample("link_peer_filter_failures_total", "", static_cast<double>(s.link.peer_filter_failures));
 
   w.family("spot_distance_meters", "gauge", "each spot's distance reading (NaN: fault)");
   for (const auto& spot : s.spots) {

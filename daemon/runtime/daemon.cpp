@@ -599,6 +599,10 @@ supervisor::DaemonStatus Daemon::Impl::status() const {
     const auto& c = link.value.counters;
     s.link.dropped_datagrams =
         c.wrong_source + c.malformed + c.wrong_session + c.stale + c.seq_jumps + c.not_finite;
+    s.link.late_answers = link.value.late_answers;
+    s.link.held_answers = link.value.held_answers;
+    s.link.send_failures = link.value.send_failures;
+    s.link.peer_filter_failures = link.value.peer_filter_failures;
   } else {
     s.link.state = "idle";
     s.link.fault = "none";

@@ -79,9 +79,11 @@ struct LinkStatusSample {
   std::int32_t session_id = 0;
   orca::LinkCounters counters;
   orca::QualityReport quality;
-  std::uint64_t late_answers = 0;    // states the control thread did not answer within the wait (braked)
-  std::uint64_t held_answers = 0;    // answers that said hold (braked)
-  std::uint32_t rearm_answered = 0;  // the latest reset request the link thread took ...
+  std::uint64_t late_answers = 0;   // states the control thread did not answer within the wait (braked)
+  std::uint64_t held_answers = 0;   // answers that said hold (braked)
+  std::uint64_t send_failures = 0;  // datagrams the socket refused to send
+  std::uint64_t peer_filter_failures = 0;  // connect()/disconnect() to follow the session's peer refused
+  std::uint32_t rearm_answered = 0;        // the latest reset request the link thread took ...
   orca::RearmOutcome rearm_outcome = orca::RearmOutcome::not_in_fault;  // ... and what became of it
 };
 

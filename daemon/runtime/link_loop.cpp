@@ -155,6 +155,8 @@ void LinkLoop::publish_status(std::int64_t now_ns) noexcept {
   status.quality = link_.quality();
   status.late_answers = late_answers_;
   status.held_answers = held_answers_;
+  status.send_failures = send_failures_;
+  status.peer_filter_failures = peer_filter_failures_;
   status.rearm_answered = rearm_answered_;
   status.rearm_outcome = rearm_outcome_;
   io_.status.publish(status, now_ns);

@@ -72,6 +72,9 @@ std::string format_status(const DaemonStatus& s) {
   out += ", quality " + l.quality + " (" + number(l.success_rate * 100.0, 1) + " % fresh, rtt " +
          number(l.rtt_mean_s * 1e3, 2) + " ms), missed " + std::to_string(l.missed_periods) + ", dropped " +
          std::to_string(l.dropped_datagrams) + "\n";
+  out += "          late answers " + std::to_string(l.late_answers) + ", held " +
+         std::to_string(l.held_answers) + ", send failures " + std::to_string(l.send_failures) +
+         ", peer filter failures " + std::to_string(l.peer_filter_failures) + "\n";
 
   out += "danger:   " + s.danger_level + ", CDF_n " + number(s.cdf_n, 3);
   if (s.cdf_n_spot >= 0) out += " (spot " + std::to_string(s.cdf_n_spot) + ")";

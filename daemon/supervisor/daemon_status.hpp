@@ -25,6 +25,11 @@ struct LinkSummary {
   double rtt_mean_s = 0.0;    // NaN when no round trip was measured
   std::uint64_t missed_periods = 0;
   std::uint64_t dropped_datagrams = 0;
+  // The link thread's own counters.
+  std::uint64_t late_answers = 0;          // states the control step did not answer in time (braked)
+  std::uint64_t held_answers = 0;          // answers that said hold (braked)
+  std::uint64_t send_failures = 0;         // datagrams the socket refused to send
+  std::uint64_t peer_filter_failures = 0;  // the kernel refused to pin or release the session's peer
 };
 
 struct SpotHealth {

@@ -151,7 +151,11 @@ json status_to_json(const DaemonStatus& s) {
             {"success_rate", real(l.success_rate)},
             {"rtt_mean_s", real(l.rtt_mean_s)},
             {"missed_periods", l.missed_periods},
-            {"dropped_datagrams", l.dropped_datagrams}}},
+            {"dropped_datagrams", l.dropped_datagrams},
+            {"late_answers", l.late_answers},
+            {"held_answers", l.held_answers},
+            {"send_failures", l.send_failures},
+            {"peer_filter_failures", l.peer_filter_failures}}},
           {"danger",
            {{"level", s.danger_level},
             {"cdf_n", real(s.cdf_n)},
@@ -191,6 +195,10 @@ DaemonStatus status_from_json(const json& j) {
   s.link.rtt_mean_s = link.real("rtt_mean_s");
   s.link.missed_periods = link.integer<std::uint64_t>("missed_periods");
   s.link.dropped_datagrams = link.integer<std::uint64_t>("dropped_datagrams");
+  s.link.late_answers = link.integer<std::uint64_t>("late_answers");
+  s.link.held_answers = link.integer<std::uint64_t>("held_answers");
+  s.link.send_failures = link.integer<std::uint64_t>("send_failures");
+  s.link.peer_filter_failures = link.integer<std::uint64_t>("peer_filter_failures");
 
   const Reader danger = r.object("danger");
   s.danger_level = danger.text("level");

@@ -547,6 +547,9 @@ TEST_F(DaemonRuntimeTest, StalledControlThreadIsBrakedByTheLinkAndEndsInAControl
   // The fault, named, and latched after the control thread answers again.
   EXPECT_EQ(after.link.state, "fault");
   EXPECT_EQ(after.link.fault, "control answers late");
+  // The status counts the states the link answered on its own.
+  EXPECT_GE(after.link.late_answers, static_cast<std::uint64_t>(link_limits(kConfig).max_late_answers));
+  EXPECT_EQ(after.link.send_failures, 0u);
   EXPECT_EQ(stats.speed_violations, 0u);
   EXPECT_EQ(stats.sessions, 1u);
 

@@ -17,7 +17,7 @@ inline DaemonStatus sample_status() {
   s.realtime_platform = "xenomai";
   s.config_path = "/etc/cellguard/cellguard.yaml";
   s.config_hash = "0123456789abcdef";
-  s.link = {"orca", "commanding", "none", "good", 0.97, 0.0012, 17, 3};
+  s.link = {"orca", "commanding", "none", "good", 0.97, 0.0012, 17, 3, 4, 9, 2, 1};
   s.danger_level = "medium";
   s.cdf_n = 9.25;
   s.cdf_n_spot = 6;

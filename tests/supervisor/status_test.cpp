@@ -41,6 +41,10 @@ TEST(StatusJson, RoundTripKeepsEveryMember) {
   EXPECT_DOUBLE_EQ(r.link.rtt_mean_s, s.link.rtt_mean_s);
   EXPECT_EQ(r.link.missed_periods, s.link.missed_periods);
   EXPECT_EQ(r.link.dropped_datagrams, s.link.dropped_datagrams);
+  EXPECT_EQ(r.link.late_answers, s.link.late_answers);
+  EXPECT_EQ(r.link.held_answers, s.link.held_answers);
+  EXPECT_EQ(r.link.send_failures, s.link.send_failures);
+  EXPECT_EQ(r.link.peer_filter_failures, s.link.peer_filter_failures);
   EXPECT_EQ(r.danger_level, s.danger_level);
   EXPECT_DOUBLE_EQ(r.cdf_n, s.cdf_n);
   EXPECT_EQ(r.cdf_n_spot, s.cdf_n_spot);
@@ -180,14 +184,14 @@ TEST(StatusJson, WrongTypesAndSchemaAreRefused) {
 TEST(StatusFormat, HumanFormatShowsTheEssentials) {
   const DaemonStatus s = testing::sample_status();
   const std::string text = format_status(s);
-  for (const char* expected :
-       {"running", "pid 4242", "up 1h 02m 05s", "/etc/cellguard/cellguard.yaml", "commanding", "quality good",
-        "medium", "open wire", "control", "sensor", "900001"}) {
+  for (const char* expected : {"running", "pid 4242", "up 1h 02m 05s", "/etc/cellguard/cellguard.yaml",
+                               "commanding", "quality good", "medium", "open wire", "control", "sensor",
+                               "900001", "late answers 4, held 9, send failures 2, peer filter failures 1"}) {
     EXPECT_NE(text.find(expected), std::string::npos) << expected << " missing in\n" << text;
   }
   // One line per spot and per thread, plus the headers and the mode-switch line.
   const auto lines = std::count(text.begin(), text.end(), '\n');
-  EXPECT_EQ(lines, 7 + 1 + static_cast<long>(s.spots.size()) + 1 + static_cast<long>(s.threads.size()) + 1);
+  EXPECT_EQ(lines, 8 + 1 + static_cast<long>(s.spots.size()) + 1 + static_cast<long>(s.threads.size()) + 1);
 }
 
 TEST(StatusFormat, ModeSwitchesAreCountedUnderXenomaiAndNotApplicableOnPosix) {
