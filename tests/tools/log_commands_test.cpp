@@ -142,6 +142,8 @@ TEST(ExportCommand, OneRowPerRecordWithExactValuesAndEmptyCells) {
       const auto sj = std::to_string(j + 1);
       EXPECT_EQ(bits(std::strtod(row[csv.column("q" + sj)].c_str(), nullptr)), bits(rec.q_ref[j]));
       EXPECT_EQ(bits(std::strtod(row[csv.column("qd" + sj)].c_str(), nullptr)), bits(rec.qd_ref[j]));
+      EXPECT_EQ(bits(std::strtod(row[csv.column("q_measured" + sj)].c_str(), nullptr)), bits(rec.q[j]));
+      EXPECT_EQ(bits(std::strtod(row[csv.column("qd_measured" + sj)].c_str(), nullptr)), bits(rec.qd[j]));
     }
     EXPECT_EQ(bits(std::strtod(row[csv.column("e_pos")].c_str(), nullptr)),
               bits(std::hypot(rec.e_pos[0], rec.e_pos[1], rec.e_pos[2])));
@@ -225,6 +227,7 @@ TEST(ExportCommand, HelpNamesTheColumns) {
   EXPECT_NE(r.out.find("min_sep"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("task_time"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("fate<id> per spot"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("qd_measured1..6"), std::string::npos) << r.out;
   for (const char* fate : {"person", "cell", "self", "none", "fault"})
     EXPECT_NE(r.out.find(fate), std::string::npos) << fate << "\n" << r.out;
 }
@@ -259,6 +262,8 @@ TEST(ExportCommand, TaskTimeFollowsPhaseAndTheFatesComeLast) {
   for (const char* name : {"override_spot", "cdf_n_spot", "phase", "task_time", "hold", "limited"})
     expected.emplace_back(name);
   for (int i = 0; i < cyclelog::testing::kSpots; ++i) expected.push_back("fate" + spot_id(i));
+  for (int j = 1; j <= 6; ++j) expected.push_back("q_measured" + std::to_string(j));
+  for (int j = 1; j <= 6; ++j) expected.push_back("qd_measured" + std::to_string(j));
   EXPECT_EQ(csv.columns, expected);
 }
 

@@ -44,6 +44,9 @@ void write_header_row(std::ostream& out, const cyclelog::LogHeader& header, int 
   out << ",min_sep,override,override_spot,cdf_n_spot,phase,task_time,hold,limited";
   // The fates go last so that the columns of earlier versions keep their positions up to `phase`.
   for (int i = 0; i < spots; ++i) out << ",fate" << spot_label(header, i);
+  // The measured robot state, after the fates for the same reason.
+  for (int j = 1; j <= 6; ++j) out << ",q_measured" << j;
+  for (int j = 1; j <= 6; ++j) out << ",qd_measured" << j;
   out << '\n';
 }
 
@@ -73,6 +76,8 @@ void write_row(std::ostream& out, const cyclelog::LogHeader& header, const cycle
     if (static_cast<std::size_t>(i) < r.fate.size())
       out << cyclelog::fate_name(r.fate[static_cast<std::size_t>(i)]);
   }
+  for (const double q : r.q) out << ',' << format_double(q);
+  for (const double qd : r.qd) out << ',' << format_double(qd);
   out << '\n';
 }
 
@@ -186,9 +191,9 @@ void add_export_command(CLI::App& app) {
       "separation, m; empty for real logs), override (empty or the reason), then override_spot, cdf_n_spot "
       "(spot ids),\n"
       "phase, task_time (the task trajectory's own clock, s: it advances only while the task runs),\n"
-      "hold, limited, and last fate<id> per spot (what became of each spot's reading: person, cell, self, "
-      "none\n"
-      "or fault). Numbers are printed so that they read back exactly. A truncated log exports its whole\n"
+      "hold, limited, fate<id> per spot (what became of each spot's reading: person, cell, self, none\n"
+      "or fault), and last q_measured1..6 (rad) and qd_measured1..6 (rad/s), the robot state the cycle\n"
+      "received. Numbers are printed so that they read back exactly. A truncated log exports its whole\n"
       "records and warns.");
   command->callback([options] { run_export(*options); });
 }
