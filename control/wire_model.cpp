@@ -24,7 +24,9 @@ double link_radius(const RobotModel& model, int frame, double fallback) {
   double radius = 0.0;
   const int link = std::min(frame, kNumJoints);
   for (const Capsule& c : model.capsules) {
-    if (c.frame == link) radius = std::max(radius, c.radius);
+    // The flange carries the tool: a segment of the last link also takes the tool's capsule.
+    const bool on_link = c.frame == link || (link == kNumJoints && c.frame > kNumJoints);
+    if (on_link) radius = std::max(radius, c.radius);
   }
   return radius > 0.0 ? radius : fallback;
 }

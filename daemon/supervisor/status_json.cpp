@@ -195,10 +195,12 @@ DaemonStatus status_from_json(const json& j) {
   s.link.rtt_mean_s = link.real("rtt_mean_s");
   s.link.missed_periods = link.integer<std::uint64_t>("missed_periods");
   s.link.dropped_datagrams = link.integer<std::uint64_t>("dropped_datagrams");
-  s.link.late_answers = link.integer<std::uint64_t>("late_answers");
-  s.link.held_answers = link.integer<std::uint64_t>("held_answers");
-  s.link.send_failures = link.integer<std::uint64_t>("send_failures");
-  s.link.peer_filter_failures = link.integer<std::uint64_t>("peer_filter_failures");
+  // Members added within schema 1: absent in an older daemon's document, which published no such counts.
+  if (link.has("late_answers")) s.link.late_answers = link.integer<std::uint64_t>("late_answers");
+  if (link.has("held_answers")) s.link.held_answers = link.integer<std::uint64_t>("held_answers");
+  if (link.has("send_failures")) s.link.send_failures = link.integer<std::uint64_t>("send_failures");
+  if (link.has("peer_filter_failures"))
+    s.link.peer_filter_failures = link.integer<std::uint64_t>("peer_filter_failures");
 
   const Reader danger = r.object("danger");
   s.danger_level = danger.text("level");

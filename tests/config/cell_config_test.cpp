@@ -136,10 +136,25 @@ TEST(CellConfig, TheToolIsACapsuleFromTheToolFrameToTheTcpThatTheSpotsExpectToSe
 
 TEST_F(ConfigVariant, WithoutToolRadiusTheRobotIsItsUrdfCapsulesOnly) {
   const std::size_t with_tool = load_cell_config(kConfig).cell.robot.capsules.size();
-  EXPECT_EQ(load_variant("  tool_radius: 0.02", "  tool_radius: 0.0"), "");
-  const CellConfig config = load_cell_config((dir_ / "cellguard.yaml").string());
-  EXPECT_EQ(config.cell.robot.capsules.size(), with_tool - 1);
-  for (const control::Capsule& c : config.cell.robot.capsules) EXPECT_NE(c.frame, control::kToolFrame);
+  for (const char* without : {"  tool_radius: 0.0\n", "\n"}) {  // zero, and the key left out
+    EXPECT_EQ(load_variant("  tool_radius: 0.02", without), "");
+    const CellConfig config = load_cell_config((dir_ / "cellguard.yaml").string());
+    EXPECT_EQ(config.cell.robot.capsules.size(), with_tool - 1) << without;
+    for (const control::Capsule& c : config.cell.robot.capsules) EXPECT_NE(c.frame, control::kToolFrame);
+    SetUp();  // a fresh copy of the shipped files
+  }
+}
+
+TEST_F(ConfigVariant, TheWireSegmentToTheTcpIsAsThickAsTheFlangeOrTheToolWhicheverIsThicker) {
+  const auto tcp_segment_radius = [](const CellConfig& config) {
+    for (const control::WireSegment& segment : config.cell.wire.segments) {
+      if (segment.to == control::kTcpFrame) return segment.radius;
+    }
+    return -1.0;
+  };
+  EXPECT_DOUBLE_EQ(tcp_segment_radius(load_cell_config(kConfig)), 0.04);  // the flange's capsule
+  EXPECT_EQ(load_variant("  tool_radius: 0.02", "  tool_radius: 0.06"), "");
+  EXPECT_DOUBLE_EQ(tcp_segment_radius(load_cell_config((dir_ / "cellguard.yaml").string())), 0.06);
 }
 
 TEST_F(ConfigVariant, ANegativeToolRadiusIsRefused) {

@@ -90,6 +90,26 @@ TEST(StatusJson, RoundTripKeepsEveryMember) {
   }
 }
 
+TEST(StatusJson, ADocumentWithoutTheLinkThreadCountersReadsAsZeroAndAWrongTypeIsRefused) {
+  json j = status_to_json(testing::sample_status());
+  for (const char* key : {"late_answers", "held_answers", "send_failures", "peer_filter_failures"})
+    j["link"].erase(key);
+  const DaemonStatus r = status_from_json(j);  // a daemon from before the counters
+  EXPECT_EQ(r.link.late_answers, 0u);
+  EXPECT_EQ(r.link.held_answers, 0u);
+  EXPECT_EQ(r.link.send_failures, 0u);
+  EXPECT_EQ(r.link.peer_filter_failures, 0u);
+  EXPECT_EQ(r.link.dropped_datagrams, testing::sample_status().link.dropped_datagrams);
+
+  j["link"]["send_failures"] = "two";
+  try {
+    status_from_json(j);
+    FAIL() << "a text counter was accepted";
+  } catch (const StatusFormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("link.send_failures"), std::string::npos) << e.what();
+  }
+}
+
 TEST(StatusJson, ModeSwitchesThatAreNotCountedAreNullAndADocumentWithoutThemReadsAsPosix) {
   DaemonStatus s = testing::sample_status();
   s.realtime_platform = "posix";

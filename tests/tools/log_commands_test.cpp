@@ -252,7 +252,7 @@ void write_fated_log(const std::string& path, std::int64_t records) {
   ASSERT_EQ(writer.close(), cyclelog::WriteStatus::kOk);
 }
 
-TEST(ExportCommand, TaskTimeFollowsPhaseAndTheFatesComeLast) {
+TEST(ExportCommand, TaskTimeFollowsPhaseAndTheFatesAndTheMeasuredStateComeLast) {
   TempDir dir;
   const std::string log = dir.file("run.cglog");
   cyclelog::testing::write_synthetic_log(log, 3);

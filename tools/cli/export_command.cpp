@@ -42,9 +42,9 @@ void write_header_row(std::ostream& out, const cyclelog::LogHeader& header, int 
   for (int j = 1; j <= 6; ++j) out << ",qd" << j;
   for (int i = 0; i < spots; ++i) out << ",d" << spot_label(header, i);
   out << ",min_sep,override,override_spot,cdf_n_spot,phase,task_time,hold,limited";
-  // The fates go last so that the columns of earlier versions keep their positions up to `phase`.
+  // The fates and then the measured state go last so that the columns of earlier versions keep their
+  // positions up to `phase`.
   for (int i = 0; i < spots; ++i) out << ",fate" << spot_label(header, i);
-  // The measured robot state, after the fates for the same reason.
   for (int j = 1; j <= 6; ++j) out << ",q_measured" << j;
   for (int j = 1; j <= 6; ++j) out << ",qd_measured" << j;
   out << '\n';
