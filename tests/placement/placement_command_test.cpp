@@ -92,6 +92,13 @@ TEST(PlacementCommand, KeepExtendsATableForTheSamplesItDoesNotDetect) {
       run_program("cellguard", "placement optimise --keep " + kept + " --spots 13 --out " + table.string());
   EXPECT_EQ(too_many.exit_code, 2) << too_many.out;
   EXPECT_NE(too_many.out.find("would exceed 32"), std::string::npos) << too_many.out;
+  // Refused before anything is drawn: a task file that the sample generation would fail on is not read.
+  const auto too_many_first = run_program(
+      "cellguard",
+      "placement optimise --keep " + kept + " --spots 13 --setup " + std::string(CELLGUARD_SOURCE_DIR) +
+          "/config/placement/irb140-close.yaml --tasks /nonexistent/task.yaml --out " + table.string());
+  EXPECT_EQ(too_many_first.exit_code, 2) << too_many_first.out;
+  EXPECT_NE(too_many_first.out.find("would exceed 32"), std::string::npos) << too_many_first.out;
   fs::remove_all(table.parent_path());
 }
 

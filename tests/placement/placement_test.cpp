@@ -441,6 +441,20 @@ TEST(PlacementSamples, ACloseApproachHoldsOneHandNearTheChosenLinks) {
   EXPECT_THROW(generate_samples(robot, unknown, 1, 6, SampleSet::kOptimisation), std::invalid_argument);
 }
 
+TEST(PlacementSamples, TheCloseShareIsTheOneAskedForWhateverIsDrawnAgain) {
+  // A close sample that puts the person inside the robot is drawn again as a close sample, and a far one
+  // as a far one: the share of close samples is close_reach, not less.
+  const auto& robot = cell().cell.robot;
+  PersonRegion region = setup().person;
+  region.close_reach = 0.3;
+  constexpr int kCount = 4000;
+  const std::vector<Sample> samples = generate_samples(robot, region, kCount, 3, SampleSet::kOptimisation);
+  const auto close = std::count_if(samples.begin(), samples.end(), [](const Sample& s) { return s.close; });
+  const double share = static_cast<double>(close) / kCount;
+  const double sigma = std::sqrt(0.3 * 0.7 / kCount);  // binomial, 0.0072
+  EXPECT_NEAR(share, 0.3, 4.0 * sigma) << close << " of " << kCount;
+}
+
 TEST(PlacementDetection, ACloseApproachCountsOnlyWhereTheBeamMeetsThePersonNearTheRobot) {
   const auto& robot = cell().cell.robot;
   // Zero pose: the spot on link_1 looking along +x sees the legs of a person standing side-on at 1.0 m, the

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -116,7 +117,9 @@ std::vector<control::JointVector> task_poses(const CommonOptions& options) {
   return poses;
 }
 
-Problem load_problem(const CommonOptions& options) {
+// `before_samples` checks what depends on the cell only, before the (possibly long) sample generation.
+Problem load_problem(const CommonOptions& options,
+                     const std::function<void(const Problem&)>& before_samples = {}) {
   if (options.samples < 1 || options.samples > 1000000) refuse("--samples must lie in 1..1000000");
   if (options.validation < 1 || options.validation > 1000000) refuse("--validation must lie in 1..1000000");
   Problem problem;
@@ -133,6 +136,7 @@ Problem load_problem(const CommonOptions& options) {
     refuse("--tasks places the robot of the close approaches, and " + problem.setup_path +
            " has none (person.close_reach is 0)");
   }
+  if (before_samples) before_samples(problem);
   const std::vector<control::JointVector> poses = task_poses(options);
   problem.optimisation = placement::generate_samples(robot, problem.setup.person, options.samples,
                                                      options.seed, SampleSet::kOptimisation, poses);
@@ -284,18 +288,21 @@ void run_optimise(const OptimiseOptions& options) {
     if (!options.curve_path.empty()) refuse("--curve starts from no spot; it is not drawn with --keep");
     if (!fs::exists(options.keep_path)) refuse(options.keep_path + ": no such spot table (--keep)");
   }
-  const Problem problem = load_problem(options.common);
-  const auto& robot = problem.cell.cell.robot;
-  // --keep: the kept table's spots stay; the new ones are chosen for the samples it does not detect.
+  // --keep: the kept table's spots stay; the new ones are chosen for the samples it does not detect. The
+  // table is read and its size checked before the samples are drawn.
   std::vector<control::Spot> kept;
-  std::vector<Sample> to_cover = problem.optimisation;
-  if (!options.keep_path.empty()) {
-    kept = config::read_spot_table(options.keep_path, robot).spots;
+  const Problem problem = load_problem(options.common, [&](const Problem& loaded) {
+    if (options.keep_path.empty()) return;
+    kept = config::read_spot_table(options.keep_path, loaded.cell.cell.robot).spots;
     if (kept.size() + static_cast<std::size_t>(options.spots) >
         static_cast<std::size_t>(control::kMaxSpots)) {
       refuse(options.keep_path + " has " + std::to_string(kept.size()) + " spots: with --spots " +
              std::to_string(options.spots) + " the table would exceed " + std::to_string(control::kMaxSpots));
     }
+  });
+  const auto& robot = problem.cell.cell.robot;
+  std::vector<Sample> to_cover = problem.optimisation;
+  if (!options.keep_path.empty()) {
     const DetectionMatrix kept_matrix =
         detection(problem, kept, problem.optimisation, options.common.threads, "");
     to_cover.clear();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <random>
 #include <stdexcept>
 
@@ -102,12 +103,16 @@ Sample draw_close(const control::RobotModel& robot, const PersonRegion& region,
   throw std::invalid_argument("placement: no close approach found whose hand reaches its target");
 }
 
+// `kind`: whether the sample is a close approach, or empty to draw that too (the first draw of a sample;
+// a sample drawn again keeps its kind, so that redraws do not change the close share).
 Sample draw(const control::RobotModel& robot, const PersonRegion& region,
             const std::vector<std::size_t>& close_eligible, std::span<const control::JointVector> close_poses,
-            std::mt19937_64& engine) {
-  // Drawn first and only with a close share, so that the samples of a set-up without it stay as they were.
-  if (region.close_reach > 0.0 && uniform(engine, 0.0, 1.0) < region.close_reach) {
-    return draw_close(robot, region, close_eligible, close_poses, engine);
+            std::mt19937_64& engine, std::optional<bool> kind) {
+  // Drawn first and only with a close share, so that the samples of a set-up without it stay as they were
+  // (and drawn on a redraw too, so that a set-up of close approaches only keeps its stream).
+  if (region.close_reach > 0.0) {
+    const bool close = uniform(engine, 0.0, 1.0) < region.close_reach;
+    if (kind.value_or(close)) return draw_close(robot, region, close_eligible, close_poses, engine);
   }
   Sample sample;
   draw_joints(robot, engine, sample);
@@ -189,12 +194,13 @@ std::vector<Sample> generate_samples(const control::RobotModel& robot, const Per
   for (int i = 0; i < count; ++i) {
     std::mt19937_64 engine(simcell::derive_seed(set_seed, static_cast<std::uint64_t>(i)));
     int draws = 0;
-    Sample sample = draw(robot, region, close_eligible, close_poses, engine);
+    Sample sample = draw(robot, region, close_eligible, close_poses, engine, std::nullopt);
+    const bool close = sample.close;
     while (!admissible(robot, sample)) {
       if (++draws == kMaxDraws) {
         throw std::invalid_argument("placement: the person region leaves no room next to the robot");
       }
-      sample = draw(robot, region, close_eligible, close_poses, engine);
+      sample = draw(robot, region, close_eligible, close_poses, engine, close);
     }
     samples.push_back(sample);
   }
