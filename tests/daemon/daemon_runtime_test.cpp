@@ -126,6 +126,11 @@ TEST_F(DaemonRuntimeTest, StartsCommandsSteadilyAndRecordsItsCycles) {
             << worst_stall_ms << " ms\n";
   EXPECT_EQ(stats.speed_violations, 0u);
   EXPECT_EQ(stats.sessions, 1u);
+  // The status carries the link thread's counters: the session's first answers hold the robot while the
+  // controller waits for controller.ready_frames good sensing frames, and nothing failed to send.
+  EXPECT_GE(s1.link.held_answers, 1u);  // 7 here: ready_frames is 5
+  EXPECT_EQ(s1.link.send_failures, 0u);
+  EXPECT_EQ(s1.link.peer_filter_failures, 0u);
 
   // The recorder's view: one record per control cycle, ~250 per second, nearly all on fresh states.
   const LogSummary log = read_log(d.daemon().log_path());
