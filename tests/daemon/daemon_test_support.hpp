@@ -218,8 +218,9 @@ inline LinkLimits link_limits(const std::string& config) {
   return limits;
 }
 
-// CPU time (user + system, s; clock-tick resolution) used so far by the threads of this process named
-// `name`, summed; -1 when no thread has that name.
+// CPU time (s) used so far by the threads of this process named `name`, summed; -1 when no thread has
+// that name. From each thread's schedstat (nanoseconds on the CPU); where the kernel has none, from stat's
+// user + system time, whose clock ticks (10 ms) do not show a thread that ran only a few milliseconds.
 inline double thread_cpu_s(const std::string& name) {
   DIR* tasks = ::opendir("/proc/self/task");
   if (tasks == nullptr) return -1.0;
@@ -231,6 +232,12 @@ inline double thread_cpu_s(const std::string& name) {
     std::string comm = read_text(task + "/comm");
     if (!comm.empty() && comm.back() == '\n') comm.pop_back();
     if (comm != name) continue;
+    std::istringstream schedstat(read_text(task + "/schedstat"));
+    unsigned long long on_cpu_ns = 0;
+    if (schedstat >> on_cpu_ns) {
+      total = std::max(total, 0.0) + static_cast<double>(on_cpu_ns) * 1e-9;
+      continue;
+    }
     const std::string stat = read_text(task + "/stat");
     const std::size_t after_name = stat.rfind(')');
     if (after_name == std::string::npos) continue;
