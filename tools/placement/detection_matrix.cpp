@@ -74,16 +74,6 @@ struct NodeGeometry {
   std::uint32_t host = 0;
 };
 
-// Distance from a point to the surface of the robot's envelope (negative inside a capsule).
-double envelope_distance(const control::RobotEnvelope& envelope, const Vector3& point) {
-  double nearest = control::kNoHit;
-  for (int c = 0; c < envelope.count; ++c) {
-    nearest = std::min(
-        nearest, control::distance_to_segment(point, envelope.a[c], envelope.b[c]) - envelope.radius[c]);
-  }
-  return nearest;
-}
-
 void evaluate_sample(const control::RobotModel& robot, const control::WireModel& wire,
                      std::span<const NodeGeometry> nodes, const Sample& sample, int s,
                      const DetectionSettings& settings, DetectionMatrix& out) {
@@ -113,7 +103,7 @@ void evaluate_sample(const control::RobotModel& robot, const control::WireModel&
     }
     if (shadowed) continue;
     const Vector3 hit = ray.origin + person_t * ray.direction;
-    if (sample.close && !(envelope_distance(envelope, hit) <= settings.close_seen_within_m)) continue;
+    if (sample.close && !control::on_robot(robot, data, hit, settings.close_seen_within_m)) continue;
     const double field = static_field(segments.view(), hit);
     out.set_detection(static_cast<int>(n), s, field);
     max_field = std::max(max_field, field);  // the sampled surface may miss the detected point's peak
