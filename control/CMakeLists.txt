@@ -1,6 +1,7 @@
 # The math layer: pure, deterministic, allocation-free after set-up. Depends on Eigen and urdfdom only.
 add_library(cellguard_control STATIC
   beam_model.cpp
+  contact_limits.cpp
   cycle.cpp
   damped_pseudoinverse.cpp
   danger_field.cpp

@@ -1,6 +1,22 @@
 #include "control/cycle.hpp"
 
+#include <cstring>
+
 namespace cellguard::control {
+
+void limit_reasons_text(std::uint8_t reasons, char* out, std::size_t size) noexcept {
+  if (size == 0) return;
+  out[0] = '\0';
+  const auto append = [&](const char* name) {
+    const std::size_t used = std::strlen(out);
+    const std::size_t need = (used > 0 ? 1 : 0) + std::strlen(name);
+    if (used + need + 1 > size) return;
+    if (used > 0) std::strcat(out, ",");
+    std::strcat(out, name);
+  };
+  if (reasons & kLimitJoints) append("joints");
+  if (reasons & kLimitPresence) append("presence");
+}
 
 const char* to_string(DangerLevel level) noexcept {
   switch (level) {

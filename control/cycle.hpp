@@ -1,7 +1,9 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
+#include <limits>
 
 #include "control/detection.hpp"
 #include "control/types.hpp"
@@ -40,6 +42,16 @@ enum class TaskPhase : std::uint8_t {
   kStopped,     // protective stop
   kWaiting,     // start-up: holding the start pose until the sensing is ready (not a latched stop)
 };
+
+// Why the reference was slowed this cycle: bits of CycleOutput::limit_reasons.
+enum LimitReason : std::uint8_t {
+  kLimitNone = 0,
+  kLimitJoints = 1u << 0,    // the reference limiter: joint position, velocity or acceleration bounds
+  kLimitPresence = 1u << 1,  // the presence limit: a person counted near, ISO/TS 15066 contact speeds
+};
+
+// "joints,presence" for the bits set, "" for none; `out` holds at least 32 characters.
+void limit_reasons_text(std::uint8_t reasons, char* out, std::size_t size) noexcept;
 
 const char* to_string(DangerLevel level) noexcept;
 const char* to_string(OverrideReason reason) noexcept;
@@ -95,8 +107,13 @@ struct CycleOutput {
 
   // Safety override.
   OverrideReason override_reason = OverrideReason::kNone;
-  int override_spot = -1;  // spot index for spot faults / minimum range, -1 otherwise
-  bool limited = false;    // the reference limiter scaled this cycle's step
+  int override_spot = -1;                   // spot index for spot faults / minimum range, -1 otherwise
+  bool limited = false;                     // the reference was slowed this cycle (limit_reasons says why)
+  std::uint8_t limit_reasons = kLimitNone;  // LimitReason bits
+  // The presence limit (ControllerParams::presence): engaged this cycle, and the lowest speed limit it
+  // set on a robot point (m/s; +inf when not engaged).
+  bool presence_engaged = false;
+  double presence_speed_limit = std::numeric_limits<double>::infinity();
 };
 
 }  // namespace cellguard::control

@@ -16,8 +16,9 @@
 namespace cellguard::cyclelog {
 
 inline constexpr std::string_view kFormatName = "cellguard.cyclelog";
-inline constexpr std::int32_t kFormatVersion = 2;
-// The oldest version this build still reads (a version-1 record lacks spot_sigma_m; see docs/log-format.md).
+inline constexpr std::int32_t kFormatVersion = 3;
+// The oldest version this build still reads (a version-1 record lacks spot_sigma_m, a version-2 record the
+// simulator's truth and limit_reasons; see docs/log-format.md).
 inline constexpr std::int32_t kOldestReadVersion = 1;
 
 inline constexpr std::size_t kMaxSpots = 32;
@@ -163,9 +164,19 @@ struct CycleRecord {
   std::uint8_t override_reason = 0;  // control::OverrideReason
   std::int32_t override_spot = -1;
   bool limited = false;
+  std::uint8_t limit_reasons = 0;  // control::LimitReason bits (version 3 on)
 
   // Ground truth and timing.
   double min_separation_m = std::numeric_limits<double>::quiet_NaN();  // simulator only; NaN for real logs
+  // Simulator truth (version 3 on; empty or NaN for real logs, never zero):
+  PerSpot<std::uint8_t> truth;  // TruthHit per spot: what the simulated beam hits first
+  // Separation of each body region (BodyPart: head, torso, arm, leg) from the robot's surface, m.
+  std::array<double, 4> sep_region{
+      std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(),
+      std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+  // From the measured joint speeds: the speed of the robot's surface point nearest to any person along the
+  // separation direction, positive towards the person (m/s).
+  double approach_speed_mps = std::numeric_limits<double>::quiet_NaN();
   std::int64_t compute_ns = 0;         // time spent in the cycle's computation
   std::int64_t wakeup_latency_ns = 0;  // wake-up after the cycle's due time; 0 in simulation
 
@@ -218,7 +229,13 @@ struct CycleRecord {
     visit("override_reason", self.override_reason);
     visit("override_spot", self.override_spot);
     visit("limited", self.limited);
+    if constexpr (Version >= 3) visit("limit_reasons", self.limit_reasons);
     visit("min_separation_m", self.min_separation_m);
+    if constexpr (Version >= 3) {
+      visit("truth", self.truth);
+      visit("sep_region", self.sep_region);
+      visit("approach_speed_mps", self.approach_speed_mps);
+    }
     visit("compute_ns", self.compute_ns);
     visit("wakeup_latency_ns", self.wakeup_latency_ns);
   }
@@ -236,6 +253,21 @@ struct CycleRecordV1 {
     CycleRecord::fields_of_version<1>(visit, self.record);
   }
 };
+
+// log cycle_record.truth: what a simulated spot's beam hits first (codes are part of the format).
+enum class TruthHit : std::uint8_t {
+  kNone = 0,        // nothing within the sensor's range
+  kRobot = 1,       // the robot itself (a link or the tool)
+  kCell = 2,        // a fixture, a table, the floor, an object
+  kPersonHead = 3,  // a person: head
+  kPersonTorso = 4,
+  kPersonArm = 5,  // an arm, a hand, or a board the person carries
+  kPersonLeg = 6,
+};
+
+// cycle_record.sep_region's order.
+enum class BodyPart : std::uint8_t { kHead = 0, kTorso = 1, kArm = 2, kLeg = 3 };
+inline constexpr std::size_t kBodyParts = 4;
 
 struct LogEvent {
   static constexpr std::string_view labcomm_name = "event";

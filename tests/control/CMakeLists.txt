@@ -1,5 +1,6 @@
 cellguard_add_test(control_test
   SOURCES
+    contact_limits_test.cpp
     danger_field_test.cpp
     field_properties_test.cpp
     kinematics_test.cpp
