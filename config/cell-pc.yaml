@@ -92,3 +92,11 @@ daemon:
 # are derived for this project's danger field (docs/controller.md); config/cellguard.yaml lists every key.
 controller:
   thresholds: thresholds/derived.yaml   # paper's values: thresholds/paper.yaml
+
+# What the spots cannot see (docs/safety-case.md): while a person has been counted within `reach` of the
+# robot in the last `hold` seconds, every robot point's speed stays below the lowest ISO/TS 15066 transient
+# contact speed of the body regions that can be at its height (people of `stature` standing on the floor at
+# `floor_height` in the base frame; robot mass m_R = moving_mass/2 + payload, the IRB 140's datasheet).
+safety:
+  presence_limit: {enabled: true, reach: 1.0, hold: 2.0, moving_mass: 98.0, payload: 6.0,
+                   stature: [1.50, 1.95], floor_height: 0.0}

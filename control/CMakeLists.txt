@@ -10,6 +10,7 @@ add_library(cellguard_control STATIC
   gauss_legendre.cpp
   kinematics.cpp
   point_filters.cpp
+  presence_limit.cpp
   prioritized_clik.cpp
   ray_cast.cpp
   reference_limiter.cpp

@@ -6,6 +6,7 @@
 #include <span>
 
 #include "control/evasion.hpp"
+#include "control/point_filters.hpp"
 #include "control/reference_limiter.hpp"
 #include "control/task_release.hpp"
 
@@ -113,6 +114,18 @@ TaskPose current_reference(const ControllerState& state, const TaskTrajectory& t
       return commanded;
   }
   return commanded;
+}
+
+// A counted point within recovery_clearance of the straight way from the commanded tool position back to
+// x_d,s: a recovery now would move towards the person who blocked the task.
+bool recovery_blocked(const ControllerParams& params, const DetectionResult& detection, const Vector3& from,
+                      const Vector3& to) noexcept {
+  if (!(params.recovery_clearance > 0.0)) return false;
+  for (int p = 0; p < detection.count; ++p) {
+    const Vector3& point = detection.point[static_cast<std::size_t>(p)].position;
+    if (distance_to_segment(point, from, to) <= params.recovery_clearance) return true;
+  }
+  return false;
 }
 
 ClikParams clik_params(const ControllerParams& params) noexcept {
@@ -290,6 +303,8 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
     output.q_ref = braked.q;
     output.qd_ref = braked.qd;
     output.limited = braked.limited;
+    output.limit_reasons = braked.limited ? kLimitJoints : kLimitNone;
+    state.presence_scale = 1.0;
     output.override_reason = state.stop_reason;
     output.override_spot = state.stop_spot;
     output.level = DangerLevel::kStop;
@@ -305,8 +320,14 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
       state.phase = TaskPhase::kSuspended;
     }
   } else if (state.phase == TaskPhase::kSuspended) {
-    state.phase = TaskPhase::kRecovering;
-    state.recovery_planned = false;
+    if (recovery_blocked(params, detection_, commanded.position, state.suspended_at.position)) {
+      // The person who made the task give way is still counted near the way back: waiting where the arm
+      // is keeps it from lunging towards them and being sent back by the next rise of the field.
+      state.held_reference = commanded;
+    } else {
+      state.phase = TaskPhase::kRecovering;
+      state.recovery_planned = false;
+    }
   }
   output.phase = state.phase;
   TaskReference reference;
@@ -332,7 +353,7 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
                          kRecoveryOrientationTolerance;
       const bool overtime = state.recovery_time_s >= state.recovery_move.duration() + kRecoveryOvertimeS;
       const bool arrived = move_done && ((position_back && orientation_back) || overtime);
-      state.recovery_time_s += period;
+      state.recovery_time_s += period * state.presence_scale;
       if (arrived) {
         // The task restarts where it was suspended from the next cycle on.
         state.phase = TaskPhase::kRunning;
@@ -351,7 +372,7 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
       reference = config.task.sample(state.task_time_s);
       reference.linear_velocity *= state.task_rate;
       reference.angular_velocity *= state.task_rate;
-      state.task_time_s += period * state.task_rate;
+      state.task_time_s += period * state.task_rate * state.presence_scale;
       break;
     }
     case TaskPhase::kSuspended:
@@ -374,8 +395,30 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
   ClikOutput clik_output;
   clik_.compute(clik_params(params), clik_input, clik_output);
 
-  // 7. Reference limiting.
-  const LimitedReference limited = limit_reference(limits, period, state.q_ref, state.qd_ref, clik_output.qd);
+  // 7. Reference limiting: first the presence limit (a person counted within reach in the last hold_s:
+  // every robot point below the contact speed of the body regions that can be at its height), as a factor
+  // on the whole rate so that its direction is kept; then the limiter's joint bounds, so that slowing down
+  // keeps within the acceleration limits.
+  JointVector qd_desired = clik_output.qd;
+  const PresenceLimitParams& presence = params.presence;
+  if (presence.enabled && person_within_reach(cell.robot, commanded_, detection_, presence.reach_m)) {
+    state.presence_seen = true;
+    state.presence_seen_s = input.time_s;
+  }
+  output.presence_engaged =
+      presence.enabled && state.presence_seen && input.time_s - state.presence_seen_s <= presence.hold_s;
+  state.presence_scale = 1.0;
+  if (output.presence_engaged) {
+    // The evasion's share of the rate (eq. 22 without the task's term) is kept: it moves away from the
+    // person the spots count. The task's share gives way.
+    const JointVector task_share = m * clik_output.qd_task;
+    const JointVector evasion_share = clik_output.qd - task_share;
+    const PresenceScale scaled = presence_scale(presence, cell.robot, commanded_, evasion_share, task_share);
+    qd_desired = evasion_share + scaled.scale * task_share;
+    state.presence_scale = scaled.scale;
+    output.presence_speed_limit = scaled.lowest_limit_mps;
+  }
+  const LimitedReference limited = limit_reference(limits, period, state.q_ref, state.qd_ref, qd_desired);
   state.q_ref = limited.q;
   state.qd_ref = limited.qd;
   state.qd_evasion = qd_evasion;
@@ -384,7 +427,10 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
 
   output.q_ref = limited.q;
   output.qd_ref = limited.qd;
-  output.limited = limited.limited;
+  output.limit_reasons =
+      static_cast<std::uint8_t>((limited.limited ? kLimitJoints : kLimitNone) |
+                                (state.presence_scale < 1.0 ? kLimitPresence : kLimitNone));
+  output.limited = output.limit_reasons != kLimitNone;
   output.qd_evasion = qd_evasion;
   output.e_pos = clik_input.error.head<3>();
   output.e_ori = clik_input.error.tail<3>();

@@ -6,6 +6,7 @@
 #include "control/cycle.hpp"
 #include "control/detection.hpp"
 #include "control/kinematics.hpp"
+#include "control/presence_limit.hpp"
 #include "control/prioritized_clik.hpp"
 #include "control/task_trajectory.hpp"
 #include "control/wire_model.hpp"
@@ -55,6 +56,10 @@ struct ControllerParams {
 
   // Recovery phase and the approach from the start-up pose.
   MotionLimits recovery;
+  // When m returns to 1, the recovery waits (the arm held where it is, phase still suspended) while a
+  // counted point lies within this distance of the straight way from the tool back to x_d,s. 0: no wait
+  // (built in, so that logs recorded without the key replay as they ran; 0.3 m in the shipped files).
+  double recovery_clearance = 0.0;  // m
 
   // Reference limiting: the URDF's position and velocity limits, and these accelerations (rad/s^2).
   JointVector max_acceleration = JointVector::Constant(10.0);
@@ -69,6 +74,9 @@ struct ControllerParams {
   double robot_stale_s = 0.008;   // hold the reference when the robot state is older
   int max_consecutive_overruns = 3;
   double stop_clear_s = 1.0;  // a cleared cause must stay clear this long before resuming
+
+  // What the spots cannot see: robot point speeds near a counted person (safety.presence_limit).
+  PresenceLimitParams presence;
 };
 
 // An immutable configuration snapshot: swapped as a whole at a cycle boundary.
@@ -101,6 +109,12 @@ struct ControllerState {
   bool sensing_ready = false;        // start-up done; a later "not ready" is a fault like any other
   JointVector q_task = JointVector::Zero();  // the anchor of the evasion bound (see EvasionBounds)
   SpotMemory spot_memory;                    // the detection's per-spot memory
+  // The presence limit: when a person was last counted within reach (valid while presence_seen), and the
+  // factor it put on the last cycle's rate, which the task's clock follows so that the reference does not
+  // run ahead of a slowed robot.
+  bool presence_seen = false;
+  double presence_seen_s = 0.0;
+  double presence_scale = 1.0;
 };
 
 // The work buffers of the model/data split: sized once, overwritten every cycle, no meaning across

@@ -111,8 +111,9 @@ CellConfig load_cell_config(const std::string& path) {
   config.path = path;
   const YamlNode root = YamlNode::load_file(path);
   if (!root.is_map()) root.fail("the configuration must be a map");
-  // controller: read by controller_config.cpp; daemon: by daemon_config.cpp.
-  root.expect_keys({"robot", "danger_field", "detection", "spots", "obstacles", "controller", "daemon"});
+  // controller and safety: read by controller_config.cpp; daemon: by daemon_config.cpp.
+  root.expect_keys(
+      {"robot", "danger_field", "detection", "spots", "obstacles", "controller", "safety", "daemon"});
 
   // Robot model.
   const YamlNode robot = root["robot"];

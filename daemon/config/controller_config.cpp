@@ -3,6 +3,7 @@
 #include <array>
 #include <string>
 
+#include "control/contact_limits.hpp"
 #include "daemon/config/cell_config.hpp"
 #include "daemon/config/task_config.hpp"
 
@@ -118,6 +119,7 @@ control::ControllerParams read_controller_params(const YamlNode& c) {
                  "damping_lambda",
                  "singular_threshold",
                  "recovery",
+                 "recovery_clearance",
                  "max_acceleration",
                  "velocity_scale",
                  "position_margin",
@@ -176,6 +178,7 @@ control::ControllerParams read_controller_params(const YamlNode& c) {
   if (c.has("singular_threshold")) p.singular_threshold = c["singular_threshold"].as_double_in(0.0, 1.0);
 
   if (c.has("recovery")) p.recovery = read_motion_limits(c["recovery"], p.recovery);
+  if (c.has("recovery_clearance")) p.recovery_clearance = c["recovery_clearance"].as_double_in(0.0, 2.0);
 
   if (c.has("max_acceleration")) p.max_acceleration = read_per_joint_positive(c["max_acceleration"]);
   if (c.has("velocity_scale")) {
@@ -198,10 +201,40 @@ control::ControllerParams read_controller_params(const YamlNode& c) {
   return p;
 }
 
+control::PresenceLimitParams read_presence_limit(const YamlNode& node) {
+  node.expect_keys({"enabled", "reach", "hold", "moving_mass", "payload", "stature", "floor_height"});
+  control::PresenceLimitParams p;
+  p.enabled = node.has("enabled") ? node["enabled"].as_bool() : true;
+  if (node.has("reach")) p.reach_m = node["reach"].as_double_in(0.0, 5.0);
+  if (node.has("hold")) p.hold_s = node["hold"].as_double_in(0.0, 60.0);
+  // m_R = M/2 + m_L (ISO/TS 15066 Annex A); defaults: the IRB 140's datasheet (docs/safety-case.md).
+  const double moving_mass = node.has("moving_mass") ? node["moving_mass"].as_double_in(1.0, 2000.0) : 98.0;
+  const double payload = node.has("payload") ? node["payload"].as_double_in(0.0, 500.0) : 6.0;
+  p.robot_mass_kg = control::robot_effective_mass(moving_mass, payload);
+  if (node.has("stature")) {
+    const YamlNode stature = node["stature"];
+    if (!stature.is_sequence() || stature.size() != 2) {
+      stature.fail("must be [shortest, tallest] in metres");
+    }
+    p.shortest_m = stature.at(0).as_double_in(0.5, 2.5);
+    p.tallest_m = stature.at(1).as_double_in(0.5, 2.5);
+    if (!(p.tallest_m >= p.shortest_m)) stature.fail("the tallest must not be shorter than the shortest");
+  }
+  if (node.has("floor_height")) p.floor_z_m = node["floor_height"].as_double_in(-5.0, 5.0);
+  return p;
+}
+
 control::ControllerParams load_controller_params(const std::string& cell_config_path) {
   const YamlNode root = YamlNode::load_file(cell_config_path);
   if (!root.is_map()) root.fail("the configuration must be a map");
-  return root.has("controller") ? read_controller_params(root["controller"]) : control::ControllerParams{};
+  control::ControllerParams params =
+      root.has("controller") ? read_controller_params(root["controller"]) : control::ControllerParams{};
+  if (root.has("safety")) {
+    const YamlNode safety = root["safety"];
+    safety.expect_keys({"presence_limit"});
+    if (safety.has("presence_limit")) params.presence = read_presence_limit(safety["presence_limit"]);
+  }
+  return params;
 }
 
 control::ControllerConfig load_controller_config(const std::string& cell_config_path,

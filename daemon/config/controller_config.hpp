@@ -15,7 +15,10 @@ namespace cellguard::config {
 // `thresholds:` (relative to the file of the map, e.g. config/thresholds/derived.yaml), never both.
 control::ControllerParams read_controller_params(const YamlNode& controller);
 
-// The `controller:` section of a cell configuration file; all defaults when the file has none.
+// `safety.presence_limit:` (docs/safety-case.md). Present means on unless `enabled: false`.
+control::PresenceLimitParams read_presence_limit(const YamlNode& presence_limit);
+
+// The `controller:` and `safety:` sections of a cell configuration file; all defaults when it has none.
 control::ControllerParams load_controller_params(const std::string& cell_config_path);
 
 // Cell model and controller parameters from the cell configuration file, task from the scenario file.

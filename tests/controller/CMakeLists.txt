@@ -2,6 +2,7 @@ cellguard_add_test(controller_test
   SOURCES
     damped_pseudoinverse_test.cpp
     evasion_test.cpp
+    presence_limit_test.cpp
     prioritized_clik_test.cpp
     reference_limiter_test.cpp
     safety_behaviour_test.cpp
@@ -16,6 +17,7 @@ cellguard_add_test(controller_no_allocation_test
     no_allocation_test.cpp
     ${CMAKE_SOURCE_DIR}/control/damped_pseudoinverse.cpp
     ${CMAKE_SOURCE_DIR}/control/prioritized_clik.cpp
+    ${CMAKE_SOURCE_DIR}/control/presence_limit.cpp
   LIBS cellguard_config cellguard_test_allocation_counter)
 target_compile_definitions(controller_no_allocation_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 target_compile_options(controller_no_allocation_test PRIVATE -UNDEBUG)

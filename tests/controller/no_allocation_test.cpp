@@ -64,6 +64,7 @@ TEST(ControllerNoAllocation, FixedSizeSvdAndPseudoInverse) {
 TEST(ControllerNoAllocation, StepInEveryPhaseAndOverride) {
   ControllerParams params = testing::test_params();
   params.stop_clear_s = 0.05;
+  params.presence.enabled = true;  // engages whenever a person is counted, and scales the rate
   const TaskPose a = testing::tcp_pose_at(testing::working_pose());
   TaskPose b = a;
   b.position += Vector3(0.1, 0.1, -0.05);
@@ -73,6 +74,7 @@ TEST(ControllerNoAllocation, StepInEveryPhaseAndOverride) {
   const AllocationCounter counter;
   int levels = 0;
   int phases = 0;
+  int presence_limited = 0;
   for (int k = 0; k < 3000; ++k) {
     CycleInput in = loop.input();
     const int n = in.spot_count;
@@ -86,10 +88,12 @@ TEST(ControllerNoAllocation, StepInEveryPhaseAndOverride) {
     if (k % 1300 == 1200) in.robot_state_age_s = 1.0;
     if (k == 2500) in.q[0] = std::numeric_limits<double>::quiet_NaN();
     const CycleOutput& out = loop.step(in);
+    if (out.limit_reasons & kLimitPresence) ++presence_limited;
     levels |= 1 << static_cast<int>(out.level);
     phases |= 1 << static_cast<int>(out.phase);
   }
   EXPECT_EQ(counter.count(), 0);
+  EXPECT_GT(presence_limited, 0);  // the presence limit's path ran inside the counted region
   EXPECT_EQ(levels, 0b11111);              // low, medium, high, stop and the start-up wait
   EXPECT_EQ(phases & 0b111110, 0b111110);  // running, suspended, recovering, stopped, waiting
 }
