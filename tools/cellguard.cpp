@@ -11,6 +11,7 @@
 #include "tools/cli/calibrate_command.hpp"
 #include "tools/cli/demo_command.hpp"
 #include "tools/cli/export_command.hpp"
+#include "tools/cli/judge_command.hpp"
 #include "tools/cli/model_commands.hpp"
 #include "tools/cli/placement_command.hpp"
 #include "tools/cli/plot_command.hpp"
@@ -54,6 +55,7 @@ int main(int argc, char** argv) {
   cellguard::tools::add_plot_command(app);
   cellguard::tools::add_demo_command(app);
   cellguard::tools::add_replay_command(app);
+  cellguard::tools::add_judge_command(app);
   cellguard::tools::add_placement_command(app);
 
   const auto commands = app.get_subcommands([](const CLI::App*) { return true; });

@@ -39,6 +39,7 @@
 #include "tools/cli/export_command.hpp"
 #include "tools/cli/plot_command.hpp"
 #include "tools/cli/scenario_choice.hpp"
+#include "tools/safety/iso15066_oracle.hpp"
 #include "tools/sim_controller/egm_controller.hpp"
 #include "tools/sim_controller/simulated_controller.hpp"
 #include "tools/simulation/run_summary.hpp"
@@ -131,6 +132,7 @@ std::vector<std::string> rotated_logs(const std::string& log_path) {
 // waits for the controller and holds in stop).
 struct LogFigures {
   sim::RunSummary summary;
+  safety::SafetyCase safety_case;  // the ISO/TS 15066 oracle over the same records
   std::vector<std::string> files;
   std::uint64_t bytes = 0;
   std::uint64_t records = 0;
@@ -142,8 +144,10 @@ struct LogFigures {
   std::string problem;  // a truncated or damaged file
 };
 
-LogFigures read_log(const std::string& log_path) {
+LogFigures read_log(const std::string& log_path, const safety::OracleParams& oracle_params) {
   LogFigures figures;
+  std::unique_ptr<safety::Iso15066Oracle> oracle;
+  auto blind = std::make_unique<cyclelog::CycleRecord>();
   figures.files = rotated_logs(log_path);
   figures.files.push_back(log_path);
   bool robot_seen = false;
@@ -156,6 +160,7 @@ LogFigures read_log(const std::string& log_path) {
     try {
       cyclelog::LogReader reader(file);
       if (reader.header().period_s > 0.0) figures.period_s = reader.header().period_s;
+      if (!oracle) oracle = std::make_unique<safety::Iso15066Oracle>(oracle_params, figures.period_s);
       for (cyclelog::LogReader::Item item; (item = reader.next()) != cyclelog::LogReader::Item::kEnd;) {
         if (item == cyclelog::LogReader::Item::kEvent) {
           ++figures.events;
@@ -195,6 +200,17 @@ LogFigures read_log(const std::string& log_path) {
         cycle.override_reason = static_cast<control::OverrideReason>(r.override_reason);
         cycle.limited = r.limited;
         figures.summary.add(cycle);
+        if (scan_seen) {
+          oracle->add(r);
+        } else {
+          // No truth before the first real scan: the oracle reads this cycle as one of the real cell's.
+          *blind = r;
+          blind->min_separation_m = NAN;
+          blind->truth.resize(0);
+          blind->sep_region.fill(NAN);
+          blind->approach_speed_mps = NAN;
+          oracle->add(*blind);
+        }
       }
       figures.bytes += reader.file_bytes();
       if (reader.truncated())
@@ -203,6 +219,7 @@ LogFigures read_log(const std::string& log_path) {
       figures.problem = e.what();
     }
   }
+  if (oracle) figures.safety_case = oracle->result();
   return figures;
 }
 
@@ -258,6 +275,7 @@ void print_report(std::ostream& out, const DemoReport& r) {
   if (log.unknown_separation > 0)
     out << format("  (no simulator truth in %llu cycles without a sensor frame)\n",
                   n(log.unknown_separation));
+  safety::print_safety_case(out, log.safety_case);
 
   const LinkFigures& link = r.link;
   const sim::ControllerStats& c = link.controller;
@@ -639,7 +657,7 @@ int run_demo(const DemoOptions& options) {
   report.realtime_report = daemon->realtime_report();
   report.log_path = log_path;
   report.summary_path = summary_path;
-  report.log = read_log(log_path);
+  report.log = read_log(log_path, safety::oracle_params(controller_config));
 
   int code = daemon_failed ? kExitFailure : (interrupted ? kExitInterrupted : 0);
   if (options.no_plot) {

@@ -19,7 +19,9 @@
 #include "drivers/cyclelog/log_reader.hpp"
 #include "drivers/cyclelog/log_writer.hpp"
 #include "tools/cli/export_command.hpp"
+#include "tools/cli/judge_command.hpp"
 #include "tools/replay/log_replay.hpp"
+#include "tools/safety/iso15066_oracle.hpp"
 
 namespace cellguard::tools {
 namespace {
@@ -234,6 +236,13 @@ int run_replay(const ReplayOptions& options) {
     write_report_header(report);
   }
 
+  // The safety case of the recorded outputs and of the replayed ones, both with the log's truth: the robot
+  // moved as recorded, so a what-if's figures are those of its levels over the recorded motion (open loop).
+  const safety::OracleParams oracle_params = safety::oracle_params(*config);
+  safety::Iso15066Oracle recorded_case(oracle_params, header.period_s);
+  safety::Iso15066Oracle replayed_case(oracle_params, header.period_s);
+  bool robot_seen = false;  // as cellguard judge: from the first robot state on
+
   int next_progress = 1;
   const std::uint64_t file_bytes = std::max<std::uint64_t>(reader->file_bytes(), 1);
   try {
@@ -246,6 +255,11 @@ int run_replay(const ReplayOptions& options) {
       const cyclelog::CycleRecord& replayed = replay.replay(reader->record());
       if (writer && writer->write(replayed) != cyclelog::WriteStatus::kOk) {
         refuse(options.out_path + ": write failed");
+      }
+      robot_seen = robot_seen || reader->record().robot_fresh;
+      if (robot_seen) {
+        recorded_case.add(reader->record());
+        replayed_case.add(replayed);
       }
       if (report.is_open())
         write_report_row(report, reader->record(), replayed, replay.last_q_ref_change(),
@@ -274,6 +288,14 @@ int run_replay(const ReplayOptions& options) {
 
   const replay::ReplaySummary& summary = replay.summary();
   print_summary(text, summary, what_if);
+  const safety::SafetyCase recorded_figures = recorded_case.result();
+  const safety::SafetyCase replayed_figures = replayed_case.result();
+  if (what_if) {
+    text << "recorded outputs:\n";
+    safety::print_safety_case(text, recorded_figures);
+    text << "replayed outputs (the log's truth and motion with the replayed levels):\n";
+    safety::print_safety_case(text, replayed_figures);
+  }
   int code = 0;
   if (summary.checked == 0) {
     std::cerr << "cellguard replay: no cycle could be checked\n";
@@ -286,7 +308,12 @@ int run_replay(const ReplayOptions& options) {
                      : (exact ? "every checked cycle matched bit for bit\n"
                               : "every checked cycle matched within the tolerances\n"));
   }
-  if (options.json) std::cout << to_json(summary, what_if, exact, reader->truncated()).dump(2) << std::endl;
+  if (options.json) {
+    nlohmann::json j = to_json(summary, what_if, exact, reader->truncated());
+    j["safety_case"] = {{"recorded", safety_case_json(recorded_figures)},
+                        {"replayed", safety_case_json(replayed_figures)}};
+    std::cout << j.dump(2) << std::endl;
+  }
   return code;
 }
 

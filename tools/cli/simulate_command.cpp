@@ -19,6 +19,7 @@
 #include "drivers/cyclelog/log_writer.hpp"
 #include "drivers/simcell/scenario_yaml.hpp"
 #include "tools/cli/arguments.hpp"
+#include "tools/safety/iso15066_oracle.hpp"
 #include "tools/simulation/closed_loop.hpp"
 #include "tools/simulation/run_summary.hpp"
 
@@ -101,6 +102,7 @@ int run_simulate(const SimulateOptions& options) {
   const double period = config.params.period_s;
   const auto cycles = static_cast<std::uint64_t>(std::llround(duration / period));
   sim::RunSummary summary;
+  safety::Iso15066Oracle oracle(safety::oracle_params(config), period);
   simcell::ClosestApproach closest;  // over the run, with when and at which level
   double closest_time_s = 0.0;
   control::DangerLevel closest_level = control::DangerLevel::kLow;
@@ -123,6 +125,7 @@ int run_simulate(const SimulateOptions& options) {
     raw.robot_time_s = trace.time_s;
     raw.min_separation_m = trace.min_separation_m;
     cyclelog::fill_record(raw, *trace.input, *trace.output, *trace.sensing, *record);
+    oracle.add(*record);
     if (writer.write(*record) != cyclelog::WriteStatus::kOk) {
       std::cerr << "cellguard simulate: " << options.out_path
                 << ": write failed: " << std::strerror(writer.stats().last_errno) << '\n';
@@ -148,6 +151,7 @@ int run_simulate(const SimulateOptions& options) {
               << describe_closest(closest, closest_time_s, closest_level, scenario, config.cell.robot)
               << '\n';
   }
+  safety::print_safety_case(std::cout, oracle.result());
   char line[160];
   std::snprintf(line, sizeof line, "%.1f s simulated in %.2f s: %.0fx real time\nlog: %s (%llu bytes)\n",
                 duration, wall_s, wall_s > 0.0 ? duration / wall_s : 0.0, options.out_path.c_str(),
