@@ -78,3 +78,9 @@ add_test(NAME random_scenarios.refuses_a_bad_count
           "${CMAKE_SOURCE_DIR}/tools/random-scenarios" "${_random_dir}/bad")
 set_tests_properties(random_scenarios.refuses_a_bad_count PROPERTIES
   PASS_REGULAR_EXPRESSION "exit 2: .*--count: must be 1-10000")
+
+cellguard_add_test(judge_command_test
+  SOURCES judge_command_test.cpp
+  LIBS cellguard_cyclelog nlohmann_json::nlohmann_json)
+add_dependencies(judge_command_test cellguard)
+target_include_directories(judge_command_test PRIVATE ${CMAKE_SOURCE_DIR})

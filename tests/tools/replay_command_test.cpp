@@ -150,6 +150,12 @@ TEST_F(ReplayCommand, AWhatIfSummarisesWhatChanged) {
   EXPECT_NE(r.out.find("time per level (s), recorded -> replayed: low "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("last divergence: cycle "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("the what-if changed the outputs"), std::string::npos) << r.out;
+  // The safety case of both, the replayed levels over the recorded truth and motion.
+  EXPECT_NE(r.out.find("recorded outputs:\n  safety case (ISO/TS 15066 oracle"), std::string::npos) << r.out;
+  EXPECT_NE(
+      r.out.find("replayed outputs (the log's truth and motion with the replayed levels):\n  safety case"),
+      std::string::npos)
+      << r.out;
   const std::string report = read_file(file("report.csv"));
   EXPECT_EQ(report.rfind("cycle,t,level_recorded,level_replayed,", 0), 0u) << report.substr(0, 200);
   EXPECT_EQ(std::count(report.begin(), report.end(), '\n'), 3001);

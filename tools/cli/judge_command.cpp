@@ -115,7 +115,7 @@ int run_judge(const JudgeOptions& options) {
     problem = e.what();
   }
   if (reader->truncated()) problem = "the log ends inside a sample (judged up to its last whole record)";
-  if (records == 0) refuse(options.log_path + ": no cycle records");
+  if (records == 0) refuse(problem.empty() ? options.log_path + ": no cycle records" : problem);
 
   const safety::SafetyCase figures = oracle.result();
   std::ostream& text = options.json ? std::cerr : std::cout;
