@@ -92,6 +92,7 @@ daemon:
 # are derived for this project's danger field (docs/controller.md); config/cellguard.yaml lists every key.
 controller:
   thresholds: thresholds/derived.yaml   # paper's values: thresholds/paper.yaml
+  recovery_wait: true   # a recovery waits while its way back would release the task again (no lunge)
 
 # What the spots cannot see (docs/safety-case.md): while a person has been counted within `reach` of the
 # robot in the last `hold` seconds, every robot point's speed stays below the lowest ISO/TS 15066 transient

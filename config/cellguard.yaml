@@ -129,6 +129,7 @@ controller:
   damping_lambda: 0.05         # damped least squares near singularities
   singular_threshold: 0.05     # smallest singular value below which damping is applied
   # Return to the suspended reference after an evasion, and the approach from the start-up pose.
+  recovery_wait: true                  # wait while the way back would raise the field to release (no lunge)
   recovery: {linear_speed: 0.25, linear_accel: 0.5, angular_speed: 0.5, angular_accel: 1.0}
   # Reference limiting: the URDF's position and velocity limits plus these.
   max_acceleration: 10.0       # rad/s^2, per joint or a list of six

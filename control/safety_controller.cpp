@@ -116,18 +116,6 @@ TaskPose current_reference(const ControllerState& state, const TaskTrajectory& t
   return commanded;
 }
 
-// A counted point within recovery_clearance of the straight way from the commanded tool position back to
-// x_d,s: a recovery now would move towards the person who blocked the task.
-bool recovery_blocked(const ControllerParams& params, const DetectionResult& detection, const Vector3& from,
-                      const Vector3& to) noexcept {
-  if (!(params.recovery_clearance > 0.0)) return false;
-  for (int p = 0; p < detection.count; ++p) {
-    const Vector3& point = detection.point[static_cast<std::size_t>(p)].position;
-    if (distance_to_segment(point, from, to) <= params.recovery_clearance) return true;
-  }
-  return false;
-}
-
 ClikParams clik_params(const ControllerParams& params) noexcept {
   ClikParams clik;
   clik.high_rows = params.high_rows;
@@ -150,6 +138,32 @@ void SafetyController::reset(ControllerState& state, const JointVector& q_measur
   state.q_ref = q_measured;
   state.q_task = q_measured;
   state.phase = TaskPhase::kWaiting;
+}
+
+bool SafetyController::recovery_would_release(const ControllerConfig& config, const JointVector& q,
+                                              const Vector3& from, const Vector3& to, double m) noexcept {
+  const ControllerParams& params = config.params;
+  const CellModel& cell = config.cell;
+  if (detection_.count == 0) return false;
+  const Vector3 way = to - from;
+  const double length = way.norm();
+  if (!(length > kRecoveryPositionTolerance)) return false;
+  // The rate the recovery would start with: the tool along the way back at the recovery speed.
+  ClikParams clik = clik_params(params);
+  const Jacobian selected = select_rows(frame_jacobian(commanded_, kTcpFrame), clik.high_rows);
+  damped_pseudo_inverse(selected, count_rows(clik.high_rows), clik.damping, recovery_inverse_);
+  TaskVector velocity = TaskVector::Zero();
+  velocity.head<3>() = way * (params.recovery.linear_speed / length);
+  const JointVector qd = recovery_inverse_.inverse * velocity;
+  update_kinematics(cell.robot, q, qd, predicted_);
+  update_wire_segments(cell.wire, predicted_, predicted_segments_);
+  for (int p = 0; p < detection_.count; ++p) {
+    const FieldSample field =
+        danger_field(predicted_segments_.view(), detection_.point[static_cast<std::size_t>(p)].position,
+                     cell.detection.gains);
+    if (release_factor(field.cdf, params.delta_th, params.epsilon) < m) return true;
+  }
+  return false;
 }
 
 void SafetyController::step(const ControllerConfig& config, const CycleInput& input, ControllerState& state,
@@ -320,7 +334,8 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
       state.phase = TaskPhase::kSuspended;
     }
   } else if (state.phase == TaskPhase::kSuspended) {
-    if (recovery_blocked(params, detection_, commanded.position, state.suspended_at.position)) {
+    if (params.recovery_wait &&
+        recovery_would_release(config, input.q, commanded.position, state.suspended_at.position, m)) {
       // The person who made the task give way is still counted near the way back: waiting where the arm
       // is keeps it from lunging towards them and being sent back by the next rise of the field.
       state.held_reference = commanded;

@@ -4,6 +4,7 @@
 
 #include "control/cell_model.hpp"
 #include "control/cycle.hpp"
+#include "control/damped_pseudoinverse.hpp"
 #include "control/detection.hpp"
 #include "control/kinematics.hpp"
 #include "control/presence_limit.hpp"
@@ -56,10 +57,11 @@ struct ControllerParams {
 
   // Recovery phase and the approach from the start-up pose.
   MotionLimits recovery;
-  // When m returns to 1, the recovery waits (the arm held where it is, phase still suspended) while a
-  // counted point lies within this distance of the straight way from the tool back to x_d,s. 0: no wait
-  // (built in, so that logs recorded without the key replay as they ran; 0.3 m in the shipped files).
-  double recovery_clearance = 0.0;  // m
+  // When m returns to 1, the recovery waits (the arm held where it is, phase still suspended) while its
+  // own motion would raise the danger field at a counted point to delta_th: the tool moving back towards
+  // x_d,s at the recovery speed would release the task again at once (a lunge towards the person). Off
+  // built in, so that logs recorded without the key replay as they ran; on in the shipped files.
+  bool recovery_wait = false;
 
   // Reference limiting: the URDF's position and velocity limits, and these accelerations (rad/s^2).
   JointVector max_acceleration = JointVector::Constant(10.0);
@@ -132,9 +134,17 @@ class SafetyController {
             CycleOutput& output) noexcept;
 
  private:
+  // True when the first rate of a recovery from `from` back to `to` would give, at one of this cycle's
+  // counted points, a danger field that releases the position task below `m` again.
+  bool recovery_would_release(const ControllerConfig& config, const JointVector& q, const Vector3& from,
+                              const Vector3& to, double m) noexcept;
+
   KinematicsData measured_;   // at the measured q, qd: danger field and evasion Jacobians
   KinematicsData commanded_;  // at q_ref: the CLIK loop
   WireSegments segments_;
+  KinematicsData predicted_;  // at the measured q with the rate a recovery would start with
+  WireSegments predicted_segments_;
+  DampedInverse recovery_inverse_;  // of the TCP's position rows, for that rate
   DetectionResult detection_;
   PrioritizedClik clik_;
 };

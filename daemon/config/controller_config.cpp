@@ -119,7 +119,7 @@ control::ControllerParams read_controller_params(const YamlNode& c) {
                  "damping_lambda",
                  "singular_threshold",
                  "recovery",
-                 "recovery_clearance",
+                 "recovery_wait",
                  "max_acceleration",
                  "velocity_scale",
                  "position_margin",
@@ -178,7 +178,7 @@ control::ControllerParams read_controller_params(const YamlNode& c) {
   if (c.has("singular_threshold")) p.singular_threshold = c["singular_threshold"].as_double_in(0.0, 1.0);
 
   if (c.has("recovery")) p.recovery = read_motion_limits(c["recovery"], p.recovery);
-  if (c.has("recovery_clearance")) p.recovery_clearance = c["recovery_clearance"].as_double_in(0.0, 2.0);
+  if (c.has("recovery_wait")) p.recovery_wait = c["recovery_wait"].as_bool();
 
   if (c.has("max_acceleration")) p.max_acceleration = read_per_joint_positive(c["max_acceleration"]);
   if (c.has("velocity_scale")) {
