@@ -335,3 +335,55 @@ INSTANTIATE_TEST_SUITE_P(All, ControllerConfigErrors, ::testing::ValuesIn(kBadCa
 
 }  // namespace
 }  // namespace cellguard::config
+
+namespace cellguard::config {
+namespace {
+
+control::ControllerParams params_with_safety(const std::string& name, const std::string& body) {
+  return load_controller_params(testing::write_yaml(name, "safety:\n  presence_limit:\n" + body));
+}
+
+TEST(PresenceLimitConfig, ShippedFilesTurnItOnWithTheDatasheetMasses) {
+  for (const std::string& file : {kCellConfig, kCellPcConfig}) {
+    const control::ControllerParams p = load_controller_params(file);
+    EXPECT_TRUE(p.presence.enabled) << file;
+    EXPECT_DOUBLE_EQ(p.presence.robot_mass_kg, 98.0 / 2.0 + 6.0) << file;
+    EXPECT_DOUBLE_EQ(p.presence.reach_m, 1.0) << file;
+    EXPECT_TRUE(p.recovery_wait) << file;
+  }
+  // Built in off, so that a log recorded without the keys replays as it ran.
+  EXPECT_FALSE(control::ControllerParams{}.presence.enabled);
+  EXPECT_FALSE(control::ControllerParams{}.recovery_wait);
+  EXPECT_FALSE(load_controller_params(testing::write_yaml("none.yaml", "robot: {}\n")).presence.enabled);
+}
+
+TEST(PresenceLimitConfig, ReadsEveryKeyAndAPresentSectionMeansOn) {
+  const control::ControllerParams p = params_with_safety(
+      "presence.yaml",
+      "    reach: 0.8\n    hold: 3.5\n    moving_mass: 60\n    payload: 1.5\n    stature: [1.6, 1.9]\n"
+      "    floor_height: -0.4\n");
+  EXPECT_TRUE(p.presence.enabled);
+  EXPECT_DOUBLE_EQ(p.presence.reach_m, 0.8);
+  EXPECT_DOUBLE_EQ(p.presence.hold_s, 3.5);
+  EXPECT_DOUBLE_EQ(p.presence.robot_mass_kg, 31.5);
+  EXPECT_DOUBLE_EQ(p.presence.shortest_m, 1.6);
+  EXPECT_DOUBLE_EQ(p.presence.tallest_m, 1.9);
+  EXPECT_DOUBLE_EQ(p.presence.floor_z_m, -0.4);
+  EXPECT_FALSE(params_with_safety("off.yaml", "    enabled: false\n").presence.enabled);
+}
+
+TEST(PresenceLimitConfig, BadKeysNameTheKey) {
+  const std::string typo = config_error_of([] { params_with_safety("typo.yaml", "    reech: 1.0\n"); });
+  EXPECT_NE(typo.find("safety.presence_limit.reech"), std::string::npos) << typo;
+  const std::string order =
+      config_error_of([] { params_with_safety("order.yaml", "    stature: [1.9, 1.6]\n"); });
+  EXPECT_NE(order.find("safety.presence_limit.stature"), std::string::npos) << order;
+  const std::string mass = config_error_of([] { params_with_safety("mass.yaml", "    payload: -1\n"); });
+  EXPECT_NE(mass.find("safety.presence_limit.payload"), std::string::npos) << mass;
+  const std::string section = config_error_of(
+      [] { load_controller_params(testing::write_yaml("section.yaml", "safety:\n  presense_limit: {}\n")); });
+  EXPECT_NE(section.find("safety.presense_limit"), std::string::npos) << section;
+}
+
+}  // namespace
+}  // namespace cellguard::config

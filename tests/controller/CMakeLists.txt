@@ -3,6 +3,7 @@ cellguard_add_test(controller_test
     damped_pseudoinverse_test.cpp
     evasion_test.cpp
     presence_limit_test.cpp
+    recovery_wait_test.cpp
     prioritized_clik_test.cpp
     reference_limiter_test.cpp
     safety_behaviour_test.cpp
