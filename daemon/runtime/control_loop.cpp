@@ -147,6 +147,7 @@ void ControlLoop::compute(std::int64_t release_ns, std::int64_t woke_ns, bool fr
     status.level = output_.level;
     status.phase = output_.phase;
     status.override_reason = output_.override_reason;
+    status.limit_reasons = output_.limit_reasons;
     status.override_spot = output_.override_spot;
     status.cdf_n_spot = output_.cdf_n_spot;
     status.e_pos_m = output_.e_pos.norm();

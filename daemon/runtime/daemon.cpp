@@ -617,6 +617,9 @@ supervisor::DaemonStatus Daemon::Impl::status() const {
     s.m = c.m;
     s.f = c.f;
     s.override_reason = control::to_string(c.override_reason);
+    char reasons[32];
+    control::limit_reasons_text(c.limit_reasons, reasons, sizeof reasons);
+    s.limited = reasons;
     if (!c.robot_state_seen) s.state_detail = "waiting for the robot controller";
     const auto& spots = first_config->cell.spots.spots;
     // A person reads spot ids (the spot table's `id`), never table positions.

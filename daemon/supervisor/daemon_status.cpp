@@ -82,6 +82,7 @@ std::string format_status(const DaemonStatus& s) {
   out += "override: " + s.override_reason;
   if (s.override_spot >= 0) out += " (spot " + std::to_string(s.override_spot) + ")";
   out += "\n";
+  out += "limited:  " + (s.limited.empty() ? std::string("no") : s.limited) + "\n";
 
   out += "spots:    " + std::to_string(s.spots.size()) + "\n";
   if (!s.spots.empty()) {

@@ -87,6 +87,7 @@ struct DaemonStatus {
   double f = 1.0;
   std::string override_reason = "none";  // control::to_string(OverrideReason)
   int override_spot = -1;                // id of the spot of a spot fault or minimum-range stop, -1: none
+  std::string limited;  // why the reference is slowed: "joints", "presence", "joints,presence"; "": not
 
   std::vector<SpotHealth> spots;
   std::vector<ThreadTiming> threads;

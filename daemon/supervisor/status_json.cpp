@@ -163,7 +163,8 @@ json status_to_json(const DaemonStatus& s) {
             {"m", real(s.m)},
             {"f", real(s.f)},
             {"override_reason", s.override_reason},
-            {"override_spot", s.override_spot}}},
+            {"override_spot", s.override_spot},
+            {"limited", s.limited}}},
           {"spots", spots},
           {"threads", threads}};
 }
@@ -210,6 +211,7 @@ DaemonStatus status_from_json(const json& j) {
   s.f = danger.real("f");
   s.override_reason = danger.text("override_reason");
   s.override_spot = danger.integer<int>("override_spot");
+  if (danger.has("limited")) s.limited = danger.text("limited");  // added within schema 1
 
   const json& spots = r.array("spots");
   for (std::size_t i = 0; i < spots.size(); ++i) {

@@ -25,6 +25,7 @@ inline DaemonStatus sample_status() {
   s.f = 0.625;
   s.override_reason = "none";
   s.override_spot = -1;
+  s.limited = "presence";
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double none = std::numeric_limits<double>::infinity();
   s.spots.push_back({1, "link_2", 0, "valid", "none", 1.25, 0.412, 0.004, "cell", 0.418});

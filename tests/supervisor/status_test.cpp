@@ -52,6 +52,7 @@ TEST(StatusJson, RoundTripKeepsEveryMember) {
   EXPECT_DOUBLE_EQ(r.f, s.f);
   EXPECT_EQ(r.override_reason, s.override_reason);
   EXPECT_EQ(r.override_spot, s.override_spot);
+  EXPECT_EQ(r.limited, s.limited);
 
   ASSERT_EQ(r.spots.size(), s.spots.size());
   for (std::size_t i = 0; i < s.spots.size(); ++i) {
@@ -204,14 +205,15 @@ TEST(StatusJson, WrongTypesAndSchemaAreRefused) {
 TEST(StatusFormat, HumanFormatShowsTheEssentials) {
   const DaemonStatus s = testing::sample_status();
   const std::string text = format_status(s);
-  for (const char* expected : {"running", "pid 4242", "up 1h 02m 05s", "/etc/cellguard/cellguard.yaml",
-                               "commanding", "quality good", "medium", "open wire", "control", "sensor",
-                               "900001", "late answers 4, held 9, send failures 2, peer filter failures 1"}) {
+  for (const char* expected :
+       {"running", "pid 4242", "up 1h 02m 05s", "/etc/cellguard/cellguard.yaml", "commanding", "quality good",
+        "medium", "open wire", "control", "sensor", "900001",
+        "late answers 4, held 9, send failures 2, peer filter failures 1", "limited:  presence"}) {
     EXPECT_NE(text.find(expected), std::string::npos) << expected << " missing in\n" << text;
   }
   // One line per spot and per thread, plus the headers and the mode-switch line.
   const auto lines = std::count(text.begin(), text.end(), '\n');
-  EXPECT_EQ(lines, 8 + 1 + static_cast<long>(s.spots.size()) + 1 + static_cast<long>(s.threads.size()) + 1);
+  EXPECT_EQ(lines, 9 + 1 + static_cast<long>(s.spots.size()) + 1 + static_cast<long>(s.threads.size()) + 1);
 }
 
 TEST(StatusFormat, ModeSwitchesAreCountedUnderXenomaiAndNotApplicableOnPosix) {
@@ -249,6 +251,16 @@ TEST(StatusFormat, SpotsAreNamedByTheirId) {
   EXPECT_NE(text.find("(spot 12)"), std::string::npos) << text;
   EXPECT_NE(text.find("minimum_range (spot 7)"), std::string::npos) << text;
   EXPECT_EQ(text.find("index"), std::string::npos) << text;
+}
+
+TEST(StatusFormat, LimitedNamesItsReasons) {
+  DaemonStatus s = testing::sample_status();
+  s.limited = "";
+  EXPECT_NE(format_status(s).find("limited:  no\n"), std::string::npos) << format_status(s);
+  s.limited = "joints,presence";
+  EXPECT_NE(format_status(s).find("limited:  joints,presence\n"), std::string::npos) << format_status(s);
+  // Through the JSON document and back.
+  EXPECT_EQ(status_from_json(status_to_json(s)).limited, "joints,presence");
 }
 
 TEST(StatusFormat, NotifyStatusIsOneLineWithStateLinkAndDanger) {
