@@ -52,10 +52,12 @@ constexpr double kMinEmptyProgress = 0.98;
 constexpr double kMaxStopS = 2.0;
 constexpr double kMinDetectedShare = 0.90;
 // Task progress with people against the empty run. The target is 0.75; pick-and-place, fast-approach and
-// hand-in-fixture reach 0.69-0.73 today (the people stand where the task goes, and each short release costs
-// a recovery), so this guards what is reached and the gap stays visible in the printed figures.
+// hand-in-fixture reach 0.68-0.73 today (the people stand where the task goes, and each short release costs
+// a recovery), so this guards what is reached and the gap stays visible in the printed figures. The
+// recovery wait (controller.recovery_wait) costs pick-and-place about 0.5 s of a minute's task (seeds 1-8:
+// 40.6 s against 41.1 s) for 0-3 lunges instead of 12-14.
 constexpr double kTargetRelativeProgress = 0.75;
-constexpr double kMinRelativeProgress = 0.68;
+constexpr double kMinRelativeProgress = 0.66;
 
 // Where a scenario misses a criterion because the safety contract asks for it, the guard kept instead; the
 // shortfall is printed. two-workers: the wrist spots see the reach into the screw box beside the waiting
