@@ -84,3 +84,10 @@ cellguard_add_test(judge_command_test
   LIBS cellguard_cyclelog nlohmann_json::nlohmann_json)
 add_dependencies(judge_command_test cellguard)
 target_include_directories(judge_command_test PRIVATE ${CMAKE_SOURCE_DIR})
+
+# tools/behaviour-table's safety-case tables (issue 26): the judge's figures per run and pooled and the
+# criteria of "Done when", with a stand-in judge whose JSON the test chooses (simulate and export real).
+add_test(NAME behaviour_table.safety_case
+  COMMAND python3 "${CMAKE_CURRENT_SOURCE_DIR}/behaviour_table_test.py"
+          "${CMAKE_SOURCE_DIR}/tools/behaviour-table" "$<TARGET_FILE:cellguard>")
+set_tests_properties(behaviour_table.safety_case PROPERTIES TIMEOUT 300)

@@ -59,7 +59,8 @@ FAKE = textwrap.dedent('''\
     with open(os.path.join(d, 'calls'), 'a') as f:
         f.write(' '.join(sys.argv[1:]) + '\\n')
     kind = 'empty' if '.empty.' in os.path.basename(sys.argv[2]) else 'people'
-    print(open(os.path.join(d, kind + '.json')).read())
+    with open(os.path.join(d, kind + '.json')) as f:
+        print(f.read())
     sys.exit(int(open(os.path.join(d, 'rc')).read()) if os.path.exists(os.path.join(d, 'rc')) else 0)
 ''')
 
@@ -110,7 +111,8 @@ class BehaviourTable(unittest.TestCase):
         self.assertIn('| scenario | seed | empty: % time above low | empty: protective stops | empty: task progress '
                       '(%) | people: min separation (m) |', out)
         # Both runs judged, with the configuration simulate had.
-        calls = open(os.path.join(self.d, 'calls')).read().splitlines()
+        with open(os.path.join(self.d, 'calls')) as f:
+            calls = f.read().splitlines()
         self.assertEqual(len(calls), 2, calls)
         for call in calls:
             self.assertIn('--json', call)
@@ -144,7 +146,7 @@ class BehaviourTable(unittest.TestCase):
         late = self.criterion(out, 'a stop clearing later than stop_clear + 0.1 s after its cause went (empty '
                                    'and people)')
         self.assertEqual(late[1], '1 of 1')
-        self.assertIn('+1.20 s after stop_clear', late[3])  # ended 2.4 s, cause gone 1.2 s, stop_clear 1.0 s
+        self.assertIn('+0.20 s after stop_clear', late[3])  # ended 2.4 s, cause gone 1.2 s, stop_clear 1.0 s
 
     def test_empty_cell_and_random_scenarios(self):
         # The presence limit in the empty cell is a miss; a random scenario is not held to "no contact at
