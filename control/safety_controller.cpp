@@ -290,6 +290,7 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
     output.q_ref = braked.q;
     output.qd_ref = braked.qd;
     output.limited = braked.limited;
+    output.limit_reasons = braked.limited ? kLimitJoints : kLimitNone;
     output.override_reason = state.stop_reason;
     output.override_spot = state.stop_spot;
     output.level = DangerLevel::kStop;
@@ -385,6 +386,7 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
   output.q_ref = limited.q;
   output.qd_ref = limited.qd;
   output.limited = limited.limited;
+  output.limit_reasons = limited.limited ? kLimitJoints : kLimitNone;
   output.qd_evasion = qd_evasion;
   output.e_pos = clik_input.error.head<3>();
   output.e_ori = clik_input.error.tail<3>();

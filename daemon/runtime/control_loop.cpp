@@ -128,6 +128,11 @@ void ControlLoop::compute(std::int64_t release_ns, std::int64_t woke_ns, bool fr
   raw.robot_time_s = static_cast<double>(robot_.value.state.t_ctrl_us) * 1e-6;
   raw.robot_status = robot_.value.state.status;
   raw.min_separation_m = has_sensor ? sensor_.value.min_separation_m : std::nan("");
+  raw.truth = {sensor_.value.truth.data(), has_sensor ? sensor_.value.truth_count : 0u};
+  if (has_sensor) {
+    raw.sep_region = sensor_.value.sep_region;
+    raw.approach_speed_mps = sensor_.value.approach_speed_mps;
+  }
   raw.compute_ns = done_ns - woke_ns;
   raw.wakeup_latency_ns = std::max<std::int64_t>(0, woke_ns - release_ns);
   const sensing::SensingFrame& frame = sensor_.value.frame;

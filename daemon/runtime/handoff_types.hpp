@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "control/cycle.hpp"
+#include "drivers/cyclelog/log_samples.hpp"
 #include "drivers/orca/link_quality.hpp"
 #include "drivers/orca/link_status.hpp"
 #include "drivers/orca/samples.hpp"
@@ -26,6 +27,14 @@ struct SensorSample {
   std::uint32_t count = 0;
   std::int64_t scan_time_ns = 0;                                       // CLOCK_MONOTONIC time the scan began
   double min_separation_m = std::numeric_limits<double>::quiet_NaN();  // simulated cell only
+  // The simulated cell's truth of the scan (simcell::CellSample), spot table order; truth_count 0 and NaN
+  // for a real DAQ and for a placeholder scan.
+  std::array<cyclelog::TruthHit, sensing::kMaxSpots> truth{};
+  std::uint32_t truth_count = 0;
+  std::array<double, cyclelog::kBodyParts> sep_region{
+      std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(),
+      std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+  double approach_speed_mps = std::numeric_limits<double>::quiet_NaN();
 };
 
 // Link thread -> control thread: a fresh robot state of the current session.

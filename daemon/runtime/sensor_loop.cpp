@@ -64,8 +64,18 @@ void SensorLoop::process_scan() noexcept {
   std::copy_n(scan_.counts.begin(), sample_.count, sample_.counts.begin());
   sample_.scan_time_ns = scan_.timestamp_ns;
   // The simulator's truth belongs to real scans only: a placeholder (no joint state yet) has no scene.
-  sample_.min_separation_m =
-      simulated_ != nullptr && scan_.valid ? simulated_->cell().true_min_separation() : std::nan("");
+  const bool truth = simulated_ != nullptr && scan_.valid;
+  sample_.min_separation_m = truth ? simulated_->cell().true_min_separation() : std::nan("");
+  sample_.truth_count = 0;
+  sample_.sep_region.fill(std::nan(""));
+  sample_.approach_speed_mps = std::nan("");
+  if (truth) {
+    const simcell::CellSample& cell = simulated_->cell().last();
+    sample_.truth_count = static_cast<std::uint32_t>(std::min(cell.count, sample_.truth.size()));
+    std::copy_n(cell.truth.begin(), sample_.truth_count, sample_.truth.begin());
+    sample_.sep_region = cell.separation_by_region;
+    sample_.approach_speed_mps = cell.approach_speed_mps;
+  }
   out_.publish(sample_, scan_.timestamp_ns);
 
   const std::int64_t done_ns = clock.now_ns();

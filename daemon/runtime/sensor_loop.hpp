@@ -31,7 +31,8 @@ class SensorLoop {
   enum class Outcome { kScan, kReadFailed, kSourceEnded };
 
   // All references must outlive the loop. `simulated` (optional) is the same source when it is the
-  // simulated cell, for its ground truth (true minimum separation) in the log.
+  // simulated cell, for its ground truth (true minimum separation, truth per spot, region separations and
+  // approach speed) in the log.
   SensorLoop(daq::ScanSource& source, sensing::SpotProcessor& processor,
              handoff::LatestValue<SensorSample>& out, rt::ThreadStatsRecorder& stats, SensorHealth& health,
              const simdaq::SimulatedScanSource* simulated = nullptr) noexcept;

@@ -63,6 +63,11 @@ void fill_record(const RawInputs& raw, const control::CycleInput& input, const c
   fill_outputs(output, inputs, out);
 
   out.min_separation_m = raw.min_separation_m;
+  const std::size_t truths = std::min(raw.truth.size(), spots);
+  out.truth.resize(truths);
+  for (std::size_t i = 0; i < truths; ++i) out.truth[i] = static_cast<std::uint8_t>(raw.truth[i]);
+  out.sep_region = raw.sep_region;
+  out.approach_speed_mps = raw.approach_speed_mps;
   out.compute_ns = raw.compute_ns;
   out.wakeup_latency_ns = raw.wakeup_latency_ns;
 }
@@ -90,6 +95,7 @@ void fill_outputs(const control::CycleOutput& output, std::size_t inputs, CycleR
   out.override_reason = static_cast<std::uint8_t>(output.override_reason);
   out.override_spot = output.override_spot;
   out.limited = output.limited;
+  out.limit_reasons = output.limit_reasons;
 }
 
 }  // namespace cellguard::cyclelog

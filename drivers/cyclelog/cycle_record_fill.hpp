@@ -2,6 +2,7 @@
 // Filling a CycleRecord from what the control thread has at the end of a cycle. Allocation-free and
 // noexcept: it runs on the real-time thread before the record goes into the recorder's ring.
 
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <span>
@@ -20,17 +21,24 @@ struct RawInputs {
   double robot_time_s = 0.0;
   std::int32_t robot_status = 0;
   double min_separation_m = std::numeric_limits<double>::quiet_NaN();  // simulator ground truth
+  // The simulator's truth (docs/log-format.md); a real cell leaves them empty and NaN (absent, not zero).
+  std::span<const TruthHit> truth;  // what each spot's beam hits first, table order
+  std::array<double, kBodyParts> sep_region{std::numeric_limits<double>::quiet_NaN(),
+                                            std::numeric_limits<double>::quiet_NaN(),
+                                            std::numeric_limits<double>::quiet_NaN(),
+                                            std::numeric_limits<double>::quiet_NaN()};  // BodyPart order, m
+  double approach_speed_mps = std::numeric_limits<double>::quiet_NaN();  // positive towards the person
   std::int64_t compute_ns = 0;
   std::int64_t wakeup_latency_ns = 0;
 };
 
 // Overwrites every field of `out`. The per-spot arrays take the frame's spot count (at most kMaxSpots);
-// counts beyond it, and input spots beyond it, are ignored.
+// counts and truth beyond it, and input spots beyond it, are ignored.
 void fill_record(const RawInputs& raw, const control::CycleInput& input, const control::CycleOutput& output,
                  const sensing::SensingFrame& frame, CycleRecord& out) noexcept;
 
-// Overwrites only the outputs (q_ref ... limited) of `out`; `inputs` is the number of spots the controller
-// received (the length of `fate`). Replay uses it to write a log of the replayed outputs.
+// Overwrites only the outputs (q_ref ... limited, limit_reasons) of `out`; `inputs` is the number of spots
+// the controller received (the length of `fate`). Replay uses it to write a log of the replayed outputs.
 void fill_outputs(const control::CycleOutput& output, std::size_t inputs, CycleRecord& out) noexcept;
 
 }  // namespace cellguard::cyclelog

@@ -86,6 +86,40 @@ std::string fate_name(std::uint8_t code) {
   return "fault";
 }
 
+std::string truth_name(std::uint8_t code) {
+  switch (static_cast<TruthHit>(code)) {
+    case TruthHit::kNone:
+      return "none";
+    case TruthHit::kRobot:
+      return "robot";
+    case TruthHit::kCell:
+      return "cell";
+    case TruthHit::kPersonHead:
+      return "person:head";
+    case TruthHit::kPersonTorso:
+      return "person:torso";
+    case TruthHit::kPersonArm:
+      return "person:arm";
+    case TruthHit::kPersonLeg:
+      return "person:leg";
+  }
+  return unknown(code);
+}
+
+std::string body_part_name(std::uint8_t code) {
+  switch (static_cast<BodyPart>(code)) {
+    case BodyPart::kHead:
+      return "head";
+    case BodyPart::kTorso:
+      return "torso";
+    case BodyPart::kArm:
+      return "arm";
+    case BodyPart::kLeg:
+      return "leg";
+  }
+  return unknown(code);
+}
+
 std::string source_name(std::uint8_t code) {
   switch (static_cast<LogSource>(code)) {
     case LogSource::kSimulate:

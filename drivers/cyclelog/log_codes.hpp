@@ -17,5 +17,9 @@ std::string source_name(std::uint8_t code);       // LogSource: simulate, daemon
 // none (nothing in range), fault. An unknown code reads as "fault", not "code N": the export's fate
 // columns keep to these five values, and a point of unknown fate was not counted.
 std::string fate_name(std::uint8_t code);
+// TruthHit: person:head, person:torso, person:arm, person:leg, robot, cell, none; "code N" when unknown.
+std::string truth_name(std::uint8_t code);
+// BodyPart: head, torso, arm, leg; "code N" when unknown.
+std::string body_part_name(std::uint8_t code);
 
 }  // namespace cellguard::cyclelog

@@ -4,7 +4,9 @@
 
 #include <cerrno>
 #include <cstring>
+#include <limits>
 
+#include "control/cycle.hpp"
 #include "drivers/cyclelog/log_error.hpp"
 #include "drivers/labcomm/wire.hpp"
 
@@ -20,11 +22,15 @@ std::string quoted(std::string_view text) { return "'" + std::string(text.substr
 }  // namespace
 
 LogReader::LogReader(const std::string& path)
-    : path_(path), record_v1_(std::make_unique<CycleRecordV1>()), header_(std::make_unique<LogHeader>()) {
+    : path_(path),
+      record_v1_(std::make_unique<CycleRecordV1>()),
+      record_v2_(std::make_unique<CycleRecordV2>()),
+      header_(std::make_unique<LogHeader>()) {
   header_sample_ = decoder_.add<LogHeader>();
   record_sample_ = decoder_.add<CycleRecord>();
   event_sample_ = decoder_.add<LogEvent>();
   record_v1_sample_ = decoder_v1_.add<CycleRecordV1>();
+  record_v2_sample_ = decoder_v2_.add<CycleRecordV2>();
 
   struct stat info {};
   if (::stat(path.c_str(), &info) != 0) fail(std::string("cannot be read: ") + std::strerror(errno));
@@ -116,8 +122,9 @@ void LogReader::read_header() {
     if (framing == Framing::kBroken) fail("not a cellguard log (not a LabComm2014 stream)");
 
     const labcomm::Error e = decoder_.process(packet, rx);
-    labcomm::Received rx_v1;
-    (void)decoder_v1_.process(packet, rx_v1);  // sees the same VERSION and SAMPLE_DEFs
+    labcomm::Received rx_old;
+    (void)decoder_v1_.process(packet, rx_old);  // the older layouts' decoders see the same VERSION and
+    (void)decoder_v2_.process(packet, rx_old);  // SAMPLE_DEFs
     if (first) {
       if (e != labcomm::Error::ok || rx.kind != labcomm::PacketKind::version) {
         fail("not a cellguard log (it does not start with a LabComm2014 VERSION)");
@@ -155,6 +162,24 @@ void LogReader::read_header() {
   }
 }
 
+template <class OldRecord>
+void LogReader::take_old_record(labcomm::Decoder& decoder, const labcomm::Received& rx,
+                                const labcomm::IncomingSample<OldRecord>& sample, OldRecord& decoded,
+                                std::uint64_t at) {
+  const labcomm::Error d = decoder.decode(rx, sample, decoded);
+  if (d != labcomm::Error::ok) {
+    fail("damaged sample at byte " + std::to_string(at) + ": " + std::string(labcomm::message(d)));
+  }
+  record_ = decoded.record;
+  // Before version 3 the only reason for `limited` was the reference limiter's bounds, and the simulator's
+  // truth was not recorded: absent (empty, NaN), never zero.
+  record_.limit_reasons = record_.limited ? control::kLimitJoints : control::kLimitNone;
+  record_.truth.resize(0);
+  record_.sep_region.fill(std::numeric_limits<double>::quiet_NaN());
+  record_.approach_speed_mps = std::numeric_limits<double>::quiet_NaN();
+  ++records_read_;
+}
+
 LogReader::Item LogReader::next() {
   labcomm::Packet packet;
   labcomm::Received rx;
@@ -172,17 +197,19 @@ LogReader::Item LogReader::next() {
     const labcomm::Error e = decoder_.process(packet, rx);
     labcomm::Received rx_v1;
     const labcomm::Error e_v1 = decoder_v1_.process(packet, rx_v1);
-    // A version-1 record: this build's decoder refused its SAMPLE_DEF (another signature), the
-    // version-1 decoder took it.
+    labcomm::Received rx_v2;
+    const labcomm::Error e_v2 = decoder_v2_.process(packet, rx_v2);
+    // A record of an older version: this build's decoder refused its SAMPLE_DEF (another signature), the
+    // decoder of that version took it.
     if (e != labcomm::Error::ok && e_v1 == labcomm::Error::ok && rx_v1.kind == labcomm::PacketKind::sample &&
         rx_v1.is(record_v1_sample_)) {
-      const labcomm::Error d = decoder_v1_.decode(rx_v1, record_v1_sample_, *record_v1_);
-      if (d != labcomm::Error::ok) {
-        fail("damaged sample at byte " + std::to_string(at) + ": " + std::string(labcomm::message(d)));
-      }
-      record_ = record_v1_->record;
+      take_old_record(decoder_v1_, rx_v1, record_v1_sample_, *record_v1_, at);
       record_.spot_sigma_m.resize(0);
-      ++records_read_;
+      return Item::kRecord;
+    }
+    if (e != labcomm::Error::ok && e_v2 == labcomm::Error::ok && rx_v2.kind == labcomm::PacketKind::sample &&
+        rx_v2.is(record_v2_sample_)) {
+      take_old_record(decoder_v2_, rx_v2, record_v2_sample_, *record_v2_, at);
       return Item::kRecord;
     }
     if (e == labcomm::Error::unregistered_sample) {

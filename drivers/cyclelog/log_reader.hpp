@@ -53,6 +53,11 @@ class LogReader {
   void read_header();
   void check_header_version(const labcomm::Packet& packet) const;
   void check_version(std::int32_t version, const std::string& where) const;
+  // An older version's record, decoded into record_ with the fields that version lacks set as absent.
+  template <class OldRecord>
+  void take_old_record(labcomm::Decoder& decoder, const labcomm::Received& rx,
+                       const labcomm::IncomingSample<OldRecord>& sample, OldRecord& decoded,
+                       std::uint64_t at);
 
   std::string path_;
   std::FILE* file_ = nullptr;
@@ -65,10 +70,13 @@ class LogReader {
   labcomm::IncomingSample<LogHeader> header_sample_;
   labcomm::IncomingSample<CycleRecord> record_sample_;
   labcomm::IncomingSample<LogEvent> event_sample_;
-  // Records of format version 1 (another cycle_record signature) through a decoder of their own.
+  // Records of format versions 1 and 2 (other cycle_record signatures), each through a decoder of its own.
   labcomm::Decoder decoder_v1_;
   labcomm::IncomingSample<CycleRecordV1> record_v1_sample_;
   std::unique_ptr<CycleRecordV1> record_v1_;
+  labcomm::Decoder decoder_v2_;
+  labcomm::IncomingSample<CycleRecordV2> record_v2_sample_;
+  std::unique_ptr<CycleRecordV2> record_v2_;
   std::map<std::uint32_t, std::string> defined_names_;  // the file's sample ids
   std::uint32_t foreign_header_id_ = 0;                 // a log_header defined with another layout (0: none)
 

@@ -185,7 +185,7 @@ struct CycleRecord {
     fields_of_version<kFormatVersion>(visit, self);
   }
 
-  // The record's layout in format version `Version` (version 1 for reading older logs).
+  // The record's layout in format version `Version` (versions 1 and 2 for reading older logs).
   template <std::int32_t Version, class Visitor, class Self>
   static constexpr void fields_of_version(Visitor& visit, Self& self) {
     visit("cycle", self.cycle);
@@ -251,6 +251,18 @@ struct CycleRecordV1 {
   template <class Visitor, class Self>
   static constexpr void labcomm_fields(Visitor& visit, Self& self) {
     CycleRecord::fields_of_version<1>(visit, self.record);
+  }
+};
+
+// A cycle_record as format version 2 wrote it (no limit_reasons, no simulator truth), read into a current
+// CycleRecord.
+struct CycleRecordV2 {
+  static constexpr std::string_view labcomm_name = "cycle_record";
+  CycleRecord record;
+
+  template <class Visitor, class Self>
+  static constexpr void labcomm_fields(Visitor& visit, Self& self) {
+    CycleRecord::fields_of_version<2>(visit, self.record);
   }
 };
 

@@ -20,6 +20,50 @@ bool may_hit(const Ray& ray, const Vector3& centre, double radius, double max_t)
 
 }  // namespace
 
+cyclelog::BodyPart body_part(std::size_t part) noexcept {
+  switch (static_cast<PersonCapsule>(part)) {
+    case PersonCapsule::kHead:
+      return cyclelog::BodyPart::kHead;
+    case PersonCapsule::kTorsoCentre:
+    case PersonCapsule::kTorsoLeft:
+    case PersonCapsule::kTorsoRight:
+      return cyclelog::BodyPart::kTorso;
+    case PersonCapsule::kLegLeft:
+    case PersonCapsule::kLegRight:
+      return cyclelog::BodyPart::kLeg;
+    case PersonCapsule::kArmLeft:
+    case PersonCapsule::kArmRight:
+      return cyclelog::BodyPart::kArm;
+  }
+  return cyclelog::BodyPart::kArm;  // the carried board (kPersonCapsules)
+}
+
+cyclelog::TruthHit truth_of(const RayHit& hit) noexcept {
+  switch (hit.kind) {
+    case HitKind::kNone:
+      return cyclelog::TruthHit::kNone;
+    case HitKind::kRobot:
+      return cyclelog::TruthHit::kRobot;
+    case HitKind::kObject:
+      return cyclelog::TruthHit::kCell;
+    case HitKind::kBoard:
+      return cyclelog::TruthHit::kPersonArm;
+    case HitKind::kPerson:
+      break;
+  }
+  switch (body_part(hit.part)) {
+    case cyclelog::BodyPart::kHead:
+      return cyclelog::TruthHit::kPersonHead;
+    case cyclelog::BodyPart::kTorso:
+      return cyclelog::TruthHit::kPersonTorso;
+    case cyclelog::BodyPart::kArm:
+      return cyclelog::TruthHit::kPersonArm;
+    case cyclelog::BodyPart::kLeg:
+      return cyclelog::TruthHit::kPersonLeg;
+  }
+  return cyclelog::TruthHit::kPersonArm;
+}
+
 SimulatedCell::SimulatedCell(const Scenario& scenario, const control::SpotTable& spots,
                              const control::RobotModel& robot, std::uint64_t seed, const SensorParams& sensor)
     : spots_(spots.spots) {
@@ -75,20 +119,20 @@ RayHit SimulatedCell::cast(const Ray& ray, std::uint32_t ignored_robot_capsules,
                            double max_distance_m) const noexcept {
   RayHit best;
   best.distance_m = max_distance_m;  // nearer hits only: lets the bounds cull whole people
-  const auto consider = [&](double t, HitKind kind, std::size_t index) {
+  const auto consider = [&](double t, HitKind kind, std::size_t index, std::size_t part = 0) {
     if (t < best.distance_m) {
-      best = {t, kind, index};
+      best = {t, kind, index, part};
     }
   };
   for (std::size_t p = 0; p < tracks_.size(); ++p) {
     if (!may_hit(ray, person_bounds_[p].centre, person_bounds_[p].radius, best.distance_m)) {
       continue;
     }
-    for (const CapsuleShape& capsule : person_capsules_[p]) {
-      consider(ray_capsule(ray, capsule), HitKind::kPerson, p);
+    for (std::size_t part = 0; part < kPersonCapsules; ++part) {
+      consider(ray_capsule(ray, person_capsules_[p][part]), HitKind::kPerson, p, part);
     }
     if (has_board_[p]) {
-      consider(ray_box(ray, boards_[p]), HitKind::kBoard, p);
+      consider(ray_box(ray, boards_[p]), HitKind::kBoard, p, kPersonCapsules);
     }
   }
   for (std::size_t c = 0; c < robot_count_; ++c) {
@@ -147,9 +191,59 @@ const CellSample& SimulatedCell::step(double t, const control::KinematicsData& k
     const RayHit hit = cast(ray, host_mask_[i], kSharpMaxRange);
     sample_.true_distance_m[i] = hit.distance_m;
     sample_.hit[i] = hit.kind;
+    sample_.truth[i] = truth_of(hit);
     sample_.counts[i] = sensors_[i].sample(t, hit.distance_m);
   }
+  find_separations(kinematics);
   return sample_;
+}
+
+void SimulatedCell::find_separations(const control::KinematicsData& kinematics) noexcept {
+  // The same pairs in the same order as approach_of, so that closest_ is what it finds.
+  ClosestApproach best;
+  std::array<double, cyclelog::kBodyParts>& regions = sample_.separation_by_region;
+  regions.fill(kNoHit);
+  const auto consider = [&](double d, std::size_t p, std::size_t part, std::size_t capsule) {
+    double& region = regions[static_cast<std::size_t>(body_part(part))];
+    region = std::min(region, d);
+    if (d < best.distance_m) {
+      best.distance_m = d;
+      best.person = p;
+      best.part = part;
+      best.robot_capsule = capsule;
+    }
+  };
+  for (std::size_t p = 0; p < tracks_.size(); ++p) {
+    for (std::size_t c = 0; c < robot_count_; ++c) {
+      const CapsuleShape& link = robot_capsules_[c];
+      for (std::size_t part = 0; part < kPersonCapsules; ++part) {
+        consider(capsule_capsule_distance(person_capsules_[p][part], link), p, part, c);
+      }
+      if (has_board_[p]) consider(capsule_box_distance(link, boards_[p]), p, ClosestApproach::kBoardPart, c);
+    }
+  }
+  sample_.approach_speed_mps = std::numeric_limits<double>::quiet_NaN();
+  if (best.distance_m < kNoHit) {
+    best.robot_frame = robot_local_[best.robot_capsule].frame;
+    // The nearest pair's closest points: the robot's surface point and the direction from it to the
+    // person's (a direction the cores leave undefined, where they meet, counts the point's whole speed).
+    const CapsuleShape& link = robot_capsules_[best.robot_capsule];
+    Vector3 robot_point;
+    Vector3 towards_person;
+    if (best.part == ClosestApproach::kBoardPart) {
+      const ClosestPoints points = capsule_box_closest(link, boards_[best.person]);
+      robot_point = points.on_first;
+      towards_person = points.direction;
+    } else {
+      const ClosestPoints points = capsule_capsule_closest(person_capsules_[best.person][best.part], link);
+      robot_point = points.on_second;
+      towards_person = -points.direction;
+    }
+    const Vector3 velocity = control::point_velocity(kinematics, best.robot_frame, robot_point);
+    sample_.approach_speed_mps =
+        towards_person.squaredNorm() == 0.0 ? velocity.norm() : velocity.dot(towards_person);
+  }
+  closest_ = best;
 }
 
 void SimulatedCell::approach_of(std::size_t p, ClosestApproach& best) const noexcept {
@@ -171,12 +265,7 @@ void SimulatedCell::approach_of(std::size_t p, ClosestApproach& best) const noex
   }
 }
 
-ClosestApproach SimulatedCell::closest_approach() const noexcept {
-  ClosestApproach best;
-  for (std::size_t p = 0; p < tracks_.size(); ++p) approach_of(p, best);
-  if (best.distance_m < kNoHit) best.robot_frame = robot_local_[best.robot_capsule].frame;
-  return best;
-}
+ClosestApproach SimulatedCell::closest_approach() const noexcept { return closest_; }
 
 double SimulatedCell::person_separation(std::size_t p) const noexcept {
   ClosestApproach best;

@@ -6,6 +6,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -13,6 +14,7 @@
 #include "control/kinematics.hpp"
 #include "control/robot_model.hpp"
 #include "control/spot_geometry.hpp"
+#include "drivers/cyclelog/log_samples.hpp"
 #include "drivers/simcell/person_track.hpp"
 #include "drivers/simcell/ray_cast.hpp"
 #include "drivers/simcell/scenario.hpp"
@@ -28,7 +30,14 @@ struct RayHit {
   double distance_m = kNoHit;
   HitKind kind = HitKind::kNone;
   std::size_t index = 0;  // person, object or robot capsule index
+  std::size_t part = 0;   // a person hit's PersonCapsule; kPersonCapsules for its carried board (kBoard)
 };
+
+// The body region of a person's part (a PersonCapsule, or kPersonCapsules for the carried board, which
+// counts as arm: the hands hold it).
+cyclelog::BodyPart body_part(std::size_t part) noexcept;
+// What a beam's hit is in the log's terms: person:<region>, robot, cell (objects and fixtures) or none.
+cyclelog::TruthHit truth_of(const RayHit& hit) noexcept;
 
 // Where a person and the robot are nearest: which person, which part of the body (a PersonCapsule, or
 // kBoardPart for a carried board) and which robot capsule (and the frame it is fixed to).
@@ -48,6 +57,15 @@ struct CellSample {
   std::array<std::uint16_t, control::kMaxSpots> counts{};    // raw 12-bit codes
   std::array<double, control::kMaxSpots> true_distance_m{};  // +inf: nothing within the sensor's range
   std::array<HitKind, control::kMaxSpots> hit{};
+  // The simulator's truth for the log (docs/simcell.md, "Truth"): what each beam hits first, ...
+  std::array<cyclelog::TruthHit, control::kMaxSpots> truth{};
+  // ... the smallest surface distance of each body region (cyclelog::BodyPart order; the board is arm) of
+  // any person to any robot capsule (+inf without people), ...
+  std::array<double, cyclelog::kBodyParts> separation_by_region{kNoHit, kNoHit, kNoHit, kNoHit};
+  // ... and the speed, from the joint speeds step() was given, of the robot surface point nearest to any
+  // person along the direction from it to the person's nearest point: positive towards the person (m/s;
+  // NaN without people).
+  double approach_speed_mps = std::numeric_limits<double>::quiet_NaN();
 };
 
 class SimulatedCell {
@@ -58,7 +76,8 @@ class SimulatedCell {
                 std::uint64_t seed, const SensorParams& sensor = {});
 
   // Moves the scene to time t (non-decreasing between calls) with the robot at `kinematics` (from
-  // update_kinematics), casts every spot's ray and samples every sensor.
+  // update_kinematics, whose joint speeds give the approach speed), casts every spot's ray, samples every
+  // sensor and finds the separations (CellSample).
   const CellSample& step(double t, const control::KinematicsData& kinematics) noexcept;
   const CellSample& last() const noexcept { return sample_; }
 
@@ -92,6 +111,8 @@ class SimulatedCell {
  private:
   // Lowers `best` to person p's nearest pair where it is nearer (robot_frame left to the caller).
   void approach_of(std::size_t person, ClosestApproach& best) const noexcept;
+  // The separations of the scene just stepped: closest_, the sample's regions and approach speed.
+  void find_separations(const control::KinematicsData& kinematics) noexcept;
   struct Bound {
     Vector3 centre = Vector3::Zero();
     double radius = 0.0;
@@ -114,6 +135,7 @@ class SimulatedCell {
   std::size_t robot_count_ = 0;
 
   CellSample sample_;
+  ClosestApproach closest_;  // of the last step
 };
 
 }  // namespace cellguard::simcell

@@ -70,6 +70,9 @@ void BM_ClosedLoopCycleWithLog(benchmark::State& state) {
     raw.cycle = static_cast<std::int64_t>(trace.cycle);
     raw.counts = {trace.cell->counts.data(), trace.cell->count};
     raw.min_separation_m = trace.min_separation_m;
+    raw.truth = {trace.cell->truth.data(), trace.cell->count};
+    raw.sep_region = trace.cell->separation_by_region;
+    raw.approach_speed_mps = trace.cell->approach_speed_mps;
     cyclelog::fill_record(raw, *trace.input, *trace.output, *trace.sensing, *record);
     benchmark::DoNotOptimize(writer.write(*record));
     if (++n == cycles_per_pass) {

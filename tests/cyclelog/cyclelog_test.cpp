@@ -9,9 +9,11 @@
 #include <fstream>
 #include <iterator>
 #include <random>
+#include <set>
 #include <string>
 #include <vector>
 
+#include "control/cycle.hpp"
 #include "drivers/cyclelog/log_codes.hpp"
 #include "drivers/cyclelog/log_error.hpp"
 #include "drivers/cyclelog/log_reader.hpp"
@@ -77,7 +79,7 @@ struct Other {
 struct FutureHeader {
   static constexpr std::string_view labcomm_name = "log_header";
   labcomm::BoundedString<32> format;
-  std::int32_t format_version = 3;
+  std::int32_t format_version = kFormatVersion + 1;
   double new_field = 1.0;
   template <class V, class S>
   static constexpr void labcomm_fields(V& visit, S& self) {
@@ -276,7 +278,9 @@ TEST(CycleLog, UnknownFormatVersionIsNamed) {
   const std::string path = dir.file("future.cglog");
   write_bytes(path, stream.data(), used);
   const std::string message = error_of(path);
-  EXPECT_NE(message.find("format version 3 is not supported"), std::string::npos) << message;
+  EXPECT_NE(message.find("format version " + std::to_string(kFormatVersion + 1) + " is not supported"),
+            std::string::npos)
+      << message;
 
   // The same layout with another version number.
   labcomm::Encoder same;
@@ -291,43 +295,162 @@ TEST(CycleLog, UnknownFormatVersionIsNamed) {
   EXPECT_NE(error_of(path).find("format version 9 is not supported"), std::string::npos) << error_of(path);
 }
 
-// A log written by a version-1 build (its cycle_record has no spot_sigma_m) still reads, field for field,
-// with spot_sigma_m empty.
-TEST(CycleLog, VersionOneLogsStillRead) {
-  TempDir dir;
+// A record as a version-2 build read it back: no simulator truth (empty, NaN), limit_reasons from limited.
+CycleRecord as_version_two(CycleRecord record) {
+  record.truth.resize(0);
+  record.sep_region.fill(std::numeric_limits<double>::quiet_NaN());
+  record.approach_speed_mps = std::numeric_limits<double>::quiet_NaN();
+  record.limit_reasons = record.limited ? control::kLimitJoints : control::kLimitNone;
+  return record;
+}
+
+// Writes the synthetic records 0 .. count-1 in the layout of an older format version (OldRecord: the
+// CycleRecordV1 or CycleRecordV2 wrapper, which encodes that version's fields only) and returns them.
+template <class OldRecord>
+std::vector<CycleRecord> write_old_log(const std::string& path, std::int32_t version, int count) {
   labcomm::Encoder encoder;
   const auto header_id = encoder.add<LogHeader>();
-  const auto record_id = encoder.add<CycleRecordV1>();
+  const auto record_id = encoder.add<OldRecord>();
   auto header = std::make_unique<LogHeader>(synthetic_header());
   header->format.assign(kFormatName);
-  header->format_version = 1;
+  header->format_version = version;
   std::vector<std::uint8_t> bytes(256 * 1024);
   std::size_t used = encoder.write_preamble(bytes).size;
   used += encoder.write(header_id, *header, std::span(bytes).subspan(used)).size;
   std::vector<CycleRecord> written;
-  for (int k = 0; k < 3; ++k) {
-    auto v1 = std::make_unique<CycleRecordV1>();
-    v1->record = synthetic_record(k);
-    ASSERT_FALSE(v1->record.spot_sigma_m.empty());
-    written.push_back(v1->record);
-    const auto encoded = encoder.write(record_id, *v1, std::span(bytes).subspan(used));
-    ASSERT_TRUE(encoded.ok());
+  for (int k = 0; k < count; ++k) {
+    auto old = std::make_unique<OldRecord>();
+    old->record = synthetic_record(k);
+    written.push_back(old->record);
+    const auto encoded = encoder.write(record_id, *old, std::span(bytes).subspan(used));
+    EXPECT_TRUE(encoded.ok());
     used += encoded.size;
   }
-  const std::string path = dir.file("v1.cglog");
   write_bytes(path, bytes.data(), used);
+  return written;
+}
+
+// A log written by a version-1 build (its cycle_record has no spot_sigma_m) still reads, field for field,
+// with spot_sigma_m empty.
+TEST(CycleLog, VersionOneLogsStillRead) {
+  TempDir dir;
+  const std::string path = dir.file("v1.cglog");
+  const std::vector<CycleRecord> written = write_old_log<CycleRecordV1>(path, 1, 3);
+  ASSERT_FALSE(written[0].spot_sigma_m.empty());
 
   LogReader reader(path);
   EXPECT_EQ(reader.header().format_version, 1);
   for (const CycleRecord& expected : written) {
     ASSERT_EQ(reader.next(), LogReader::Item::kRecord);
-    CycleRecord without_sigma = expected;
+    CycleRecord without_sigma = as_version_two(expected);
     without_sigma.spot_sigma_m.resize(0);
     EXPECT_EQ(encoding(reader.record()), encoding(without_sigma));
     EXPECT_TRUE(reader.record().spot_sigma_m.empty());
   }
   EXPECT_EQ(reader.next(), LogReader::Item::kEnd);
   EXPECT_FALSE(reader.truncated());
+}
+
+// A log written by a version-2 build (no limit_reasons, no simulator truth) still reads, field for field:
+// the truth absent (empty, NaN: never zero) and limit_reasons the joints bit where `limited` is set.
+TEST(CycleLog, VersionTwoLogsStillRead) {
+  TempDir dir;
+  const std::string path = dir.file("v2.cglog");
+  constexpr int kCount = 40;
+  const std::vector<CycleRecord> written = write_old_log<CycleRecordV2>(path, 2, kCount);
+
+  LogReader reader(path);
+  EXPECT_EQ(reader.header().format_version, 2);
+  int limited = 0;
+  for (const CycleRecord& expected : written) {
+    ASSERT_EQ(reader.next(), LogReader::Item::kRecord);
+    const CycleRecord& r = reader.record();
+    EXPECT_EQ(encoding(r), encoding(as_version_two(expected)));
+    EXPECT_FALSE(r.spot_sigma_m.empty());
+    ASSERT_EQ(r.spot_sigma_m.size(), expected.spot_sigma_m.size());
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(r.spot_sigma_m[2]),
+              std::bit_cast<std::uint64_t>(expected.spot_sigma_m[2]));
+    EXPECT_TRUE(r.truth.empty());
+    for (const double sep : r.sep_region) EXPECT_TRUE(std::isnan(sep));
+    EXPECT_TRUE(std::isnan(r.approach_speed_mps));
+    EXPECT_EQ(r.limit_reasons, r.limited ? control::kLimitJoints : control::kLimitNone);
+    if (r.limited) ++limited;
+  }
+  EXPECT_GT(limited, 0);
+  EXPECT_EQ(reader.next(), LogReader::Item::kEnd);
+  EXPECT_FALSE(reader.truncated());
+  EXPECT_EQ(reader.records_read(), static_cast<std::uint64_t>(kCount));
+  EXPECT_EQ(reader.skipped_samples(), 0u);
+}
+
+// Version 3's new fields read back as written: limit_reasons, the truth per spot, the region separations
+// (+inf with nobody in the cell) and the approach speed (NaN with nobody).
+TEST(CycleLog, VersionThreeCarriesLimitReasonsAndTheSimulatorsTruth) {
+  TempDir dir;
+  const std::string path = dir.file("v3.cglog");
+  constexpr int kCount = 60;
+  testing::write_synthetic_log(path, kCount, LogSource::kSimulate);
+  LogReader reader(path);
+  EXPECT_EQ(reader.header().format_version, 3);
+  std::set<std::uint8_t> codes;
+  std::set<std::uint8_t> reasons;
+  int nobody = 0;
+  for (int k = 0; k < kCount;) {
+    const LogReader::Item item = reader.next();
+    ASSERT_NE(item, LogReader::Item::kEnd);
+    if (item != LogReader::Item::kRecord) continue;
+    const CycleRecord& r = reader.record();
+    const CycleRecord w = synthetic_record(k, LogSource::kSimulate);
+    EXPECT_EQ(r.limit_reasons, w.limit_reasons);
+    reasons.insert(r.limit_reasons);
+    ASSERT_EQ(r.truth.size(), static_cast<std::size_t>(testing::kSpots));
+    for (std::size_t i = 0; i < r.truth.size(); ++i) {
+      EXPECT_EQ(r.truth[i], static_cast<std::uint8_t>((k + static_cast<int>(i)) % 7));
+      codes.insert(r.truth[i]);
+    }
+    for (std::size_t part = 0; part < kBodyParts; ++part) {
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(r.sep_region[part]),
+                std::bit_cast<std::uint64_t>(w.sep_region[part]));
+    }
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(r.approach_speed_mps),
+              std::bit_cast<std::uint64_t>(w.approach_speed_mps));
+    if (std::isinf(r.sep_region[0])) {
+      ++nobody;
+      EXPECT_TRUE(std::isnan(r.approach_speed_mps));
+    } else {
+      EXPECT_FALSE(std::isnan(r.approach_speed_mps));
+    }
+    ++k;
+  }
+  EXPECT_EQ(codes.size(), 7u);
+  EXPECT_EQ(reasons, (std::set<std::uint8_t>{0, control::kLimitJoints, control::kLimitPresence,
+                                             control::kLimitJoints | control::kLimitPresence}));
+  EXPECT_GT(nobody, 0);
+
+  // A real log: the truth absent, not zero.
+  const std::string real = dir.file("real.cglog");
+  testing::write_synthetic_log(real, 5, LogSource::kDaemon);
+  LogReader real_reader(real);
+  for (LogReader::Item item; (item = real_reader.next()) != LogReader::Item::kEnd;) {
+    if (item != LogReader::Item::kRecord) continue;
+    EXPECT_TRUE(real_reader.record().truth.empty());
+    for (const double sep : real_reader.record().sep_region) EXPECT_TRUE(std::isnan(sep));
+    EXPECT_TRUE(std::isnan(real_reader.record().approach_speed_mps));
+  }
+}
+
+TEST(CycleLog, TruthAndBodyPartNames) {
+  EXPECT_EQ(truth_name(static_cast<std::uint8_t>(TruthHit::kNone)), "none");
+  EXPECT_EQ(truth_name(static_cast<std::uint8_t>(TruthHit::kRobot)), "robot");
+  EXPECT_EQ(truth_name(static_cast<std::uint8_t>(TruthHit::kCell)), "cell");
+  EXPECT_EQ(truth_name(static_cast<std::uint8_t>(TruthHit::kPersonHead)), "person:head");
+  EXPECT_EQ(truth_name(static_cast<std::uint8_t>(TruthHit::kPersonTorso)), "person:torso");
+  EXPECT_EQ(truth_name(static_cast<std::uint8_t>(TruthHit::kPersonArm)), "person:arm");
+  EXPECT_EQ(truth_name(static_cast<std::uint8_t>(TruthHit::kPersonLeg)), "person:leg");
+  EXPECT_EQ(truth_name(99), "code 99");
+  EXPECT_EQ(body_part_name(static_cast<std::uint8_t>(BodyPart::kHead)), "head");
+  EXPECT_EQ(body_part_name(static_cast<std::uint8_t>(BodyPart::kLeg)), "leg");
+  EXPECT_EQ(body_part_name(4), "code 4");
 }
 
 TEST(CycleLog, RotationKeepsEveryFileSelfContained) {

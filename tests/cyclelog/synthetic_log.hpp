@@ -119,7 +119,9 @@ inline CycleRecord synthetic_record(std::int64_t k, LogSource source = LogSource
     out.override_reason = control::OverrideReason::kMinimumRange;
     out.override_spot = 5;
   }
-  out.limited = (k % 11) == 0;
+  out.limited = (k % 11) == 0 || (k % 17) == 0;
+  out.limit_reasons = static_cast<std::uint8_t>(((k % 11) == 0 ? control::kLimitJoints : 0) |
+                                                ((k % 17) == 0 ? control::kLimitPresence : 0));
 
   RawInputs raw;
   raw.cycle = k;
@@ -130,6 +132,20 @@ inline CycleRecord synthetic_record(std::int64_t k, LogSource source = LogSource
   raw.min_separation_m = source == LogSource::kSimulate
                              ? (k % 13 == 0 ? std::numeric_limits<double>::infinity() : 0.9 - 0.001 * k)
                              : std::numeric_limits<double>::quiet_NaN();
+  // The simulator's truth: every code in turn, the region separations (+inf with nobody in the cell) and
+  // an approach speed of either sign; a real log has none.
+  std::array<TruthHit, kSpots> truth{};
+  for (int i = 0; i < kSpots; ++i) truth[static_cast<std::size_t>(i)] = static_cast<TruthHit>((k + i) % 7);
+  if (source == LogSource::kSimulate) {
+    raw.truth = truth;
+    const bool nobody = k % 13 == 0;
+    for (std::size_t part = 0; part < kBodyParts; ++part) {
+      raw.sep_region[part] = nobody ? std::numeric_limits<double>::infinity()
+                                    : 0.9 - 0.001 * static_cast<double>(k) + 0.1 * static_cast<double>(part);
+    }
+    raw.approach_speed_mps =
+        nobody ? std::numeric_limits<double>::quiet_NaN() : 0.25 - 0.01 / 3.0 * static_cast<double>(k % 50);
+  }
   raw.compute_ns = source == LogSource::kSimulate ? 0 : 150'000 + k;
   raw.wakeup_latency_ns = source == LogSource::kSimulate ? 0 : 20'000 + k % 100;
 

@@ -10,6 +10,7 @@ cellguard_add_test(simcell_test
     scenario_yaml_test.cpp
     sensor_model_test.cpp
     simulated_cell_test.cpp
+    simulated_cell_truth_test.cpp
     scenario_files_test.cpp
     no_allocation_test.cpp
   LIBS cellguard_simcell cellguard_config cellguard_test_allocation_counter)

@@ -13,7 +13,7 @@ cellguard_add_test(demo_test TIMING
   LIBS cellguard_cyclelog)
 add_dependencies(demo_test cellguard)
 
-cellguard_add_test(simulate_test SOURCES simulate_test.cpp LIBS)
+cellguard_add_test(simulate_test SOURCES simulate_test.cpp LIBS cellguard_cyclelog)
 add_dependencies(simulate_test cellguard)
 target_include_directories(simulate_test PRIVATE ${CMAKE_SOURCE_DIR})
 

@@ -6,8 +6,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -119,6 +121,30 @@ std::uint64_t records_in(const std::string& log_path) {
   return reader.records_read();
 }
 
+// Records that carry the simulated cell's truth (all but those before the first scan with a joint state),
+// checked on the way: a truth per spot, the region separations' minimum the true minimum separation and an
+// approach speed, with a person in the cell.
+std::uint64_t records_with_truth(const std::string& log_path) {
+  cyclelog::LogReader reader(log_path);
+  const auto spots = static_cast<std::size_t>(reader.header().spot_count);
+  std::uint64_t with_truth = 0;
+  for (cyclelog::LogReader::Item item; (item = reader.next()) != cyclelog::LogReader::Item::kEnd;) {
+    if (item != cyclelog::LogReader::Item::kRecord) continue;
+    const cyclelog::CycleRecord& r = reader.record();
+    if (r.truth.empty()) {
+      EXPECT_TRUE(std::isnan(r.min_separation_m)) << "cycle " << r.cycle;
+      EXPECT_TRUE(std::isnan(r.approach_speed_mps)) << "cycle " << r.cycle;
+      continue;
+    }
+    EXPECT_EQ(r.truth.size(), spots) << "cycle " << r.cycle;
+    EXPECT_EQ(*std::min_element(r.sep_region.begin(), r.sep_region.end()), r.min_separation_m)
+        << "cycle " << r.cycle;
+    EXPECT_TRUE(std::isfinite(r.approach_speed_mps)) << "cycle " << r.cycle;
+    ++with_truth;
+  }
+  return with_truth;
+}
+
 // The number after `prefix` on the summary line that starts with it; -1 when there is none.
 long long number_after(const std::string& text, const std::string& prefix) {
   const std::regex pattern("(^|\n)" + prefix + "([0-9]+)");
@@ -174,6 +200,8 @@ TEST(DemoCommand, RunsTheCellAndSummarisesItsLog) {
   EXPECT_GT(summarised, 0) << run.out;
   EXPECT_LE(summarised, static_cast<long long>(records));
   EXPECT_GT(records, 500u);
+  // The simulated DAQ's truth reached the log through the sensor and control threads.
+  EXPECT_GT(records_with_truth(log), records / 2);
 
   // The same summary in the output folder.
   EXPECT_EQ(read_file(dir.file("summary.txt")), run.out);

@@ -228,6 +228,8 @@ TEST(ExportCommand, HelpNamesTheColumns) {
   EXPECT_NE(r.out.find("task_time"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("fate<id> per spot"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("qd_measured1..6"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("limit_reasons"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("approach_speed"), std::string::npos) << r.out;
   for (const char* fate : {"person", "cell", "self", "none", "fault"})
     EXPECT_NE(r.out.find(fate), std::string::npos) << fate << "\n" << r.out;
 }
@@ -264,7 +266,80 @@ TEST(ExportCommand, TaskTimeFollowsPhaseAndTheFatesAndTheMeasuredStateComeLast) 
   for (int i = 0; i < cyclelog::testing::kSpots; ++i) expected.push_back("fate" + spot_id(i));
   for (int j = 1; j <= 6; ++j) expected.push_back("q_measured" + std::to_string(j));
   for (int j = 1; j <= 6; ++j) expected.push_back("qd_measured" + std::to_string(j));
+  expected.emplace_back("limit_reasons");
+  for (int i = 0; i < cyclelog::testing::kSpots; ++i) expected.push_back("truth" + spot_id(i));
+  for (const char* name : {"sep_head", "sep_torso", "sep_arm", "sep_leg", "approach_speed"})
+    expected.emplace_back(name);
   EXPECT_EQ(csv.columns, expected);
+}
+
+// Log format 3's columns: the limit's reasons by name, the truth per spot, the region separations (inf
+// with nobody in the cell) and the approach speed, read back exactly.
+TEST(ExportCommand, LimitReasonsAndTheSimulatorsTruth) {
+  TempDir dir;
+  const std::string log = dir.file("run.cglog");
+  cyclelog::testing::write_synthetic_log(log, kRecords, LogSource::kSimulate);
+  ASSERT_EQ(run("export " + log + " --csv " + dir.file("run.csv")).exit_code, 0);
+  const Csv csv = read_csv(dir.file("run.csv"));
+  ASSERT_EQ(csv.rows.size(), static_cast<std::size_t>(kRecords));
+  const std::map<std::uint8_t, std::string> reasons{
+      {0, ""}, {1, "joints"}, {2, "presence"}, {3, "joints,presence"}};
+  const std::map<std::uint8_t, std::string> truths{{0, "none"},        {1, "robot"},        {2, "cell"},
+                                                   {3, "person:head"}, {4, "person:torso"}, {5, "person:arm"},
+                                                   {6, "person:leg"}};
+  const std::array<const char*, 4> regions{"sep_head", "sep_torso", "sep_arm", "sep_leg"};
+  std::set<std::string> seen_reasons;
+  std::set<std::string> seen_truths;
+  int nobody = 0;
+  for (int k = 0; k < kRecords; ++k) {
+    const auto& row = csv.rows[static_cast<std::size_t>(k)];
+    ASSERT_EQ(row.size(), csv.columns.size());
+    const cyclelog::CycleRecord rec = cyclelog::testing::synthetic_record(k, LogSource::kSimulate);
+    const std::string& limit = row[csv.column("limit_reasons")];
+    EXPECT_EQ(limit, reasons.at(rec.limit_reasons)) << "cycle " << k;
+    seen_reasons.insert(limit);
+    for (int i = 0; i < cyclelog::testing::kSpots; ++i) {
+      const std::string& cell = row[csv.column("truth" + spot_id(i))];
+      EXPECT_EQ(cell, truths.at(rec.truth[static_cast<std::size_t>(i)])) << "cycle " << k << " spot " << i;
+      seen_truths.insert(cell);
+    }
+    for (std::size_t part = 0; part < regions.size(); ++part) {
+      const std::string& cell = row[csv.column(regions[part])];
+      if (std::isinf(rec.sep_region[part])) {
+        EXPECT_EQ(cell, "inf");
+      } else {
+        EXPECT_EQ(bits(std::strtod(cell.c_str(), nullptr)), bits(rec.sep_region[part])) << cell;
+      }
+    }
+    const std::string& approach = row[csv.column("approach_speed")];
+    if (std::isnan(rec.approach_speed_mps)) {
+      EXPECT_EQ(approach, "");  // nobody in the cell
+      ++nobody;
+    } else {
+      EXPECT_EQ(bits(std::strtod(approach.c_str(), nullptr)), bits(rec.approach_speed_mps)) << approach;
+    }
+  }
+  EXPECT_EQ(seen_reasons.size(), 4u);
+  EXPECT_EQ(seen_truths.size(), 7u);
+  EXPECT_GT(nobody, 0);
+}
+
+TEST(ExportCommand, RealLogsLeaveTheTruthColumnsEmpty) {
+  TempDir dir;
+  const std::string log = dir.file("real.cglog");
+  cyclelog::testing::write_synthetic_log(log, 12, LogSource::kDaemon);
+  ASSERT_EQ(run("export " + log + " --csv " + dir.file("real.csv")).exit_code, 0);
+  const Csv csv = read_csv(dir.file("real.csv"));
+  ASSERT_EQ(csv.rows.size(), 12u);
+  for (std::size_t k = 0; k < csv.rows.size(); ++k) {
+    const auto& row = csv.rows[k];
+    ASSERT_EQ(row.size(), csv.columns.size());
+    for (int i = 0; i < cyclelog::testing::kSpots; ++i) EXPECT_EQ(row[csv.column("truth" + spot_id(i))], "");
+    for (const char* name : {"sep_head", "sep_torso", "sep_arm", "sep_leg", "approach_speed"})
+      EXPECT_EQ(row[csv.column(name)], "") << name;
+    // The limit's reasons are the controller's, in real logs as well.
+    EXPECT_EQ(row[csv.column("limit_reasons")], k == 0 ? "joints,presence" : k == 11 ? "joints" : "");
+  }
 }
 
 TEST(ExportCommand, TaskTimeIsTheTaskClockReadBackExactly) {

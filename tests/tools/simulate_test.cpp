@@ -5,13 +5,16 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <regex>
+#include <set>
 #include <sstream>
 #include <string>
 
+#include "drivers/cyclelog/log_reader.hpp"
 #include "tests/support/read_file.hpp"
 #include "tests/support/run_command.hpp"
 
@@ -91,6 +94,54 @@ TEST_F(SimulateCommand, TheLogExportsOneRowPerCycle) {
   int rows = 0;
   for (std::string line; std::getline(in, line);) ++rows;
   EXPECT_EQ(rows, 3000);
+}
+
+// The closed loop puts the simulator's truth into every record: a truth per spot, the region separations
+// (whose minimum is the true minimum separation, bit for bit) and the approach speed; and the export
+// appends their columns.
+TEST_F(SimulateCommand, EveryRecordCarriesTheSimulatorsTruth) {
+  ASSERT_EQ(simulate("run.log").exit_code, 0);
+  cyclelog::LogReader reader((dir_ / "run.log").string());
+  const auto spots = static_cast<std::size_t>(reader.header().spot_count);
+  ASSERT_EQ(spots, 22u);
+  std::set<std::uint8_t> truths;
+  std::uint64_t records = 0;
+  std::uint64_t approaching = 0;
+  std::uint64_t receding = 0;
+  for (cyclelog::LogReader::Item item; (item = reader.next()) != cyclelog::LogReader::Item::kEnd;) {
+    if (item != cyclelog::LogReader::Item::kRecord) continue;
+    const cyclelog::CycleRecord& r = reader.record();
+    ASSERT_EQ(r.truth.size(), spots) << "cycle " << r.cycle;
+    for (const std::uint8_t code : r.truth) truths.insert(code);
+    const double nearest = *std::min_element(r.sep_region.begin(), r.sep_region.end());
+    ASSERT_EQ(nearest, r.min_separation_m) << "cycle " << r.cycle;
+    ASSERT_TRUE(std::isfinite(nearest)) << "pick-and-place has two people in the cell";
+    ASSERT_TRUE(std::isfinite(r.approach_speed_mps)) << "cycle " << r.cycle;
+    if (r.approach_speed_mps > 1e-3) ++approaching;
+    if (r.approach_speed_mps < -1e-3) ++receding;
+    ++records;
+  }
+  EXPECT_EQ(records, 3000u);
+  EXPECT_GT(approaching, 0u);
+  EXPECT_GT(receding, 0u);
+  // The beams meet the cell (tables, floor), the people and nothing at some time.
+  EXPECT_TRUE(truths.count(static_cast<std::uint8_t>(cyclelog::TruthHit::kCell))) << truths.size();
+  EXPECT_TRUE(truths.count(static_cast<std::uint8_t>(cyclelog::TruthHit::kNone))) << truths.size();
+  EXPECT_TRUE(truths.count(static_cast<std::uint8_t>(cyclelog::TruthHit::kPersonTorso)) ||
+              truths.count(static_cast<std::uint8_t>(cyclelog::TruthHit::kPersonArm)))
+      << truths.size();
+
+  const std::string csv = (dir_ / "run.csv").string();
+  ASSERT_EQ(run_cellguard("export " + (dir_ / "run.log").string() + " --csv " + csv).exit_code, 0);
+  std::ifstream in(csv);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_NE(header.find(",qd_measured6,limit_reasons,truth1,truth2,"), std::string::npos) << header;
+  const std::string tail = ",truth22,sep_head,sep_torso,sep_arm,sep_leg,approach_speed";
+  EXPECT_EQ(header.substr(header.size() - tail.size()), tail) << header;
+  std::string first;
+  std::getline(in, first);
+  EXPECT_EQ(std::count(first.begin(), first.end(), ','), std::count(header.begin(), header.end(), ','));
 }
 
 TEST_F(SimulateCommand, MissingScenarioIsOneLineAndExitTwo) {

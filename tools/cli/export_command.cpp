@@ -12,6 +12,7 @@
 #include <memory>
 #include <string>
 
+#include "control/cycle.hpp"
 #include "drivers/cyclelog/log_codes.hpp"
 #include "drivers/cyclelog/log_error.hpp"
 #include "drivers/cyclelog/log_reader.hpp"
@@ -47,6 +48,13 @@ void write_header_row(std::ostream& out, const cyclelog::LogHeader& header, int 
   for (int i = 0; i < spots; ++i) out << ",fate" << spot_label(header, i);
   for (int j = 1; j <= 6; ++j) out << ",q_measured" << j;
   for (int j = 1; j <= 6; ++j) out << ",qd_measured" << j;
+  // Log format 3: why the reference was slowed, and the simulator's truth (empty without it).
+  out << ",limit_reasons";
+  for (int i = 0; i < spots; ++i) out << ",truth" << spot_label(header, i);
+  for (std::size_t k = 0; k < cyclelog::kBodyParts; ++k) {
+    out << ",sep_" << cyclelog::body_part_name(static_cast<std::uint8_t>(k));
+  }
+  out << ",approach_speed";
   out << '\n';
 }
 
@@ -78,6 +86,21 @@ void write_row(std::ostream& out, const cyclelog::LogHeader& header, const cycle
   }
   for (const double q : r.q) out << ',' << format_double(q);
   for (const double qd : r.qd) out << ',' << format_double(qd);
+  char reasons[32];
+  control::limit_reasons_text(r.limit_reasons, reasons, sizeof reasons);
+  out << ',' << reasons;
+  for (int i = 0; i < spots; ++i) {
+    out << ',';
+    if (static_cast<std::size_t>(i) < r.truth.size())
+      out << cyclelog::truth_name(r.truth[static_cast<std::size_t>(i)]);
+  }
+  // NaN: no truth (a real log, a log of format 1 or 2); +inf: nobody in the cell.
+  for (const double sep : r.sep_region) {
+    out << ',';
+    if (!std::isnan(sep)) out << format_double(sep);
+  }
+  out << ',';
+  if (!std::isnan(r.approach_speed_mps)) out << format_double(r.approach_speed_mps);
   out << '\n';
 }
 
@@ -193,8 +216,13 @@ void add_export_command(CLI::App& app) {
       "phase, task_time (the task trajectory's own clock, s: it advances only while the task runs),\n"
       "hold, limited, fate<id> per spot (what became of each spot's reading: person, cell, self, none\n"
       "or fault), and last q_measured1..6 (rad) and qd_measured1..6 (rad/s), the robot state the cycle\n"
-      "received. Numbers are printed so that they read back exactly. A truncated log exports its whole\n"
-      "records and warns.");
+      "received, limit_reasons (why the reference was slowed: joints, presence; empty when it was not),\n"
+      "truth<id> per spot (the simulator's truth, what the beam hits first: person:head, person:torso,\n"
+      "person:arm, person:leg, robot, cell or none), sep_head, sep_torso, sep_arm, sep_leg (each body\n"
+      "region's true separation from the robot, m; inf with nobody in the cell) and approach_speed (m/s,\n"
+      "of the robot's point nearest to a person, positive towards the person); the truth columns are\n"
+      "empty for real logs and logs of format 1 and 2. Numbers are printed so that they read back\n"
+      "exactly. A truncated log exports its whole records and warns.");
   command->callback([options] { run_export(*options); });
 }
 

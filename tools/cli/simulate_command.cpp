@@ -122,6 +122,9 @@ int run_simulate(const SimulateOptions& options) {
     raw.robot_seq = static_cast<std::int64_t>(trace.cycle);
     raw.robot_time_s = trace.time_s;
     raw.min_separation_m = trace.min_separation_m;
+    raw.truth = {trace.cell->truth.data(), trace.cell->count};
+    raw.sep_region = trace.cell->separation_by_region;
+    raw.approach_speed_mps = trace.cell->approach_speed_mps;
     cyclelog::fill_record(raw, *trace.input, *trace.output, *trace.sensing, *record);
     if (writer.write(*record) != cyclelog::WriteStatus::kOk) {
       std::cerr << "cellguard simulate: " << options.out_path

@@ -94,6 +94,7 @@ std::vector<FieldDifference> compare_outputs(const cyclelog::CycleRecord& record
   c.value("override_reason", recorded.override_reason, replayed.override_reason);
   c.value("override_spot", recorded.override_spot, replayed.override_spot);
   c.value("limited", recorded.limited, replayed.limited);
+  c.value("limit_reasons", recorded.limit_reasons, replayed.limit_reasons);
   return out;
 }
 

@@ -20,7 +20,8 @@ struct FieldDifference {
 };
 
 // Every output field of `recorded` that `replayed` does not match (in the record's field order). Both
-// records must hold outputs (q_ref ... limited); inputs, ground truth and timing are not compared.
+// records must hold outputs (q_ref ... limited, limit_reasons); inputs, ground truth and timing are not
+// compared.
 std::vector<FieldDifference> compare_outputs(const cyclelog::CycleRecord& recorded,
                                              const cyclelog::CycleRecord& replayed, Match match);
 
