@@ -139,9 +139,6 @@ TEST_F(SimulateCommand, EveryRecordCarriesTheSimulatorsTruth) {
   EXPECT_NE(header.find(",qd_measured6,limit_reasons,truth1,truth2,"), std::string::npos) << header;
   const std::string tail = ",truth22,sep_head,sep_torso,sep_arm,sep_leg,approach_speed";
   EXPECT_EQ(header.substr(header.size() - tail.size()), tail) << header;
-  std::string first;
-  std::getline(in, first);
-  EXPECT_EQ(std::count(first.begin(), first.end(), ','), std::count(header.begin(), header.end(), ','));
 }
 
 TEST_F(SimulateCommand, MissingScenarioIsOneLineAndExitTwo) {

@@ -6,6 +6,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -88,7 +89,9 @@ void write_row(std::ostream& out, const cyclelog::LogHeader& header, const cycle
   for (const double qd : r.qd) out << ',' << format_double(qd);
   char reasons[32];
   control::limit_reasons_text(r.limit_reasons, reasons, sizeof reasons);
-  out << ',' << reasons;
+  // Several reasons are joined by commas: quoted, as CSV quotes a field that holds its separator.
+  const bool several = std::strchr(reasons, ',') != nullptr;
+  out << ',' << (several ? "\"" : "") << reasons << (several ? "\"" : "");
   for (int i = 0; i < spots; ++i) {
     out << ',';
     if (static_cast<std::size_t>(i) < r.truth.size())
@@ -215,9 +218,10 @@ void add_export_command(CLI::App& app) {
       "(spot ids),\n"
       "phase, task_time (the task trajectory's own clock, s: it advances only while the task runs),\n"
       "hold, limited, fate<id> per spot (what became of each spot's reading: person, cell, self, none\n"
-      "or fault), and last q_measured1..6 (rad) and qd_measured1..6 (rad/s), the robot state the cycle\n"
-      "received, limit_reasons (why the reference was slowed: joints, presence; empty when it was not),\n"
-      "truth<id> per spot (the simulator's truth, what the beam hits first: person:head, person:torso,\n"
+      "or fault), q_measured1..6 (rad) and qd_measured1..6 (rad/s), the robot state the cycle received,\n"
+      "and last limit_reasons (why the reference was slowed: joints, presence or \"joints,presence\";\n"
+      "empty when it was not), truth<id> per spot (the simulator's truth, what the beam hits first: "
+      "person:head, person:torso,\n"
       "person:arm, person:leg, robot, cell or none), sep_head, sep_torso, sep_arm, sep_leg (each body\n"
       "region's true separation from the robot, m; inf with nobody in the cell) and approach_speed (m/s,\n"
       "of the robot's point nearest to a person, positive towards the person); the truth columns are\n"
