@@ -61,5 +61,26 @@ TEST(OutputComparison, TolerantKeepsCodesExactAndBoundsDoubles) {
   EXPECT_EQ(sized[0].field, "fate.size");
 }
 
+// limit_reasons is an output: another reason for the same `limited` is a divergence in both modes; the
+// simulator's truth is an input and is not compared.
+TEST(OutputComparison, LimitReasonsAreComparedTheTruthIsNot) {
+  auto a = record();
+  a->limited = true;
+  a->limit_reasons = 1;
+  auto b = record();
+  b->limited = true;
+  b->limit_reasons = 3;
+  b->truth.resize(3);
+  b->sep_region[0] = 0.2;
+  b->approach_speed_mps = 0.5;
+  for (const Match match : {Match::kExact, Match::kTolerant}) {
+    const auto d = compare_outputs(*a, *b, match);
+    ASSERT_EQ(d.size(), 1u);
+    EXPECT_EQ(d[0].field, "limit_reasons");
+    EXPECT_EQ(d[0].recorded, 1.0);
+    EXPECT_EQ(d[0].replayed, 3.0);
+  }
+}
+
 }  // namespace
 }  // namespace cellguard::replay
