@@ -341,7 +341,7 @@ bool bitwise_equal(const CycleOutput& a, const CycleOutput& b) {
                same(a.task_time_s, b.task_time_s) && same(a.e_pos, b.e_pos) && same(a.e_ori, b.e_ori) &&
                same(a.x_pos, b.x_pos) && same(a.x_pos_desired, b.x_pos_desired) &&
                a.override_reason == b.override_reason && a.override_spot == b.override_spot &&
-               a.limited == b.limited;
+               a.limited == b.limited && a.limit_reasons == b.limit_reasons;
   for (int f = 0; f < kNumFrames; ++f) equal = equal && same(a.link_vector[f], b.link_vector[f]);
   return equal;
 }
@@ -369,11 +369,16 @@ TEST(SafetyController, IsDeterministic) {
   const std::vector<CycleOutput> second = scripted_run();
   ASSERT_EQ(first.size(), second.size());
   int levels_seen = 0;
+  int limited_seen = 0;
   for (std::size_t k = 0; k < first.size(); ++k) {
     ASSERT_TRUE(bitwise_equal(first[k], second[k])) << "cycle " << k;
     levels_seen |= 1 << static_cast<int>(first[k].level);
+    // Without the presence limit the reference limiter's bounds are the only reason for `limited`.
+    EXPECT_EQ(first[k].limit_reasons, first[k].limited ? kLimitJoints : kLimitNone) << "cycle " << k;
+    limited_seen += first[k].limited ? 1 : 0;
   }
   EXPECT_EQ(levels_seen, 0b11111);  // low, medium, high, stop and the start-up wait all occurred
+  EXPECT_GT(limited_seen, 0);
 }
 
 }  // namespace
