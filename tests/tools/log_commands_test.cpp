@@ -55,7 +55,7 @@ class TempDir {
   fs::path path_;
 };
 
-// CSV cells; a quoted cell may hold the separator (limit_reasons "joints,presence").
+// CSV cells; a quoted cell may hold the separator (limited "joints,presence").
 std::vector<std::string> split(const std::string& line, char separator) {
   std::vector<std::string> cells(1);
   bool quoted = false;
@@ -236,7 +236,7 @@ TEST(ExportCommand, HelpNamesTheColumns) {
   EXPECT_NE(r.out.find("task_time"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("fate<id> per spot"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("qd_measured1..6"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("limit_reasons"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("limited (why the reference was slowed"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("approach_speed"), std::string::npos) << r.out;
   for (const char* fate : {"person", "cell", "self", "none", "fault"})
     EXPECT_NE(r.out.find(fate), std::string::npos) << fate << "\n" << r.out;
@@ -274,7 +274,6 @@ TEST(ExportCommand, TaskTimeFollowsPhaseAndTheFatesAndTheMeasuredStateComeLast) 
   for (int i = 0; i < cyclelog::testing::kSpots; ++i) expected.push_back("fate" + spot_id(i));
   for (int j = 1; j <= 6; ++j) expected.push_back("q_measured" + std::to_string(j));
   for (int j = 1; j <= 6; ++j) expected.push_back("qd_measured" + std::to_string(j));
-  expected.emplace_back("limit_reasons");
   for (int i = 0; i < cyclelog::testing::kSpots; ++i) expected.push_back("truth" + spot_id(i));
   for (const char* name : {"sep_head", "sep_torso", "sep_arm", "sep_leg", "approach_speed"})
     expected.emplace_back(name);
@@ -303,7 +302,7 @@ TEST(ExportCommand, LimitReasonsAndTheSimulatorsTruth) {
     const auto& row = csv.rows[static_cast<std::size_t>(k)];
     ASSERT_EQ(row.size(), csv.columns.size());
     const cyclelog::CycleRecord rec = cyclelog::testing::synthetic_record(k, LogSource::kSimulate);
-    const std::string& limit = row[csv.column("limit_reasons")];
+    const std::string& limit = row[csv.column("limited")];
     EXPECT_EQ(limit, reasons.at(rec.limit_reasons)) << "cycle " << k;
     seen_reasons.insert(limit);
     for (int i = 0; i < cyclelog::testing::kSpots; ++i) {
@@ -346,7 +345,7 @@ TEST(ExportCommand, RealLogsLeaveTheTruthColumnsEmpty) {
     for (const char* name : {"sep_head", "sep_torso", "sep_arm", "sep_leg", "approach_speed"})
       EXPECT_EQ(row[csv.column(name)], "") << name;
     // The limit's reasons are the controller's, in real logs as well.
-    EXPECT_EQ(row[csv.column("limit_reasons")], k == 0 ? "joints,presence" : k == 11 ? "joints" : "");
+    EXPECT_EQ(row[csv.column("limited")], k == 0 ? "joints,presence" : k == 11 ? "joints" : "");
   }
 }
 

@@ -49,8 +49,7 @@ void write_header_row(std::ostream& out, const cyclelog::LogHeader& header, int 
   for (int i = 0; i < spots; ++i) out << ",fate" << spot_label(header, i);
   for (int j = 1; j <= 6; ++j) out << ",q_measured" << j;
   for (int j = 1; j <= 6; ++j) out << ",qd_measured" << j;
-  // Log format 3: why the reference was slowed, and the simulator's truth (empty without it).
-  out << ",limit_reasons";
+  // Log format 3: the simulator's truth (empty without it).
   for (int i = 0; i < spots; ++i) out << ",truth" << spot_label(header, i);
   for (std::size_t k = 0; k < cyclelog::kBodyParts; ++k) {
     out << ",sep_" << cyclelog::body_part_name(static_cast<std::uint8_t>(k));
@@ -78,7 +77,13 @@ void write_row(std::ostream& out, const cyclelog::LogHeader& header, const cycle
   out << ',';
   if (r.cdf_n_spot >= 0) out << spot_label(header, r.cdf_n_spot);
   out << ',' << cyclelog::phase_name(r.phase) << ',' << format_double(r.task_time_s) << ','
-      << (r.hold ? 1 : 0) << ',' << (r.limited ? 1 : 0);
+      << (r.hold ? 1 : 0) << ',';
+  // Why the reference was slowed (joints, presence), empty when it was not. Several reasons are joined by
+  // commas: quoted, as CSV quotes a field that holds its separator.
+  char reasons[32];
+  control::limit_reasons_text(r.limit_reasons, reasons, sizeof reasons);
+  const bool several = std::strchr(reasons, ',') != nullptr;
+  out << (several ? "\"" : "") << reasons << (several ? "\"" : "");
   for (int i = 0; i < spots; ++i) {
     out << ',';
     // Empty when the record has no fate for the spot (fewer entries than the header's spots).
@@ -87,11 +92,6 @@ void write_row(std::ostream& out, const cyclelog::LogHeader& header, const cycle
   }
   for (const double q : r.q) out << ',' << format_double(q);
   for (const double qd : r.qd) out << ',' << format_double(qd);
-  char reasons[32];
-  control::limit_reasons_text(r.limit_reasons, reasons, sizeof reasons);
-  // Several reasons are joined by commas: quoted, as CSV quotes a field that holds its separator.
-  const bool several = std::strchr(reasons, ',') != nullptr;
-  out << ',' << (several ? "\"" : "") << reasons << (several ? "\"" : "");
   for (int i = 0; i < spots; ++i) {
     out << ',';
     if (static_cast<std::size_t>(i) < r.truth.size())
@@ -217,10 +217,10 @@ void add_export_command(CLI::App& app) {
       "separation, m; empty for real logs), override (empty or the reason), then override_spot, cdf_n_spot "
       "(spot ids),\n"
       "phase, task_time (the task trajectory's own clock, s: it advances only while the task runs),\n"
-      "hold, limited, fate<id> per spot (what became of each spot's reading: person, cell, self, none\n"
+      "hold, limited (why the reference was slowed: joints, presence or \"joints,presence\"; empty when\n"
+      "it was not), fate<id> per spot (what became of each spot's reading: person, cell, self, none\n"
       "or fault), q_measured1..6 (rad) and qd_measured1..6 (rad/s), the robot state the cycle received,\n"
-      "and last limit_reasons (why the reference was slowed: joints, presence or \"joints,presence\";\n"
-      "empty when it was not), truth<id> per spot (the simulator's truth, what the beam hits first: "
+      "and last truth<id> per spot (the simulator's truth, what the beam hits first: "
       "person:head, person:torso,\n"
       "person:arm, person:leg, robot, cell or none), sep_head, sep_torso, sep_arm, sep_leg (each body\n"
       "region's true separation from the robot, m; inf with nobody in the cell) and approach_speed (m/s,\n"
