@@ -143,9 +143,10 @@ controller:
   ready_frames: 5              # start-up: nothing moves before this many good sensor frames in a row
 
 # What the spots cannot see (docs/safety-case.md): while a person has been counted within `reach` of the
-# robot in the last `hold` seconds, every robot point's speed stays below the lowest ISO/TS 15066 transient
-# contact speed of the body regions that can be at its height (people of `stature` standing on the floor at
-# `floor_height` in the base frame; robot mass m_R = moving_mass/2 + payload, the IRB 140's datasheet).
+# robot in the last `hold` seconds (a count that held `confirm` seconds), every robot point's speed stays
+# below the lowest ISO/TS 15066 transient contact speed of the body regions that can be at its height
+# (people of `stature` standing on the floor at `floor_height` in the base frame; robot mass
+# m_R = moving_mass/2 + payload, the IRB 140's datasheet).
 safety:
-  presence_limit: {enabled: true, reach: 1.0, hold: 2.0, moving_mass: 98.0, payload: 6.0,
+  presence_limit: {enabled: true, reach: 1.0, hold: 2.0, confirm: 0.02, moving_mass: 98.0, payload: 6.0,
                    stature: [1.50, 1.95], floor_height: 0.0}

@@ -19,6 +19,9 @@ struct PresenceLimitParams {
   bool enabled = false;
   double reach_m = 1.0;  // an arm's reach (0.85 m, docs/references.md) plus a margin
   double hold_s = 2.0;   // a person is assumed still there this long after the last count within reach
+  // A count within reach must hold this long (cycles in a row) before the limit engages: a reading's
+  // noise near the end of the range can count a person for a cycle or two in an empty cell.
+  double confirm_s = 0.02;
   // m_R = M/2 + m_L: the IRB 140's 98 kg manipulator and 6 kg payload (its datasheet). The moving parts
   // weigh less than the whole manipulator, so this bounds m_R from above and the limits from below.
   double robot_mass_kg = 55.0;

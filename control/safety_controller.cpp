@@ -190,7 +190,9 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
   const int configured = static_cast<int>(cell.spots.spots.size());
   const bool readings_usable = joints_finite && input.spot_count == configured && configured <= kMaxSpots;
   if (joints_finite) {
-    update_kinematics(cell.robot, input.q, input.qd, measured_);
+    // The field sees the robot as fast as it would move without the presence limit: the limit bounds what
+    // the spots cannot see, and must not lower the danger of what they do (docs/safety-case.md).
+    update_kinematics(cell.robot, input.q, input.qd + state.presence_withheld, measured_);
     update_wire_segments(cell.wire, measured_, segments_);
   }
 
@@ -319,6 +321,7 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
     output.limited = braked.limited;
     output.limit_reasons = braked.limited ? kLimitJoints : kLimitNone;
     state.presence_scale = 1.0;
+    state.presence_withheld.setZero();
     output.override_reason = state.stop_reason;
     output.override_spot = state.stop_spot;
     output.level = DangerLevel::kStop;
@@ -416,13 +419,21 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
   // keeps within the acceleration limits.
   JointVector qd_desired = clik_output.qd;
   const PresenceLimitParams& presence = params.presence;
-  if (presence.enabled && person_within_reach(cell.robot, commanded_, detection_, presence.reach_m)) {
+  // A person counted for a cycle or two is a glitch of a reading (noise near the end of the range; a body
+  // stays for many sensor updates of 38-48 ms): the limit takes a count that held confirm_s.
+  const bool within_reach =
+      presence.enabled && person_within_reach(cell.robot, commanded_, detection_, presence.reach_m);
+  state.presence_streak = within_reach ? state.presence_streak + 1 : 0;
+  const int confirm_cycles =
+      period > 0.0 ? static_cast<int>(std::ceil(presence.confirm_s / period - 1e-9)) : 1;
+  if (state.presence_streak >= std::max(1, confirm_cycles)) {
     state.presence_seen = true;
     state.presence_seen_s = input.time_s;
   }
   output.presence_engaged =
       presence.enabled && state.presence_seen && input.time_s - state.presence_seen_s <= presence.hold_s;
   state.presence_scale = 1.0;
+  state.presence_withheld.setZero();
   if (output.presence_engaged) {
     // The evasion's share of the rate (eq. 22 without the task's term) is kept: it moves away from the
     // person the spots count. The task's share gives way.
@@ -430,6 +441,7 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
     const JointVector evasion_share = clik_output.qd - task_share;
     const PresenceScale scaled = presence_scale(presence, cell.robot, commanded_, evasion_share, task_share);
     qd_desired = evasion_share + scaled.scale * task_share;
+    state.presence_withheld = (1.0 - scaled.scale) * task_share;
     state.presence_scale = scaled.scale;
     output.presence_speed_limit = scaled.lowest_limit_mps;
   }

@@ -114,9 +114,13 @@ struct ControllerState {
   // The presence limit: when a person was last counted within reach (valid while presence_seen), and the
   // factor it put on the last cycle's rate, which the task's clock follows so that the reference does not
   // run ahead of a slowed robot.
+  int presence_streak = 0;  // cycles in a row with a person counted within reach
   bool presence_seen = false;
   double presence_seen_s = 0.0;
   double presence_scale = 1.0;
+  // The share of the last rate that the presence limit withheld: the danger field adds it to the measured
+  // speed, so that the limit never lowers the level of a person the spots see.
+  JointVector presence_withheld = JointVector::Zero();
 };
 
 // The work buffers of the model/data split: sized once, overwritten every cycle, no meaning across

@@ -202,11 +202,13 @@ control::ControllerParams read_controller_params(const YamlNode& c) {
 }
 
 control::PresenceLimitParams read_presence_limit(const YamlNode& node) {
-  node.expect_keys({"enabled", "reach", "hold", "moving_mass", "payload", "stature", "floor_height"});
+  node.expect_keys(
+      {"enabled", "reach", "hold", "confirm", "moving_mass", "payload", "stature", "floor_height"});
   control::PresenceLimitParams p;
   p.enabled = node.has("enabled") ? node["enabled"].as_bool() : true;
   if (node.has("reach")) p.reach_m = node["reach"].as_double_in(0.0, 5.0);
   if (node.has("hold")) p.hold_s = node["hold"].as_double_in(0.0, 60.0);
+  if (node.has("confirm")) p.confirm_s = node["confirm"].as_double_in(0.0, 0.5);
   // m_R = M/2 + m_L (ISO/TS 15066 Annex A); defaults: the IRB 140's datasheet (docs/safety-case.md).
   const double moving_mass = node.has("moving_mass") ? node["moving_mass"].as_double_in(1.0, 2000.0) : 98.0;
   const double payload = node.has("payload") ? node["payload"].as_double_in(0.0, 500.0) : 6.0;

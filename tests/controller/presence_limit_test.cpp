@@ -166,7 +166,8 @@ TEST(PresenceLimit, EngagesWithAPersonCountedReleasesAfterTheHoldAndKeepsTheDire
     unlimited.step(unlimited_config, in, unlimited_state, unlimited_out);
 
     const CycleOutput& out = loop.step(in);
-    ASSERT_TRUE(out.presence_engaged) << k;
+    // Engaged once the count has held confirm_s (5 cycles at 250 Hz).
+    ASSERT_EQ(out.presence_engaged, k >= 4) << k;
     if (k >= 50) {
       worst = std::max(worst, worst_ratio_of(loop));
       if (out.limit_reasons == kLimitPresence && unlimited_out.limit_reasons == kLimitNone &&
