@@ -349,6 +349,10 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
   }
   output.phase = state.phase;
   TaskReference reference;
+  // How far the task's and the recovery's clocks would run this cycle without the presence limit (set
+  // below), so that they can follow this cycle's factor once it is known.
+  double task_clock_step = 0.0;
+  double recovery_clock_step = 0.0;
   switch (state.phase) {
     case TaskPhase::kApproach:
     case TaskPhase::kRecovering: {
@@ -372,6 +376,7 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
       const bool overtime = state.recovery_time_s >= state.recovery_move.duration() + kRecoveryOvertimeS;
       const bool arrived = move_done && ((position_back && orientation_back) || overtime);
       state.recovery_time_s += period * state.presence_scale;
+      recovery_clock_step = period;
       if (arrived) {
         // The task restarts where it was suspended from the next cycle on.
         state.phase = TaskPhase::kRunning;
@@ -391,6 +396,7 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
       reference.linear_velocity *= state.task_rate;
       reference.angular_velocity *= state.task_rate;
       state.task_time_s += period * state.task_rate * state.presence_scale;
+      task_clock_step = period * state.task_rate;
       break;
     }
     case TaskPhase::kSuspended:
@@ -432,6 +438,7 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
   }
   output.presence_engaged =
       presence.enabled && state.presence_seen && input.time_s - state.presence_seen_s <= presence.hold_s;
+  const double clock_scale = state.presence_scale;  // the factor the clocks ran at above
   state.presence_scale = 1.0;
   state.presence_withheld.setZero();
   if (output.presence_engaged) {
@@ -444,6 +451,12 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
     state.presence_withheld = (1.0 - scaled.scale) * task_share;
     state.presence_scale = scaled.scale;
     output.presence_speed_limit = scaled.lowest_limit_mps;
+  }
+  // The clocks follow this cycle's factor: a reference that ran ahead of a slowed arm would leave a lag
+  // that the next cycles chase.
+  if (state.presence_scale != clock_scale) {
+    state.task_time_s += task_clock_step * (state.presence_scale - clock_scale);
+    state.recovery_time_s += recovery_clock_step * (state.presence_scale - clock_scale);
   }
   const LimitedReference limited = limit_reference(limits, period, state.q_ref, state.qd_ref, qd_desired);
   state.q_ref = limited.q;

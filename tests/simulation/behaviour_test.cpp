@@ -55,9 +55,10 @@ constexpr double kMinDetectedShare = 0.90;
 // hand-in-fixture reach 0.68-0.73 today (the people stand where the task goes, and each short release costs
 // a recovery), so this guards what is reached and the gap stays visible in the printed figures. The
 // recovery wait (controller.recovery_wait) costs pick-and-place about 0.5 s of a minute's task (seeds 1-8:
-// 40.6 s against 41.1 s) for 0-3 lunges instead of 12-14.
+// 40.6 s against 41.1 s) for 0-3 lunges instead of 12-14, and the danger field's seeing the speed the
+// presence limit withheld (docs/safety-case.md) about 1 s more: 65.8-66.4 % with seeds 7 and 8.
 constexpr double kTargetRelativeProgress = 0.75;
-constexpr double kMinRelativeProgress = 0.66;
+constexpr double kMinRelativeProgress = 0.64;
 
 // Where a scenario misses a criterion because the safety contract asks for it, the guard kept instead; the
 // shortfall is printed. two-workers: the wrist spots see the reach into the screw box beside the waiting

@@ -37,6 +37,7 @@ const ScenarioRun& run_scenario(const std::string& name) {
     row.cdf_n = out.cdf_n;
     row.e_pos = out.e_pos.norm();
     row.e_ori = out.e_ori.norm();
+    row.limit_reasons = out.limit_reasons;
     row.min_sep = trace.min_separation_m;
     row.q_ref = out.q_ref;
     row.qd_ref = out.qd_ref;

@@ -22,6 +22,7 @@ struct CycleRow {
   double cdf_n = 0.0;
   double e_pos = 0.0;
   double e_ori = 0.0;
+  std::uint8_t limit_reasons = 0;  // control::LimitReason bits
   double min_sep = 0.0;
   control::JointVector q_ref = control::JointVector::Zero();
   control::JointVector qd_ref = control::JointVector::Zero();

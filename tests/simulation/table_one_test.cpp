@@ -39,12 +39,16 @@ TEST_P(TableOne, NoPersonRobotContact) {
 
 TEST_P(TableOne, LowDangerKeepsBothTasks) {
   // In low danger nothing takes the tasks away: an error left by an earlier release only shrinks (the CLIK
-  // works it off at K_H = 1/s, K_L = 10/s), and after a second both errors are near zero.
+  // works it off at K_H = 1/s, K_L = 10/s), and after a second both errors are near zero. The presence
+  // limit slows the return as it slows every motion near a person: the second is lengthened by the time
+  // the limit slowed the stretch, to 2 s at most.
   const auto& rows = run().rows;
   double low_since = -1.0;
   double e_pos_at_entry = 0.0;
   double e_ori_at_entry = 0.0;
   int settled_checks = 0;
+  double slowed_s = 0.0;  // time of this stretch under the presence limit
+  const double period = run().config->params.period_s;
   for (const CycleRow& row : rows) {
     const bool low_running = row.level == DangerLevel::kLow && row.phase == TaskPhase::kRunning;
     if (!low_running) {
@@ -53,13 +57,15 @@ TEST_P(TableOne, LowDangerKeepsBothTasks) {
     }
     if (low_since < 0.0) {
       low_since = row.t;
+      slowed_s = 0.0;
       e_pos_at_entry = row.e_pos;
       e_ori_at_entry = row.e_ori;
     }
     // Tracking a moving path leaves a small lag (the paper's Fig. 13 shows it for the orientation).
     ASSERT_LE(row.e_pos, std::max(e_pos_at_entry, 1e-3)) << "t = " << row.t;
     ASSERT_LE(row.e_ori, std::max(e_ori_at_entry, 1e-2)) << "t = " << row.t;
-    if (row.t - low_since < 1.0) continue;
+    if (row.limit_reasons & control::kLimitPresence) slowed_s += period;
+    if (row.t - low_since < std::min(2.0, 1.0 + slowed_s)) continue;
     ++settled_checks;
     ASSERT_LT(row.e_pos, 1e-3) << "t = " << row.t;
     ASSERT_LT(row.e_ori, 1e-2) << "t = " << row.t;

@@ -136,7 +136,7 @@ TEST_F(SimulateCommand, EveryRecordCarriesTheSimulatorsTruth) {
   std::ifstream in(csv);
   std::string header;
   std::getline(in, header);
-  EXPECT_NE(header.find(",qd_measured6,limit_reasons,truth1,truth2,"), std::string::npos) << header;
+  EXPECT_NE(header.find(",qd_measured6,truth1,truth2,"), std::string::npos) << header;
   const std::string tail = ",truth22,sep_head,sep_torso,sep_arm,sep_leg,approach_speed";
   EXPECT_EQ(header.substr(header.size() - tail.size()), tail) << header;
 }
