@@ -1,5 +1,8 @@
 #include "tools/cli/arguments.hpp"
 
+#include <fstream>
+#include <sstream>
+
 #include <charconv>
 #include <cmath>
 
@@ -28,6 +31,14 @@ std::vector<double> parse_numbers(const std::string& text, std::size_t count, co
                      std::to_string(values.size()));
   }
   return values;
+}
+
+std::string read_text_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return {};
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
 }
 
 }  // namespace cellguard::tools

@@ -16,4 +16,7 @@ class UsageError : public std::runtime_error {
 // "a,b,c" -> {a, b, c}; exactly `count` finite numbers. `what` names the option in messages.
 std::vector<double> parse_numbers(const std::string& text, std::size_t count, const std::string& what);
 
+// The whole file as bytes; empty when it cannot be read (callers compare it with a recorded text).
+std::string read_text_file(const std::string& path);
+
 }  // namespace cellguard::tools

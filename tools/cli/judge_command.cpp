@@ -17,6 +17,7 @@
 #include "drivers/cyclelog/log_codes.hpp"
 #include "drivers/cyclelog/log_error.hpp"
 #include "drivers/cyclelog/log_reader.hpp"
+#include "tools/cli/arguments.hpp"
 #include "tools/safety/iso15066_oracle.hpp"
 
 namespace cellguard::tools {
@@ -37,14 +38,6 @@ struct JudgeOptions {
   throw CLI::RuntimeError(kExitBadInput);
 }
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return {};
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 // A number, or null when it is not finite (unknown, or no such event).
 nlohmann::json number(double value) {
   return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json();
@@ -58,7 +51,7 @@ safety::OracleParams choose_params(const JudgeOptions& options, const cyclelog::
   if (path.empty()) {
     const std::string recorded(header.config_path.view());
     if (!recorded.empty() && std::filesystem::is_regular_file(recorded) &&
-        read_text(recorded) == header.config_text.view()) {
+        read_text_file(recorded) == header.config_text.view()) {
       path = recorded;
     }
   } else if (!std::filesystem::is_regular_file(path)) {
@@ -175,11 +168,11 @@ nlohmann::json safety_case_json(const safety::SafetyCase& f) {
     for (const safety::Contact& k : f.contacts) {
       contacts.push_back({{"t_s", k.t_s},
                           {"end_s", k.end_s},
-                          {"region", safety::to_string(k.region)},
+                          {"region", cyclelog::body_part_name(static_cast<std::uint8_t>(k.region))},
                           {"moving", k.moving},
                           {"approach_speed_mps", number(k.approach_speed_mps)},
                           {"limit_mps", k.limit_mps},
-                          {"admissible", k.admissible}});
+                          {"admissible", k.moving ? json(k.admissible) : json(nullptr)}});
     }
     j["contacts"] = contacts;
     j["contacts_moving"] = f.contacts_moving;

@@ -18,6 +18,7 @@
 #include "drivers/cyclelog/log_error.hpp"
 #include "drivers/cyclelog/log_reader.hpp"
 #include "drivers/cyclelog/log_writer.hpp"
+#include "tools/cli/arguments.hpp"
 #include "tools/cli/export_command.hpp"
 #include "tools/cli/judge_command.hpp"
 #include "tools/replay/log_replay.hpp"
@@ -44,14 +45,6 @@ struct ReplayOptions {
   throw CLI::RuntimeError(kExitBadInput);
 }
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return {};
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 // The file a replay runs with: the one given on the command line (a what-if when its text differs from
 // the recorded one), else the recorded file, which must still hold the recorded text.
 struct ChosenFile {
@@ -64,7 +57,7 @@ ChosenFile choose_file(const char* what, const std::string& given, std::string_v
   if (!given.empty()) {
     if (!std::filesystem::is_regular_file(given))
       refuse(std::string(option) + ": " + given + ": no such file");
-    return {given, read_text(given) != recorded_text};
+    return {given, read_text_file(given) != recorded_text};
   }
   const std::string path(recorded_path);
   if (path.empty()) return {};
@@ -72,7 +65,7 @@ ChosenFile choose_file(const char* what, const std::string& given, std::string_v
     refuse("the recorded " + std::string(what) + " " + path + " is not there any more; give " + option +
            " FILE to replay through another one (a what-if)");
   }
-  if (read_text(path) != recorded_text) {
+  if (read_text_file(path) != recorded_text) {
     refuse("the recorded " + std::string(what) + " " + path +
            " has changed since the log was written; give " + option +
            " FILE to replay through it as a what-if, or restore the recorded text (cellguard export shows "

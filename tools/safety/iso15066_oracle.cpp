@@ -105,20 +105,6 @@ double region_transient_limit(BodyPart part, double robot_mass_kg) noexcept {
   return 0.0;  // an unknown region is never admissible
 }
 
-const char* to_string(BodyPart part) noexcept {
-  switch (part) {
-    case BodyPart::kHead:
-      return "head";
-    case BodyPart::kTorso:
-      return "torso";
-    case BodyPart::kArm:
-      return "arm";
-    case BodyPart::kLeg:
-      return "leg";
-  }
-  return "unknown";
-}
-
 double max_joint_speed(const CycleRecord& record) noexcept {
   double fastest = 0.0;
   for (const double qd : record.qd) {
@@ -455,7 +441,8 @@ void print_safety_case(std::ostream& out, const SafetyCase& f, const char* inden
       const std::string speed = std::isnan(c.approach_speed_mps) ? std::string("speed unknown")
                                                                  : format("%.3f m/s", c.approach_speed_mps);
       out << in2
-          << format("  %-5s %.3f-%.3f s: %s, limit %.3f m/s: %s\n", to_string(c.region), c.t_s, c.end_s,
+          << format("  %-5s %.3f-%.3f s: %s, limit %.3f m/s: %s\n",
+                    cyclelog::body_part_name(static_cast<std::uint8_t>(c.region)).c_str(), c.t_s, c.end_s,
                     speed.c_str(), c.limit_mps, c.admissible ? "admissible" : "NOT ADMISSIBLE");
     }
   }

@@ -70,7 +70,6 @@ OracleParams oracle_params(const control::ControllerConfig& config) noexcept;
 // speed limit of the Annex A regions it covers (torso: chest, abdomen, pelvis, back/shoulders; arm: upper
 // arm, lower arm, hand; leg: thighs, lower legs). 0 for the head: no transient head contact is admissible.
 double region_transient_limit(cyclelog::BodyPart part, double robot_mass_kg) noexcept;
-const char* to_string(cyclelog::BodyPart part) noexcept;
 
 // The terms of S_p for one record (SI units). s_p_m is +inf when the record's sensor age is not finite.
 struct SsmTerms {
