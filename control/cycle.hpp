@@ -90,6 +90,9 @@ struct CycleOutput {
   DangerLevel level = DangerLevel::kLow;
   std::array<Vector3, kNumFrames> link_vector{};  // eq. (8), per frame (link)
   int detected_points = 0;
+  // Bit i: spot i counted at d_min this cycle (a reading below it, in the fold-back zone, an unexplained
+  // jump, or a covered spot), the cause of a minimum-range stop.
+  std::uint32_t forced_spots = 0;
   std::array<PointFate, kMaxSpots> fate{};
   std::array<double, kMaxSpots> expected_m{};  // the cell model's expected range per spot (kNoHit: none)
 

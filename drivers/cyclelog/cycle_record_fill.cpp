@@ -96,6 +96,7 @@ void fill_outputs(const control::CycleOutput& output, std::size_t inputs, CycleR
   out.override_spot = output.override_spot;
   out.limited = output.limited;
   out.limit_reasons = output.limit_reasons;
+  out.forced_spots = static_cast<std::int32_t>(output.forced_spots);
 }
 
 }  // namespace cellguard::cyclelog

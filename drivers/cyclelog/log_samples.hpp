@@ -165,6 +165,8 @@ struct CycleRecord {
   std::int32_t override_spot = -1;
   bool limited = false;
   std::uint8_t limit_reasons = 0;  // control::LimitReason bits (version 3 on)
+  // Bit i: spot i counted at d_min (CycleOutput::forced_spots as a 32-bit pattern; version 3 on, 0 before).
+  std::int32_t forced_spots = 0;
 
   // Ground truth and timing.
   double min_separation_m = std::numeric_limits<double>::quiet_NaN();  // simulator only; NaN for real logs
@@ -229,7 +231,10 @@ struct CycleRecord {
     visit("override_reason", self.override_reason);
     visit("override_spot", self.override_spot);
     visit("limited", self.limited);
-    if constexpr (Version >= 3) visit("limit_reasons", self.limit_reasons);
+    if constexpr (Version >= 3) {
+      visit("limit_reasons", self.limit_reasons);
+      visit("forced_spots", self.forced_spots);
+    }
     visit("min_separation_m", self.min_separation_m);
     if constexpr (Version >= 3) {
       visit("truth", self.truth);

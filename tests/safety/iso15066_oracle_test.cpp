@@ -287,6 +287,22 @@ TEST(SafetyOracle, AReadingTheCellModelExplainsIsNoCause) {
   EXPECT_TRUE(f.stops[0].late);  // 1.6 s after its (absent) cause
 }
 
+// A spot the controller counts at d_min (fold-back suspicion, a covered spot) is the stop's cause although no
+// reading is below d_min: the stop that ends stop_clear after the count ends is on time.
+TEST(SafetyOracle, ASpotCountedAtDMinWithoutAReadingThereIsTheStopsCause) {
+  Iso15066Oracle oracle(OracleParams{}, kPeriod);
+  for (int i = 0; i < 800; ++i) {
+    CycleRecord r = record_at(i);
+    if (i < 300) r.forced_spots = 1 << 2;  // spot 2 counted at d_min; its reading is 0.45 m
+    if (i < 300 + 250) r.level = code(control::DangerLevel::kStop);  // cleared 1 s after the count ended
+    oracle.add(r);
+  }
+  const SafetyCase f = oracle.result();
+  ASSERT_EQ(f.stops.size(), 1u);
+  EXPECT_NEAR(f.stops[0].cause_gone_s, 300 * kPeriod, 1e-9);
+  EXPECT_FALSE(f.stops[0].late);
+}
+
 // The arm at 0.10 m for 20 cycles: in spot 0's beam for the first 10 (seen from the second of them on:
 // two records), in no beam after; medium for the first 10, low after.
 TEST(SafetyOracle, CloseTimeSplitsBySeenAndUnseen) {
