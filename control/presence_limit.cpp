@@ -33,13 +33,7 @@ double presence_speed_limit(const PresenceLimitParams& params, double z_m, doubl
 bool person_within_reach(const RobotModel& robot, const KinematicsData& data,
                          const DetectionResult& detection, double reach_m) noexcept {
   for (int p = 0; p < detection.count; ++p) {
-    const Vector3& point = detection.point[static_cast<std::size_t>(p)].position;
-    for (const Capsule& capsule : robot.capsules) {
-      const Transform& frame = data.frame[static_cast<std::size_t>(capsule.frame)];
-      if (distance_to_segment(point, frame * capsule.a, frame * capsule.b) - capsule.radius <= reach_m) {
-        return true;
-      }
-    }
+    if (on_robot(robot, data, detection.point[static_cast<std::size_t>(p)].position, reach_m)) return true;
   }
   return false;
 }

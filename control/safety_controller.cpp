@@ -324,7 +324,6 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
     output.qd_ref = braked.qd;
     output.limited = braked.limited;
     output.limit_reasons = braked.limited ? kLimitJoints : kLimitNone;
-    state.presence_scale = 1.0;
     state.presence_withheld.setZero();
     output.override_reason = state.stop_reason;
     output.override_spot = state.stop_spot;
@@ -353,8 +352,8 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
   }
   output.phase = state.phase;
   TaskReference reference;
-  // How far the task's and the recovery's clocks would run this cycle without the presence limit (set
-  // below), so that they can follow this cycle's factor once it is known.
+  // How far the task's and the recovery's clocks ran this cycle, so that they can follow the presence
+  // limit's factor once it is known (step 7).
   double task_clock_step = 0.0;
   double recovery_clock_step = 0.0;
   switch (state.phase) {
@@ -379,7 +378,7 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
                          kRecoveryOrientationTolerance;
       const bool overtime = state.recovery_time_s >= state.recovery_move.duration() + kRecoveryOvertimeS;
       const bool arrived = move_done && ((position_back && orientation_back) || overtime);
-      state.recovery_time_s += period * state.presence_scale;
+      state.recovery_time_s += period;
       recovery_clock_step = period;
       if (arrived) {
         // The task restarts where it was suspended from the next cycle on.
@@ -399,8 +398,8 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
       reference = config.task.sample(state.task_time_s);
       reference.linear_velocity *= state.task_rate;
       reference.angular_velocity *= state.task_rate;
-      state.task_time_s += period * state.task_rate * state.presence_scale;
       task_clock_step = period * state.task_rate;
+      state.task_time_s += task_clock_step;
       break;
     }
     case TaskPhase::kSuspended:
@@ -424,9 +423,9 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
   clik_.compute(clik_params(params), clik_input, clik_output);
 
   // 7. Reference limiting: first the presence limit (a person counted within reach in the last hold_s:
-  // every robot point below the contact speed of the body regions that can be at its height), as a factor
-  // on the whole rate so that its direction is kept; then the limiter's joint bounds, so that slowing down
-  // keeps within the acceleration limits.
+  // every robot point below the contact speed of the body regions that can be at its height), a factor on
+  // the task's share of the rate; then the limiter's joint bounds, so that slowing down keeps within the
+  // acceleration limits.
   JointVector qd_desired = clik_output.qd;
   const PresenceLimitParams& presence = params.presence;
   // A person counted for a cycle or two is a glitch of a reading (noise near the end of the range; a body
@@ -442,8 +441,7 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
   }
   output.presence_engaged =
       presence.enabled && state.presence_seen && input.time_s - state.presence_seen_s <= presence.hold_s;
-  const double clock_scale = state.presence_scale;  // the factor the clocks ran at above
-  state.presence_scale = 1.0;
+  double presence_factor = 1.0;
   state.presence_withheld.setZero();
   if (output.presence_engaged) {
     // The evasion's share of the rate (eq. 22 without the task's term) is kept: it moves away from the
@@ -453,14 +451,14 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
     const PresenceScale scaled = presence_scale(presence, cell.robot, commanded_, evasion_share, task_share);
     qd_desired = evasion_share + scaled.scale * task_share;
     state.presence_withheld = (1.0 - scaled.scale) * task_share;
-    state.presence_scale = scaled.scale;
+    presence_factor = scaled.scale;
     output.presence_speed_limit = scaled.lowest_limit_mps;
   }
-  // The clocks follow this cycle's factor: a reference that ran ahead of a slowed arm would leave a lag
-  // that the next cycles chase.
-  if (state.presence_scale != clock_scale) {
-    state.task_time_s += task_clock_step * (state.presence_scale - clock_scale);
-    state.recovery_time_s += recovery_clock_step * (state.presence_scale - clock_scale);
+  // The clocks follow the factor: a reference that ran ahead of a slowed arm would leave a lag that the
+  // next cycles chase.
+  if (presence_factor < 1.0) {
+    state.task_time_s += task_clock_step * (presence_factor - 1.0);
+    state.recovery_time_s += recovery_clock_step * (presence_factor - 1.0);
   }
   const LimitedReference limited = limit_reference(limits, period, state.q_ref, state.qd_ref, qd_desired);
   state.q_ref = limited.q;
@@ -471,9 +469,8 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
 
   output.q_ref = limited.q;
   output.qd_ref = limited.qd;
-  output.limit_reasons =
-      static_cast<std::uint8_t>((limited.limited ? kLimitJoints : kLimitNone) |
-                                (state.presence_scale < 1.0 ? kLimitPresence : kLimitNone));
+  output.limit_reasons = static_cast<std::uint8_t>((limited.limited ? kLimitJoints : kLimitNone) |
+                                                   (presence_factor < 1.0 ? kLimitPresence : kLimitNone));
   output.limited = output.limit_reasons != kLimitNone;
   output.qd_evasion = qd_evasion;
   output.e_pos = clik_input.error.head<3>();

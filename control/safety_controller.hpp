@@ -111,13 +111,10 @@ struct ControllerState {
   bool sensing_ready = false;        // start-up done; a later "not ready" is a fault like any other
   JointVector q_task = JointVector::Zero();  // the anchor of the evasion bound (see EvasionBounds)
   SpotMemory spot_memory;                    // the detection's per-spot memory
-  // The presence limit: when a person was last counted within reach (valid while presence_seen), and the
-  // factor it put on the last cycle's rate, which the task's clock follows so that the reference does not
-  // run ahead of a slowed robot.
+  // The presence limit: when a person was last counted within reach (valid while presence_seen).
   int presence_streak = 0;  // cycles in a row with a person counted within reach
   bool presence_seen = false;
   double presence_seen_s = 0.0;
-  double presence_scale = 1.0;
   // The share of the last rate that the presence limit withheld: the danger field adds it to the measured
   // speed, so that the limit never lowers the level of a person the spots see.
   JointVector presence_withheld = JointVector::Zero();

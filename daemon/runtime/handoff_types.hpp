@@ -69,9 +69,9 @@ struct ControlStatus {
   control::DangerLevel level = control::DangerLevel::kStop;
   control::TaskPhase phase = control::TaskPhase::kStopped;
   control::OverrideReason override_reason = control::OverrideReason::kNone;
-  int override_spot = -1;  // table position, -1: none
+  int override_spot = -1;          // table position, -1: none
   std::uint8_t limit_reasons = 0;  // control::LimitReason bits: why the reference was slowed
-  int cdf_n_spot = -1;     // table position of the spot attaining CDF_n, -1: none
+  int cdf_n_spot = -1;             // table position of the spot attaining CDF_n, -1: none
   double e_pos_m = 0.0;
   double e_ori_rad = 0.0;
   bool robot_state_seen = false;

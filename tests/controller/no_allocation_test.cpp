@@ -93,7 +93,7 @@ TEST(ControllerNoAllocation, StepInEveryPhaseAndOverride) {
     phases |= 1 << static_cast<int>(out.phase);
   }
   EXPECT_EQ(counter.count(), 0);
-  EXPECT_GT(presence_limited, 0);  // the presence limit's path ran inside the counted region
+  EXPECT_GT(presence_limited, 0);          // the presence limit's path ran inside the counted region
   EXPECT_EQ(levels, 0b11111);              // low, medium, high, stop and the start-up wait
   EXPECT_EQ(phases & 0b111110, 0b111110);  // running, suspended, recovering, stopped, waiting
 }
