@@ -199,29 +199,9 @@ const CellSample& SimulatedCell::step(double t, const control::KinematicsData& k
 }
 
 void SimulatedCell::find_separations(const control::KinematicsData& kinematics) noexcept {
-  // The same pairs in the same order as approach_of, so that closest_ is what it finds.
   ClosestApproach best;
-  std::array<double, cyclelog::kBodyParts>& regions = sample_.separation_by_region;
-  regions.fill(kNoHit);
-  const auto consider = [&](double d, std::size_t p, std::size_t part, std::size_t capsule) {
-    double& region = regions[static_cast<std::size_t>(body_part(part))];
-    region = std::min(region, d);
-    if (d < best.distance_m) {
-      best.distance_m = d;
-      best.person = p;
-      best.part = part;
-      best.robot_capsule = capsule;
-    }
-  };
-  for (std::size_t p = 0; p < tracks_.size(); ++p) {
-    for (std::size_t c = 0; c < robot_count_; ++c) {
-      const CapsuleShape& link = robot_capsules_[c];
-      for (std::size_t part = 0; part < kPersonCapsules; ++part) {
-        consider(capsule_capsule_distance(person_capsules_[p][part], link), p, part, c);
-      }
-      if (has_board_[p]) consider(capsule_box_distance(link, boards_[p]), p, ClosestApproach::kBoardPart, c);
-    }
-  }
+  sample_.separation_by_region.fill(kNoHit);
+  for (std::size_t p = 0; p < tracks_.size(); ++p) approach_of(p, best, &sample_.separation_by_region);
   sample_.approach_speed_mps = std::numeric_limits<double>::quiet_NaN();
   if (best.distance_m < kNoHit) {
     best.robot_frame = robot_local_[best.robot_capsule].frame;
@@ -246,8 +226,13 @@ void SimulatedCell::find_separations(const control::KinematicsData& kinematics) 
   closest_ = best;
 }
 
-void SimulatedCell::approach_of(std::size_t p, ClosestApproach& best) const noexcept {
-  const auto consider = [&best, p](double d, std::size_t part, std::size_t capsule) {
+void SimulatedCell::approach_of(std::size_t p, ClosestApproach& best,
+                                std::array<double, cyclelog::kBodyParts>* regions) const noexcept {
+  const auto consider = [&best, p, regions](double d, std::size_t part, std::size_t capsule) {
+    if (regions != nullptr) {
+      double& region = (*regions)[static_cast<std::size_t>(body_part(part))];
+      region = std::min(region, d);
+    }
     if (d < best.distance_m) {
       best.distance_m = d;
       best.person = p;

@@ -109,8 +109,10 @@ class SimulatedCell {
   std::uint32_t host_capsules(std::size_t spot_index) const noexcept { return host_mask_[spot_index]; }
 
  private:
-  // Lowers `best` to person p's nearest pair where it is nearer (robot_frame left to the caller).
-  void approach_of(std::size_t person, ClosestApproach& best) const noexcept;
+  // Lowers `best` to person p's nearest pair where it is nearer (robot_frame left to the caller), and each
+  // entry of `regions` (when given) to the nearest pair of that body region.
+  void approach_of(std::size_t person, ClosestApproach& best,
+                   std::array<double, cyclelog::kBodyParts>* regions = nullptr) const noexcept;
   // The separations of the scene just stepped: closest_, the sample's regions and approach speed.
   void find_separations(const control::KinematicsData& kinematics) noexcept;
   struct Bound {
