@@ -17,8 +17,12 @@ set_property(CACHE CELLGUARD_SANITIZE PROPERTY STRINGS "" address thread)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
-  set(CMAKE_C_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
-  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+  # Paths relative to the source tree and the working directory left out of the hash: a clone elsewhere (a
+  # CI checkout, a second worktree) hits the objects of this one.
+  set(CELLGUARD_CCACHE ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${CMAKE_SOURCE_DIR} CCACHE_NOHASHDIR=true
+                       ${CCACHE_PROGRAM})
+  set(CMAKE_C_COMPILER_LAUNCHER ${CELLGUARD_CCACHE})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CELLGUARD_CCACHE})
 endif()
 
 # Every executable lands in <build>/bin.
