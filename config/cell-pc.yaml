@@ -85,6 +85,7 @@ daemon:
     max_file_size: 256MiB
     files_kept: 40
     ring_capacity: 16384
+    compression: zstd          # about 3.5x smaller: 40 files of 256 MiB keep about a day (docs/commissioning.md)
   watchdog:
     enabled: true
 

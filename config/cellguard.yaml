@@ -98,6 +98,7 @@ daemon:
     max_file_size: 64MiB       # then the next file starts
     files_kept: 20             # older files are deleted
     ring_capacity: 8192        # records buffered between the control and the recorder thread (2^n)
+    compression: zstd          # zstd (blocks of about 0.5 s, docs/log-format.md) or none (plain LabComm)
   watchdog:
     enabled: true              # systemd's watchdog (WatchdogSec=), when the unit sets one
   # Plant interfaces, off by default (docs/plant.md): Prometheus text on http://address:port/metrics, and

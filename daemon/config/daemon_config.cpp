@@ -245,7 +245,8 @@ void read_control_socket(const YamlNode& node, const std::string& file, ControlS
 }
 
 void read_recorder(const YamlNode& node, const std::string& file, RecorderSettings& recorder) {
-  node.expect_keys({"folder", "max_file_size", "files_kept", "ring_capacity"});
+  node.expect_keys(
+      {"folder", "max_file_size", "files_kept", "ring_capacity", "compression", "compression_level"});
   if (node.has("folder")) {
     const std::string value = node["folder"].as_string();
     if (value.empty()) node["folder"].fail("must not be empty");
@@ -259,6 +260,17 @@ void read_recorder(const YamlNode& node, const std::string& file, RecorderSettin
     const int capacity = node["ring_capacity"].as_int_in(64, 1 << 20);
     if ((capacity & (capacity - 1)) != 0) node["ring_capacity"].fail("must be a power of two");
     recorder.ring_capacity = static_cast<std::size_t>(capacity);
+  }
+  const int level = node.has("compression_level") ? node["compression_level"].as_int_in(1, 19) : 3;
+  recorder.compression_level = level;
+  if (node.has("compression")) {
+    const std::string value = node["compression"].as_string();
+    if (value == "none") {
+      if (node.has("compression_level")) node["compression_level"].fail("is set but compression is none");
+      recorder.compression_level = 0;
+    } else if (value != "zstd") {
+      node["compression"].fail("'" + value + "' is not one of zstd, none");
+    }
   }
 }
 

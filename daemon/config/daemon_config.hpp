@@ -83,6 +83,7 @@ struct RecorderSettings {
   std::uint64_t max_file_size = 64ULL * 1024 * 1024;  // bytes; then the next file starts
   int files_kept = 20;                                // oldest files beyond this are deleted
   std::size_t ring_capacity = 8192;                   // records between control and recorder thread (2^n)
+  int compression_level = 3;  // zstd level of the log's blocks (docs/log-format.md); 0: not compressed
 };
 
 struct WatchdogSettings {

@@ -360,6 +360,7 @@ void Daemon::Impl::open_devices() {
   recorder_options.path = log_path;
   recorder_options.max_file_bytes = daemon_config.recorder.max_file_size;
   recorder_options.files_kept = daemon_config.recorder.files_kept;
+  recorder_options.compression_level = daemon_config.recorder.compression_level;
   recorder = std::make_unique<Recorder>(recorder_options, *header, *records, *events);
 
   supervisor::ControlServerOptions server_options;

@@ -15,6 +15,7 @@ cyclelog::WriterOptions writer_options(const RecorderOptions& options) {
   cyclelog::WriterOptions w;
   w.max_file_bytes = options.max_file_bytes;
   w.keep_files = options.files_kept;
+  w.compression_level = options.compression_level;
   return w;
 }
 

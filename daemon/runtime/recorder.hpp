@@ -21,6 +21,7 @@ struct RecorderOptions {
   std::uint64_t max_file_bytes = 64ULL * 1024 * 1024;
   int files_kept = 20;
   std::size_t buffer_bytes = 1 << 20;
+  int compression_level = 0;  // see cyclelog::WriterOptions
 };
 
 struct RecorderCounters {

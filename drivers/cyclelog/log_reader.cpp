@@ -2,6 +2,7 @@
 
 #include <sys/stat.h>
 
+#include <array>
 #include <cerrno>
 #include <cstring>
 #include <limits>
@@ -38,12 +39,23 @@ LogReader::LogReader(const std::string& path)
   file_ = std::fopen(path.c_str(), "rb");
   if (file_ == nullptr) fail(std::string("cannot be read: ") + std::strerror(errno));
   file_bytes_ = static_cast<std::uint64_t>(info.st_size);
+  std::array<std::uint8_t, kCompressedMagic.size()> head{};
+  const std::size_t head_bytes = std::fread(head.data(), 1, head.size(), file_);
+  if (starts_compressed(std::span<const std::uint8_t>(head.data(), head_bytes))) {
+    decompressor_ = std::make_unique<BlockDecompressor>(file_, path_);
+  } else {
+    std::rewind(file_);
+  }
   window_.resize(kInitialWindow);
   read_header();
 }
 
 LogReader::~LogReader() {
   if (file_ != nullptr) std::fclose(file_);
+}
+
+std::uint64_t LogReader::valid_bytes() const noexcept {
+  return decompressor_ ? decompressor_->whole_bytes() : consumed_;
 }
 
 void LogReader::fail(const std::string& what) const { throw LogError(path_ + ": " + what); }
@@ -59,7 +71,10 @@ bool LogReader::fill() {
     if (window_.size() >= kMaxWindow) return false;
     window_.resize(window_.size() * 2);
   }
-  const std::size_t n = std::fread(window_.data() + end_, 1, window_.size() - end_, file_);
+  const std::size_t n =
+      decompressor_
+          ? decompressor_->read(std::span<std::uint8_t>(window_.data() + end_, window_.size() - end_))
+          : std::fread(window_.data() + end_, 1, window_.size() - end_, file_);
   if (n == 0) {
     if (std::ferror(file_)) fail(std::string("read error: ") + std::strerror(errno));
     eof_ = true;
@@ -81,7 +96,8 @@ LogReader::Framing LogReader::next_packet(labcomm::Packet& packet) {
     if (e != labcomm::Error::truncated) return Framing::kBroken;
     if (fill()) continue;
     if (!eof_) return Framing::kBroken;  // a packet longer than kMaxWindow
-    return begin_ == end_ ? Framing::kEnd : Framing::kTruncated;
+    const bool torn = decompressor_ && decompressor_->torn();
+    return begin_ == end_ && !torn ? Framing::kEnd : Framing::kTruncated;
   }
 }
 

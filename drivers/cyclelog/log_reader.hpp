@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "drivers/cyclelog/compressed_blocks.hpp"
 #include "drivers/cyclelog/log_samples.hpp"
 #include "drivers/labcomm/decoder.hpp"
 #include "drivers/labcomm/packet.hpp"
@@ -38,7 +39,9 @@ class LogReader {
 
   // After kEnd: whether the file ended inside a sample, and how many bytes are whole samples.
   [[nodiscard]] bool truncated() const noexcept { return truncated_; }
-  [[nodiscard]] std::uint64_t valid_bytes() const noexcept { return consumed_; }
+  // Of a compressed log (docs/log-format.md), the bytes of the file up to its last whole block read.
+  [[nodiscard]] std::uint64_t valid_bytes() const noexcept;
+  [[nodiscard]] bool compressed() const noexcept { return decompressor_ != nullptr; }
   [[nodiscard]] std::uint64_t file_bytes() const noexcept { return file_bytes_; }
   [[nodiscard]] std::uint64_t records_read() const noexcept { return records_read_; }
   [[nodiscard]] std::uint64_t events_read() const noexcept { return events_read_; }
@@ -61,6 +64,7 @@ class LogReader {
 
   std::string path_;
   std::FILE* file_ = nullptr;
+  std::unique_ptr<BlockDecompressor> decompressor_;  // a compressed log's blocks
   std::vector<std::uint8_t> window_;
   std::size_t begin_ = 0;
   std::size_t end_ = 0;

@@ -77,6 +77,11 @@ WriteStatus LogWriter::open(const std::string& path, const LogHeader& header) {
                      std::span<std::uint8_t>(header_bytes_).subspan(preamble_bytes_));
   if (!r.ok()) throw LogError(path + ": cannot encode the log header");
 
+  if (options_.compression_level > 0) {
+    compressor_ = std::make_unique<BlockCompressor>(std::max(buffer_.size(), header_bytes_.size()),
+                                                    record_sample_.id, options_.compression_level);
+  }
+
   rotated_paths_.clear();
   for (int i = 1; i <= options_.keep_files; ++i) rotated_paths_.push_back(path + "." + std::to_string(i));
 
@@ -93,8 +98,23 @@ WriteStatus LogWriter::open(const std::string& path, const LogHeader& header) {
   return write_header();
 }
 
+std::span<const std::uint8_t> LogWriter::file_image(std::span<const std::uint8_t> bytes) noexcept {
+  if (!compressor_) return bytes;
+  return compressor_->compress(bytes);
+}
+
 WriteStatus LogWriter::write_header() noexcept {
-  if (!write_all(header_bytes_)) {
+  // A compressed file starts with its magic; the header is its first block.
+  std::size_t written = 0;
+  bool ok = true;
+  if (compressor_) {
+    ok = write_all(kCompressedMagic);
+    written += kCompressedMagic.size();
+  }
+  const std::span<const std::uint8_t> image = file_image(header_bytes_);
+  ok = ok && !image.empty() && write_all(image);
+  written += image.size();
+  if (!ok) {
     ++stats_.write_errors;
     stats_.last_errno = errno;  // before ftruncate can change errno
     // Nothing may precede the header: start the file again at the next attempt.
@@ -103,8 +123,8 @@ WriteStatus LogWriter::write_header() noexcept {
     return WriteStatus::kWriteFailed;
   }
   header_pending_ = false;
-  file_bytes_ = header_bytes_.size();
-  stats_.bytes_written += header_bytes_.size();
+  file_bytes_ = written;
+  stats_.bytes_written += written;
   return WriteStatus::kOk;
 }
 
@@ -148,12 +168,17 @@ WriteStatus LogWriter::flush() noexcept {
     return WriteStatus::kWriteFailed;
   }
   if (used_ == 0) return WriteStatus::kOk;
-  if (!write_all(buffer_.first(used_))) {
+  const std::span<const std::uint8_t> image = file_image(buffer_.first(used_));
+  if (image.empty()) {
+    fail_write(EINVAL);  // the compressor refused the buffer (cannot happen for whole samples)
+    return WriteStatus::kWriteFailed;
+  }
+  if (!write_all(image)) {
     fail_write(errno);
     return WriteStatus::kWriteFailed;
   }
-  file_bytes_ += used_;
-  stats_.bytes_written += used_;
+  file_bytes_ += image.size();
+  stats_.bytes_written += image.size();
   stats_.records_written += records_buffered_;
   stats_.events_written += events_buffered_;
   records_buffered_ = events_buffered_ = 0;
@@ -195,8 +220,9 @@ WriteStatus LogWriter::append(Sample sample, const T& value, bool is_record) noe
   if (fd_ < 0) return WriteStatus::kNotOpen;
   WriteStatus status = WriteStatus::kOk;
   const std::size_t size = packet_size(sample.id, value);
-  if (options_.max_file_bytes > 0 && file_samples_ > 0 &&
-      file_bytes_ + (header_pending_ ? header_bytes_.size() : 0) + used_ + size > options_.max_file_bytes) {
+  // Compressed, only the written bytes are known: the buffered samples' share is not until they are.
+  const std::uint64_t pending = compressor_ ? 0 : (header_pending_ ? header_bytes_.size() : 0) + used_ + size;
+  if (options_.max_file_bytes > 0 && file_samples_ > 0 && file_bytes_ + pending > options_.max_file_bytes) {
     status = rotate();
     if (fd_ < 0) return status;
   }

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "drivers/cyclelog/compressed_blocks.hpp"
 #include "drivers/cyclelog/log_samples.hpp"
 #include "drivers/labcomm/encoder.hpp"
 
@@ -26,6 +27,10 @@ struct WriterOptions {
   // Rotated files kept next to the active one: PATH.1 (the newest) .. PATH.keep_files; older ones are
   // deleted. 0 with rotation: the active file is simply started again.
   int keep_files = 4;
+  // Blocks of samples compressed with zstd at this level (docs/log-format.md, "Compressed logs"); 0: the
+  // plain LabComm stream. A compressed file is checked against max_file_bytes by its written (compressed)
+  // bytes, so it may pass the limit by the last flush's block.
+  int compression_level = 0;
 };
 
 enum class WriteStatus : std::uint8_t {
@@ -90,8 +95,12 @@ class LogWriter {
   bool write_all(std::span<const std::uint8_t> bytes) noexcept;
   void fail_write(int error) noexcept;
 
+  // The bytes that reach the file: the buffer's as they are, or its blocks when compressing.
+  std::span<const std::uint8_t> file_image(std::span<const std::uint8_t> bytes) noexcept;
+
   std::span<std::uint8_t> buffer_;
   WriterOptions options_;
+  std::unique_ptr<BlockCompressor> compressor_;  // with compression_level > 0
   labcomm::Encoder encoder_;
   labcomm::OutgoingSample<LogHeader> header_sample_;
   labcomm::OutgoingSample<CycleRecord> record_sample_;

@@ -41,6 +41,7 @@
 #include "daemon/rt/realtime_setup.hpp"
 #include "daemon/runtime/daemon.hpp"
 #include "drivers/cyclelog/log_reader.hpp"
+#include "drivers/cyclelog/log_writer.hpp"
 #include "drivers/labcomm/labcomm.hpp"
 #include "drivers/orca/samples.hpp"
 #include "drivers/udp/udp_socket.hpp"
@@ -177,26 +178,72 @@ orca::JointVector start_pose() {
   return q;
 }
 
-// Bytes of the cycle records and of the events of a log, read back sample by sample.
-Json log_figures(const std::string& path, double seconds) {
+double thread_cpu_s() {
+  timespec t{};
+  ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + static_cast<double>(t.tv_nsec) * 1e-9;
+}
+
+// The daemon's log, its samples written again beside it plain and compressed (the recorder's level and
+// flush interval): bytes per record of each, and the writer's CPU time per second of log for each, in the
+// same process.
+Json log_figures(const std::string& path, double seconds, int level) {
+  constexpr std::size_t kRecordsPerFlush = 125;  // the recorder flushes every 0.5 s
   cyclelog::LogReader reader(path);
-  const std::uint64_t header_bytes = reader.valid_bytes();
-  std::uint64_t record_bytes = 0;
-  std::uint64_t before = header_bytes;
-  for (;;) {
-    const cyclelog::LogReader::Item item = reader.next();
-    if (item == cyclelog::LogReader::Item::kEnd) break;
-    if (item == cyclelog::LogReader::Item::kRecord) record_bytes += reader.valid_bytes() - before;
-    before = reader.valid_bytes();
+  std::vector<std::uint8_t> plain_buffer(1 << 20);
+  std::vector<std::uint8_t> packed_buffer(1 << 20);
+  cyclelog::LogWriter plain(plain_buffer);
+  cyclelog::WriterOptions packed_options;
+  packed_options.compression_level = level;
+  cyclelog::LogWriter packed(packed_buffer, packed_options);
+  const std::string plain_path = path + ".plain";
+  const std::string packed_path = path + ".packed";
+  (void)plain.open(plain_path, reader.header());
+  (void)packed.open(packed_path, reader.header());
+  const std::uint64_t plain_header = plain.file_bytes();
+  const std::uint64_t packed_header = packed.file_bytes();
+  double plain_cpu = 0.0;
+  double packed_cpu = 0.0;
+  std::size_t since_flush = 0;
+  for (cyclelog::LogReader::Item item; (item = reader.next()) != cyclelog::LogReader::Item::kEnd;) {
+    const bool record = item == cyclelog::LogReader::Item::kRecord;
+    const bool flush = record && ++since_flush == kRecordsPerFlush;
+    double t0 = thread_cpu_s();
+    (void)(record ? plain.write(reader.record()) : plain.write(reader.event()));
+    if (flush) (void)plain.flush();
+    double t1 = thread_cpu_s();
+    plain_cpu += t1 - t0;
+    t0 = thread_cpu_s();
+    (void)(record ? packed.write(reader.record()) : packed.write(reader.event()));
+    if (flush) (void)packed.flush();
+    t1 = thread_cpu_s();
+    packed_cpu += t1 - t0;
+    if (flush) since_flush = 0;
   }
+  (void)plain.close();
+  (void)packed.close();
   const std::uint64_t records = reader.records_read();
+  const double log_seconds = static_cast<double>(records) * reader.header().period_s;
   Json out{{"records", records},
            {"events", reader.events_read()},
-           {"header_bytes", header_bytes},
+           {"compressed", reader.compressed()},
+           {"level", level},
+           {"header_bytes", plain_header},
+           {"compressed_header_bytes", packed_header},
            {"file_bytes", reader.file_bytes()},
            {"spot_count", reader.header().spot_count},
            {"seconds", seconds}};
-  if (records > 0) out["bytes_per_record"] = static_cast<double>(record_bytes) / static_cast<double>(records);
+  if (records > 0 && log_seconds > 0.0) {
+    const auto per_record = [&](std::uint64_t file, std::uint64_t header) {
+      return static_cast<double>(file - header) / static_cast<double>(records);
+    };
+    out["bytes_per_record"] = per_record(std::filesystem::file_size(plain_path), plain_header);
+    out["compressed_bytes_per_record"] = per_record(std::filesystem::file_size(packed_path), packed_header);
+    out["writer_cpu_per_log_s"] = plain_cpu / log_seconds;
+    out["compressed_writer_cpu_per_log_s"] = packed_cpu / log_seconds;
+  }
+  std::filesystem::remove(plain_path);
+  std::filesystem::remove(packed_path);
   return out;
 }
 
@@ -290,7 +337,7 @@ Json run_daemon(const Options& o, const std::string& dir, std::size_t expected_s
                       {"compute_p99_us", t.compute.p99_s * 1e6}};
   }
   out["daemon_thread_timing"] = timing;
-  out["log"] = log_figures(options.log_path, o.settle_s + o.seconds);
+  out["log"] = log_figures(options.log_path, o.settle_s + o.seconds, 3);
   return out;
 }
 

@@ -188,7 +188,13 @@ TEST_F(DaemonConfigFile, ReadsSizesModesRangesAndFiles) {
   EXPECT_EQ(config.recorder.max_file_size, 2ULL * 1024 * 1024 * 1024);
   EXPECT_EQ(config.recorder.ring_capacity, 1024u);
   EXPECT_EQ(config.recorder.files_kept, 3);
+  EXPECT_EQ(config.recorder.compression_level, 3);  // zstd unless told otherwise
   EXPECT_FALSE(config.watchdog.enabled);
+  EXPECT_EQ(
+      load_daemon_config(write("daemon:\n  recorder: {compression: none}\n")).recorder.compression_level, 0);
+  EXPECT_EQ(load_daemon_config(write("daemon:\n  recorder: {compression: zstd, compression_level: 9}\n"))
+                .recorder.compression_level,
+            9);
 
   const DaemonConfig replay =
       load_daemon_config(write("daemon:\n  daq: {source: replay, replay_file: scan.log}\n"));
@@ -249,6 +255,12 @@ TEST_F(DaemonConfigFile, ErrorsNameFileLineAndKey) {
   expect_error("daemon:\n  recorder:\n    ring_capacity: 1000\n", 3, "daemon.recorder.ring_capacity",
                "power of two");
   expect_error("daemon:\n  recorder:\n    max_file_size: 1KiB\n", 3, "daemon.recorder.max_file_size",
+               "out of range");
+  expect_error("daemon:\n  recorder:\n    compression: gzip\n", 3, "daemon.recorder.compression",
+               "not one of zstd, none");
+  expect_error("daemon:\n  recorder:\n    compression: none\n    compression_level: 5\n", 4,
+               "daemon.recorder.compression_level", "compression is none");
+  expect_error("daemon:\n  recorder:\n    compression_level: 30\n", 3, "daemon.recorder.compression_level",
                "out of range");
   expect_error("daemon:\n  watchdog:\n    interval: 1\n", 3, "daemon.watchdog.interval", "unknown key");
 }

@@ -19,15 +19,19 @@
 #include "drivers/cyclelog/log_reader.hpp"
 #include "drivers/cyclelog/log_writer.hpp"
 #include "drivers/labcomm/labcomm.hpp"
+#include "tests/cyclelog/log_bytes.hpp"
 #include "tests/cyclelog/synthetic_log.hpp"
 
 namespace cellguard::cyclelog {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::encoding;
+using testing::read_bytes;
 using testing::synthetic_event;
 using testing::synthetic_header;
 using testing::synthetic_record;
+using testing::write_bytes;
 
 class TempDir {
  public:
@@ -43,27 +47,6 @@ class TempDir {
  private:
   fs::path path_;
 };
-
-std::vector<std::uint8_t> read_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-void write_bytes(const std::string& path, const std::uint8_t* data, std::size_t size) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
-}
-
-// The LabComm encoding is the bit pattern of every field (doubles as IEEE-754 bits), so equal encodings
-// mean bit-identical values.
-template <class T>
-std::vector<std::uint8_t> encoding(const T& value) {
-  std::vector<std::uint8_t> bytes(labcomm::encoded_size(value));
-  const auto r = labcomm::encode_value(value, bytes);
-  EXPECT_TRUE(r.ok());
-  bytes.resize(r.size);
-  return bytes;
-}
 
 // A LabComm sample of another application.
 struct Other {
