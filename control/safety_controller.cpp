@@ -116,6 +116,18 @@ TaskPose current_reference(const ControllerState& state, const TaskTrajectory& t
   return commanded;
 }
 
+// The one way to answer "hold": the last reference at zero speed, with the reason and the spot.
+void answer_hold(const JointVector& q_ref, OverrideReason reason, int spot, DangerLevel level,
+                 TaskPhase phase, CycleOutput& output) noexcept {
+  output.hold = true;
+  output.q_ref = q_ref;
+  output.qd_ref.setZero();
+  output.override_reason = reason;
+  output.override_spot = spot;
+  output.level = level;
+  output.phase = phase;
+}
+
 ClikParams clik_params(const ControllerParams& params) noexcept {
   ClikParams clik;
   clik.high_rows = params.high_rows;
@@ -166,27 +178,49 @@ bool SafetyController::recovery_would_release(const ControllerConfig& config, co
   return false;
 }
 
+// The cycle in the paper's order. Each phase below is one function; a phase that answers the cycle by
+// itself (no pose to start from, sensing not ready, a stale robot state, a protective stop) returns true
+// from its check and the step ends there.
 void SafetyController::step(const ControllerConfig& config, const CycleInput& input, ControllerState& state,
                             CycleOutput& output) noexcept {
+  output = CycleOutput{};
+  if (!start_bumpless(input, state, output)) return;
+  const bool readings_usable = sense(config, input, state, output);
+  const ReferenceLimits limits =
+      make_reference_limits(config.cell.robot, config.params.velocity_scale, config.params.position_margin,
+                            config.params.max_acceleration);
+  const JointVector qd_evasion = evade(config, readings_usable, limits, state, output);
+  const ReleaseFactors release = release_task(config, state, output);
+
+  // The CLIK closes its loop on the commanded pose (paper Fig. 5).
+  update_kinematics(config.cell.robot, state.q_ref, state.qd_ref, commanded_);
+  const TaskPose commanded = tcp_pose(commanded_);
+  output.x_pos = commanded.position;
+
+  if (answered_by_override(config, input, limits, state, output)) return;
+  const ChosenReference chosen = choose_reference(config, input, commanded, release, state, output);
+  form_command(config, input, limits, qd_evasion, release, commanded, chosen, state, output);
+}
+
+bool SafetyController::start_bumpless(const CycleInput& input, ControllerState& state,
+                                      CycleOutput& output) noexcept {
+  if (state.initialised) return true;
+  if (!input.q.allFinite()) {
+    // No pose to start bumpless from: nothing may be commanded.
+    answer_hold(JointVector::Zero(), OverrideReason::kInvalidInput, -1, DangerLevel::kStop,
+                TaskPhase::kStopped, output);
+    return false;
+  }
+  reset(state, input.q);
+  return true;
+}
+
+bool SafetyController::sense(const ControllerConfig& config, const CycleInput& input, ControllerState& state,
+                             CycleOutput& output) noexcept {
   const ControllerParams& params = config.params;
   const CellModel& cell = config.cell;
-  const double period = params.period_s;
-  output = CycleOutput{};
-
-  const bool joints_finite = input.q.allFinite() && input.qd.allFinite();
-  if (!state.initialised) {
-    if (!input.q.allFinite()) {
-      // No pose to start bumpless from: nothing may be commanded.
-      output.hold = true;
-      output.override_reason = OverrideReason::kInvalidInput;
-      output.level = DangerLevel::kStop;
-      output.phase = TaskPhase::kStopped;
-      return;
-    }
-    reset(state, input.q);
-  }
-
   // 1. Kinematics at the measured state: frames, wire-model segments (the Jacobians of (14) follow in 4).
+  const bool joints_finite = input.q.allFinite() && input.qd.allFinite();
   const int configured = static_cast<int>(cell.spots.spots.size());
   const bool readings_usable = joints_finite && input.spot_count == configured && configured <= kMaxSpots;
   if (joints_finite) {
@@ -218,26 +252,36 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
   }
   output.fate = detection_.fate;
   output.expected_m = detection_.expected_m;
+  return readings_usable;
+}
 
+JointVector SafetyController::evade(const ControllerConfig& config, bool readings_usable,
+                                    const ReferenceLimits& limits, const ControllerState& state,
+                                    CycleOutput& output) noexcept {
+  const ControllerParams& params = config.params;
   // 4. Evasion: virtual torques (14)(15) at the measured state, admittance filter (16).
-  output.sigma = readings_usable ? virtual_torques(measured_, cell.wire, segments_, detection_.link_vector)
-                                 : JointVector::Zero();
-  const ReferenceLimits limits = make_reference_limits(cell.robot, params.velocity_scale,
-                                                       params.position_margin, params.max_acceleration);
+  output.sigma = readings_usable
+                     ? virtual_torques(measured_, config.cell.wire, segments_, detection_.link_vector)
+                     : JointVector::Zero();
   EvasionBounds bounds;
   bounds.lower = limits.lower;
   bounds.upper = limits.upper;
   bounds.margin = params.evasion_joint_margin;
   bounds.max_offset = params.evasion_max_offset;
-  const JointVector qd_evasion =
-      bound_evasion(admittance_step(state.qd_evasion, output.sigma, params.mass, params.damping, period),
-                    state.q_ref, state.q_task, bounds);
+  return bound_evasion(
+      admittance_step(state.qd_evasion, output.sigma, params.mass, params.damping, params.period_s),
+      state.q_ref, state.q_task, bounds);
+}
 
+SafetyController::ReleaseFactors SafetyController::release_task(const ControllerConfig& config,
+                                                                ControllerState& state,
+                                                                CycleOutput& output) noexcept {
+  const ControllerParams& params = config.params;
   // 5. (first half) Task release factors (19)(21), on CDF_n with a fast attack and a slow release: a rise
   // counts at once, a fall only as fast as the hold decays. A point flickering at the edge of the range,
   // or a person stepping from one spot's beam into the gap next to it, does not give the task back for a
   // cycle and take it away again.
-  const double decay = params.cdf_release_s > 0.0 ? std::exp(-period / params.cdf_release_s) : 0.0;
+  const double decay = params.cdf_release_s > 0.0 ? std::exp(-params.period_s / params.cdf_release_s) : 0.0;
   // Hysteresis as a backlash: the held value stays until the measured one has fallen the hysteresis
   // fraction below it, so a level is left only that far below its boundary; entering one never waits.
   const double measured = detection_.cdf_n;
@@ -248,18 +292,22 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
   state.cdf_n_held = std::isfinite(held_cdf) ? held_cdf : state.cdf_n_held;
   output.cdf_n_measured = detection_.cdf_n;
   output.cdf_n = held_cdf;
-  const double m = release_factor(held_cdf, params.delta_th, params.epsilon);
-  const double f = release_factor(held_cdf, params.delta_th_f, params.epsilon_f);
-  output.m = m;
-  output.f = f;
+  ReleaseFactors release;
+  release.m = release_factor(held_cdf, params.delta_th, params.epsilon);
+  release.f = release_factor(held_cdf, params.delta_th_f, params.epsilon_f);
+  output.m = release.m;
+  output.f = release.f;
+  return release;
+}
 
-  // The CLIK closes its loop on the commanded pose (paper Fig. 5).
-  update_kinematics(cell.robot, state.q_ref, state.qd_ref, commanded_);
-  const TaskPose commanded = tcp_pose(commanded_);
-  output.x_pos = commanded.position;
-
+bool SafetyController::answered_by_override(const ControllerConfig& config, const CycleInput& input,
+                                            const ReferenceLimits& limits, ControllerState& state,
+                                            CycleOutput& output) noexcept {
+  const ControllerParams& params = config.params;
+  const double period = params.period_s;
   // 8. (decided here, before a command is formed) Safety overrides: a cause latches the protective stop;
   // it is released once every cause has stayed clear for stop_clear_s, through the recovery phase.
+  const bool joints_finite = input.q.allFinite() && input.qd.allFinite();
   const OverrideCause cause = find_override(config, input, joints_finite, detection_);
   // Start-up: until the sensing has delivered ready_frames usable frames in a row the controller waits at
   // the start pose. Not a latched stop: the approach starts as soon as the sensing is ready.
@@ -269,15 +317,10 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
     if (state.sensing_ready) state.phase = TaskPhase::kApproach;
   }
   if (!state.sensing_ready) {
-    output.hold = true;
-    output.q_ref = state.q_ref;
-    output.qd_ref.setZero();
-    output.override_reason = OverrideReason::kSensingNotReady;
-    output.override_spot = cause.spot;
-    output.level = DangerLevel::kWaiting;
-    output.phase = TaskPhase::kWaiting;
+    answer_hold(state.q_ref, OverrideReason::kSensingNotReady, cause.spot, DangerLevel::kWaiting,
+                TaskPhase::kWaiting, output);
     output.task_time_s = state.task_time_s;
-    return;
+    return true;
   }
   if (cause.reason != OverrideReason::kNone) {
     if (state.phase != TaskPhase::kStopped) {
@@ -302,36 +345,39 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
 
   // No fresh robot state: hold the last reference, integrate nothing, latch nothing for this reason.
   if (!(input.robot_state_age_s <= params.robot_stale_s)) {
-    output.hold = true;
-    output.q_ref = state.q_ref;
-    output.qd_ref.setZero();
     const bool stopped = state.phase == TaskPhase::kStopped;
-    output.override_reason = stopped ? state.stop_reason : OverrideReason::kRobotStale;
-    output.override_spot = stopped ? state.stop_spot : -1;
-    output.level = DangerLevel::kStop;
-    output.phase = state.phase;
-    return;
+    answer_hold(state.q_ref, stopped ? state.stop_reason : OverrideReason::kRobotStale,
+                stopped ? state.stop_spot : -1, DangerLevel::kStop, state.phase, output);
+    return true;
   }
 
-  if (state.phase == TaskPhase::kStopped) {
-    // Protective stop: decelerate along the path within the acceleration limits, then hold.
-    const LimitedReference braked = limit_reference(limits, period, state.q_ref, state.qd_ref,
-                                                    braking_rate(limits, period, state.qd_ref));
-    state.q_ref = braked.q;
-    state.qd_ref = braked.qd;
-    state.qd_evasion.setZero();  // the filter restarts from rest after the stop
-    output.q_ref = braked.q;
-    output.qd_ref = braked.qd;
-    output.limited = braked.limited;
-    output.limit_reasons = braked.limited ? kLimitJoints : kLimitNone;
-    state.presence_withheld.setZero();
-    output.override_reason = state.stop_reason;
-    output.override_spot = state.stop_spot;
-    output.level = DangerLevel::kStop;
-    output.phase = TaskPhase::kStopped;
-    return;
-  }
+  if (state.phase != TaskPhase::kStopped) return false;
+  // Protective stop: decelerate along the path within the acceleration limits, then hold.
+  const LimitedReference braked =
+      limit_reference(limits, period, state.q_ref, state.qd_ref, braking_rate(limits, period, state.qd_ref));
+  state.q_ref = braked.q;
+  state.qd_ref = braked.qd;
+  state.qd_evasion.setZero();  // the filter restarts from rest after the stop
+  output.q_ref = braked.q;
+  output.qd_ref = braked.qd;
+  output.limited = braked.limited;
+  output.limit_reasons = braked.limited ? kLimitJoints : kLimitNone;
+  state.presence_withheld.setZero();
+  output.override_reason = state.stop_reason;
+  output.override_spot = state.stop_spot;
+  output.level = DangerLevel::kStop;
+  output.phase = TaskPhase::kStopped;
+  return true;
+}
 
+SafetyController::ChosenReference SafetyController::choose_reference(
+    const ControllerConfig& config, const CycleInput& input, const TaskPose& commanded,
+    const ReleaseFactors& release, ControllerState& state, CycleOutput& output) noexcept {
+  const ControllerParams& params = config.params;
+  const double period = params.period_s;
+  const double m = release.m;
+  const double f = release.f;
+  ChosenReference chosen;
   // 6. Suspension and recovery: choose the reference fed to the CLIK.
   if (m < 1.0) {
     if (state.phase != TaskPhase::kSuspended) {
@@ -351,11 +397,6 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
     }
   }
   output.phase = state.phase;
-  TaskReference reference;
-  // How far the task's and the recovery's clocks ran this cycle, so that they can follow the presence
-  // limit's factor once it is known (step 7).
-  double task_clock_step = 0.0;
-  double recovery_clock_step = 0.0;
   switch (state.phase) {
     case TaskPhase::kApproach:
     case TaskPhase::kRecovering: {
@@ -366,20 +407,20 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
         state.recovery_time_s = 0.0;
         state.recovery_planned = true;
       }
-      reference = state.recovery_move.sample(state.recovery_time_s);
+      chosen.reference = state.recovery_move.sample(state.recovery_time_s);
       // The recovery ends when the commanded pose is back on x_d,s (paper Sec. IV-C), not merely when the
       // move's time is up: the CLIK lags the move by about v / K_H. The orientation counts only while its
       // task is active (f = 1), and a move that cannot be completed ends after kRecoveryOvertimeS.
       const bool move_done = state.recovery_time_s >= state.recovery_move.duration();
       const bool position_back =
-          (reference.pose.position - commanded.position).norm() <= kRecoveryPositionTolerance;
+          (chosen.reference.pose.position - commanded.position).norm() <= kRecoveryPositionTolerance;
       const bool orientation_back =
-          f < 1.0 || orientation_error(reference.pose.orientation, commanded.orientation).norm() <=
+          f < 1.0 || orientation_error(chosen.reference.pose.orientation, commanded.orientation).norm() <=
                          kRecoveryOrientationTolerance;
       const bool overtime = state.recovery_time_s >= state.recovery_move.duration() + kRecoveryOvertimeS;
       const bool arrived = move_done && ((position_back && orientation_back) || overtime);
       state.recovery_time_s += period;
-      recovery_clock_step = period;
+      chosen.recovery_clock_step = period;
       if (arrived) {
         // The task restarts where it was suspended from the next cycle on.
         state.phase = TaskPhase::kRunning;
@@ -395,20 +436,34 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
       const double ramp_s = std::max(task_limits.linear_speed / task_limits.linear_accel,
                                      task_limits.angular_speed / task_limits.angular_accel);
       state.task_rate = ramp_s > 0.0 ? std::min(1.0, state.task_rate + period / ramp_s) : 1.0;
-      reference = config.task.sample(state.task_time_s);
-      reference.linear_velocity *= state.task_rate;
-      reference.angular_velocity *= state.task_rate;
-      task_clock_step = period * state.task_rate;
-      state.task_time_s += task_clock_step;
+      chosen.reference = config.task.sample(state.task_time_s);
+      chosen.reference.linear_velocity *= state.task_rate;
+      chosen.reference.angular_velocity *= state.task_rate;
+      chosen.task_clock_step = period * state.task_rate;
+      state.task_time_s += chosen.task_clock_step;
       break;
     }
     case TaskPhase::kSuspended:
     case TaskPhase::kStopped:
     case TaskPhase::kWaiting:
-      reference.pose = state.held_reference;  // x_d = x_d,s, xd_dot = 0
+      chosen.reference.pose = state.held_reference;  // x_d = x_d,s, xd_dot = 0
       break;
   }
 
+  return chosen;
+}
+
+void SafetyController::form_command(const ControllerConfig& config, const CycleInput& input,
+                                    const ReferenceLimits& limits, const JointVector& qd_evasion,
+                                    const ReleaseFactors& release, const TaskPose& commanded,
+                                    const ChosenReference& chosen, ControllerState& state,
+                                    CycleOutput& output) noexcept {
+  const ControllerParams& params = config.params;
+  const CellModel& cell = config.cell;
+  const double period = params.period_s;
+  const double m = release.m;
+  const double f = release.f;
+  const TaskReference& reference = chosen.reference;
   // 5. (second half) Prioritised CLIK with the release factors.
   ClikInput clik_input;
   clik_input.jacobian = frame_jacobian(commanded_, kTcpFrame);
@@ -457,8 +512,8 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
   // The clocks follow the factor: a reference that ran ahead of a slowed arm would leave a lag that the
   // next cycles chase.
   if (presence_factor < 1.0) {
-    state.task_time_s += task_clock_step * (presence_factor - 1.0);
-    state.recovery_time_s += recovery_clock_step * (presence_factor - 1.0);
+    state.task_time_s += chosen.task_clock_step * (presence_factor - 1.0);
+    state.recovery_time_s += chosen.recovery_clock_step * (presence_factor - 1.0);
   }
   const LimitedReference limited = limit_reference(limits, period, state.q_ref, state.qd_ref, qd_desired);
   state.q_ref = limited.q;

@@ -9,6 +9,7 @@
 #include "control/kinematics.hpp"
 #include "control/presence_limit.hpp"
 #include "control/prioritized_clik.hpp"
+#include "control/reference_limiter.hpp"
 #include "control/task_trajectory.hpp"
 #include "control/wire_model.hpp"
 
@@ -135,6 +136,42 @@ class SafetyController {
             CycleOutput& output) noexcept;
 
  private:
+  struct ReleaseFactors {
+    double m = 1.0;  // position task (19)
+    double f = 1.0;  // orientation task (21)
+  };
+  struct ChosenReference {
+    TaskReference reference;  // x_d and its rate, fed to the CLIK
+    // How far the task's and the recovery's clocks ran this cycle, so that they can follow the presence
+    // limit's factor once it is known.
+    double task_clock_step = 0.0;
+    double recovery_clock_step = 0.0;
+  };
+
+  // The phases of step(), in the paper's order. False: the cycle is answered (a hold) already.
+  bool start_bumpless(const CycleInput& input, ControllerState& state, CycleOutput& output) noexcept;
+  // 1.-3. Kinematics at the measured state, the detected points and CDF_n; true when the readings are usable.
+  bool sense(const ControllerConfig& config, const CycleInput& input, ControllerState& state,
+             CycleOutput& output) noexcept;
+  // 4. The evasion rate (14)-(16), bounded.
+  JointVector evade(const ControllerConfig& config, bool readings_usable, const ReferenceLimits& limits,
+                    const ControllerState& state, CycleOutput& output) noexcept;
+  // 5. (first half) m and f on the held CDF_n.
+  ReleaseFactors release_task(const ControllerConfig& config, ControllerState& state,
+                              CycleOutput& output) noexcept;
+  // 8. The safety overrides; true when one answers the cycle (waiting, stale robot state, protective stop).
+  bool answered_by_override(const ControllerConfig& config, const CycleInput& input,
+                            const ReferenceLimits& limits, ControllerState& state,
+                            CycleOutput& output) noexcept;
+  // 6. Suspension and recovery: the reference fed to the CLIK.
+  ChosenReference choose_reference(const ControllerConfig& config, const CycleInput& input,
+                                   const TaskPose& commanded, const ReleaseFactors& release,
+                                   ControllerState& state, CycleOutput& output) noexcept;
+  // 5. (second half) and 7. The prioritised CLIK, the presence limit and the reference limiter.
+  void form_command(const ControllerConfig& config, const CycleInput& input, const ReferenceLimits& limits,
+                    const JointVector& qd_evasion, const ReleaseFactors& release, const TaskPose& commanded,
+                    const ChosenReference& chosen, ControllerState& state, CycleOutput& output) noexcept;
+
   // True when the first rate of a recovery from `from` back to `to` would give, at one of this cycle's
   // counted points, a danger field that releases the position task below `m` again.
   bool recovery_would_release(const ControllerConfig& config, const JointVector& q, const Vector3& from,
