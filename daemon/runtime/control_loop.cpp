@@ -38,16 +38,26 @@ void ControlLoop::compute(std::int64_t release_ns, std::int64_t woke_ns, bool fr
   // The configuration snapshot is taken once per cycle: a reload takes effect at a cycle boundary.
   const handoff::SnapshotView<control::ControllerConfig> config = io_.config.acquire();
   if (!config) return;
+  input_.time_s = static_cast<double>(woke_ns) * kNsToS;
   if (config.version != config_version_) {
+    // The cycle a reload takes effect at, in the log (replay: the configuration changes here).
+    if (config_version_ != 0) {
+      emit_event(input_.time_s, cyclelog::EventKind::kReloadApplied,
+                 static_cast<std::int64_t>(config.version), -1, "configuration reloaded");
+    }
     config_version_ = config.version;
   }
 
-  input_.time_s = static_cast<double>(woke_ns) * kNsToS;
+  // What this thread does to the controller outside its step goes into the record, so that a replay does
+  // the same (docs/replay.md).
+  cyclelog::RawInputs raw;
+  raw.config_version = static_cast<std::int64_t>(config_version_);
   if (fresh) {
     const RobotSample& robot = robot_.value;
     if (!has_robot_state_ || robot.session_id != session_id_) {
       // A new session: start bumpless from where the robot is.
       control::SafetyController::reset(state_, orca::to_control(robot.state.q));
+      raw.controller_reset = true;
       session_id_ = robot.session_id;
       has_robot_state_ = true;
     }
@@ -63,6 +73,9 @@ void ControlLoop::compute(std::int64_t release_ns, std::int64_t woke_ns, bool fr
     if (robot.sent_substituted && state_.initialised) {
       state_.q_ref = orca::to_control(robot.sent_q_ref);
       state_.qd_ref = orca::to_control(robot.sent_qd_ref);
+      raw.link_reference = true;
+      raw.link_q_ref = robot.sent_q_ref;
+      raw.link_qd_ref = robot.sent_qd_ref;
       ++adopted_references_;
     }
   } else {
@@ -98,6 +111,11 @@ void ControlLoop::compute(std::int64_t release_ns, std::int64_t woke_ns, bool fr
     output_.phase = control::TaskPhase::kStopped;
   }
 
+  if (late_cycles_.load(std::memory_order_acquire) > 0) {
+    late_cycles_.fetch_sub(1, std::memory_order_relaxed);
+    clock_.sleep_until_ns(clock_.now_ns() + late_ns_.load(std::memory_order_relaxed));
+  }
+
   CommandSample command;
   command.q_ref = orca::to_wire(output_.q_ref);
   command.qd_ref = orca::to_wire(output_.qd_ref);
@@ -121,7 +139,6 @@ void ControlLoop::compute(std::int64_t release_ns, std::int64_t woke_ns, bool fr
     last_override_ = output_.override_reason;
   }
 
-  cyclelog::RawInputs raw;
   raw.cycle = static_cast<std::int64_t>(cycles_);
   raw.counts = {sensor_.value.counts.data(), has_sensor ? sensor_.value.count : 0u};
   raw.robot_seq = robot_.value.state.seq;

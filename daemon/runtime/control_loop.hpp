@@ -43,6 +43,14 @@ class ControlLoop {
   // Waits for the next state or the own deadline, then runs one cycle.
   void cycle() noexcept;
 
+  // Test hook (from any thread): the next `cycles` cycles each hand their command to the link `late_ns`
+  // after the step (a sleep), as a control thread held up by the host would. Unused: one relaxed load
+  // per cycle.
+  void make_late(int cycles, std::int64_t late_ns) noexcept {
+    late_ns_.store(late_ns, std::memory_order_relaxed);
+    late_cycles_.store(cycles, std::memory_order_release);
+  }
+
   std::uint64_t cycles() const noexcept { return cycles_; }
   std::uint64_t stale_cycles() const noexcept { return stale_cycles_; }
   // Cycles that continued from the link's own braking reference (see RobotSample::sent_substituted).
@@ -76,6 +84,8 @@ class ControlLoop {
   control::OverrideReason last_override_ = control::OverrideReason::kNone;
   int consecutive_overruns_ = 0;
   std::uint64_t link_rearms_ = 0;  // the link's count of `cellguard reset`s, noted in the log as they come
+  std::atomic<int> late_cycles_{0};
+  std::atomic<std::int64_t> late_ns_{0};
 };
 
 }  // namespace cellguard::runtime

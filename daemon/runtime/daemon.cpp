@@ -775,6 +775,9 @@ supervisor::ReloadOutcome Daemon::reload() { return impl_->reload(); }
 supervisor::ResetOutcome Daemon::reset() { return impl_->reset(); }
 void Daemon::stall_sensor(bool stalled) noexcept { impl_->sensor_stalled = stalled; }
 void Daemon::stall_control(bool stalled) noexcept { impl_->control_stalled = stalled; }
+void Daemon::make_control_late(int cycles, std::int64_t late_ns) noexcept {
+  impl_->control_loop->make_late(cycles, late_ns);
+}
 void Daemon::inject_daq_error(daq::DaqError error) noexcept { impl_->source->fail_reads(error); }
 void Daemon::inject_daq_start_error(daq::DaqError error) noexcept { impl_->source->fail_start(error); }
 std::uint64_t Daemon::daq_read_errors() const noexcept {

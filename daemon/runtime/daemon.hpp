@@ -73,6 +73,9 @@ class Daemon {
   // answering states: the link brakes on its own) until released. Unused: one relaxed load per cycle.
   void stall_sensor(bool stalled) noexcept;
   void stall_control(bool stalled) noexcept;
+  // Test hook: the next `cycles` control cycles each answer `late_ns` after their step (a late control
+  // thread: the link brakes on its own, the cycles are overruns).
+  void make_control_late(int cycles, std::int64_t late_ns) noexcept;
   // Test hooks: every DAQ read (or the start in run()) fails with `error` until called with
   // daq::DaqError::ok. An injected timeout waits a scan period, as a real one does.
   void inject_daq_error(daq::DaqError error) noexcept;

@@ -1,7 +1,9 @@
 #include "daemon/runtime/recorder.hpp"
 
+#include <cmath>
 #include <ctime>
 #include <filesystem>
+#include <limits>
 #include <thread>
 
 namespace cellguard::runtime {
@@ -43,14 +45,26 @@ Recorder::Recorder(const RecorderOptions& options, const cyclelog::LogHeader& he
   (void)writer_.open(options.path, header);
 }
 
-std::size_t Recorder::drain() noexcept {
-  std::size_t taken = 0;
-  while (events_.try_pop(event_)) {
-    ++taken;
+std::size_t Recorder::write_events_until(double t_s) noexcept {
+  std::size_t written = 0;
+  for (;;) {
+    if (!event_held_) event_held_ = events_.try_pop(event_);
+    if (!event_held_ || !(event_.t_s <= t_s || std::isnan(event_.t_s))) return written;
     (void)writer_.write(event_);
+    event_held_ = false;
+    ++written;
   }
+}
+
+std::size_t Recorder::drain() noexcept {
+  // The control thread pushes a cycle's events before its record, with the cycle's time: once a record is
+  // taken, every event up to its time is in the ring, and goes into the file before it. The file holds
+  // events and records in the order they happened (an event of a later cycle waits for that cycle's
+  // record, or for the end).
+  std::size_t taken = 0;
   while (records_.try_pop(*record_)) {
     ++taken;
+    taken += write_events_until(record_->t_s);
     (void)writer_.write(*record_);
   }
   const std::uint64_t dropped = records_.dropped();
@@ -84,6 +98,7 @@ void Recorder::run(const std::atomic<bool>& stop) noexcept {
     std::this_thread::sleep_for(kDrainInterval);
   }
   drain();
+  (void)write_events_until(std::numeric_limits<double>::infinity());
   close();
 }
 

@@ -38,7 +38,8 @@ class Recorder {
   Recorder(const RecorderOptions& options, const cyclelog::LogHeader& header,
            handoff::SpscRing<cyclelog::CycleRecord>& records, handoff::SpscRing<cyclelog::LogEvent>& events);
 
-  // Writes everything queued; returns the number of samples taken from the rings.
+  // Writes the queued records, each after the events up to its time; returns the number of samples
+  // written. An event of a cycle whose record is not queued yet waits for it (or for run()'s end).
   std::size_t drain() noexcept;
   // Until `stop` is set, then drains and closes.
   void run(const std::atomic<bool>& stop) noexcept;
@@ -54,7 +55,11 @@ class Recorder {
   handoff::SpscRing<cyclelog::CycleRecord>& records_;
   handoff::SpscRing<cyclelog::LogEvent>& events_;
   std::unique_ptr<cyclelog::CycleRecord> record_;
+  // Writes the queued events up to `t_s` (on the cycle clock); returns how many.
+  std::size_t write_events_until(double t_s) noexcept;
+
   cyclelog::LogEvent event_{};
+  bool event_held_ = false;  // event_ was taken from the ring and is not written yet
   std::uint64_t drops_reported_ = 0;
   std::atomic<std::uint64_t> records_written_{0};
   std::atomic<std::uint64_t> records_lost_{0};

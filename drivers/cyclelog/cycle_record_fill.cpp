@@ -59,6 +59,14 @@ void fill_record(const RawInputs& raw, const control::CycleInput& input, const c
   out.q = joints(input.q);
   out.qd = joints(input.qd);
   out.consecutive_overruns = input.consecutive_overruns;
+  out.config_version = raw.config_version;
+  out.controller_reset = raw.controller_reset;
+  out.link_q_ref.resize(raw.link_reference ? kJoints : 0);
+  out.link_qd_ref.resize(raw.link_reference ? kJoints : 0);
+  for (std::size_t j = 0; j < out.link_q_ref.size(); ++j) {
+    out.link_q_ref[j] = raw.link_q_ref[j];
+    out.link_qd_ref[j] = raw.link_qd_ref[j];
+  }
 
   fill_outputs(output, inputs, out);
 

@@ -30,6 +30,14 @@ struct RawInputs {
   double approach_speed_mps = std::numeric_limits<double>::quiet_NaN();  // positive towards the person
   std::int64_t compute_ns = 0;
   std::int64_t wakeup_latency_ns = 0;
+  // What the control thread did to the controller outside the step (CycleRecord, version 4): the
+  // configuration snapshot's version, a reset at the measured pose, the link's own reference it continued
+  // from (link_reference: q_ref and qd_ref hold it).
+  std::int64_t config_version = 0;
+  bool controller_reset = false;
+  bool link_reference = false;
+  Joints link_q_ref{};
+  Joints link_qd_ref{};
 };
 
 // Overwrites every field of `out`. The per-spot arrays take the frame's spot count (at most kMaxSpots);

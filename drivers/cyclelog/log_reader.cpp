@@ -25,12 +25,14 @@ LogReader::LogReader(const std::string& path)
     : path_(path),
       record_v1_(std::make_unique<CycleRecordV1>()),
       record_v2_(std::make_unique<CycleRecordV2>()),
+      record_v3_(std::make_unique<CycleRecordV3>()),
       header_(std::make_unique<LogHeader>()) {
   header_sample_ = decoder_.add<LogHeader>();
   record_sample_ = decoder_.add<CycleRecord>();
   event_sample_ = decoder_.add<LogEvent>();
   record_v1_sample_ = decoder_v1_.add<CycleRecordV1>();
   record_v2_sample_ = decoder_v2_.add<CycleRecordV2>();
+  record_v3_sample_ = decoder_v3_.add<CycleRecordV3>();
 
   struct stat info {};
   if (::stat(path.c_str(), &info) != 0) fail(std::string("cannot be read: ") + std::strerror(errno));
@@ -125,6 +127,7 @@ void LogReader::read_header() {
     labcomm::Received rx_old;
     (void)decoder_v1_.process(packet, rx_old);  // the older layouts' decoders see the same VERSION and
     (void)decoder_v2_.process(packet, rx_old);  // SAMPLE_DEFs
+    (void)decoder_v3_.process(packet, rx_old);
     if (first) {
       if (e != labcomm::Error::ok || rx.kind != labcomm::PacketKind::version) {
         fail("not a cellguard log (it does not start with a LabComm2014 VERSION)");
@@ -163,21 +166,32 @@ void LogReader::read_header() {
 }
 
 template <class OldRecord>
-void LogReader::take_old_record(labcomm::Decoder& decoder, const labcomm::Received& rx,
+bool LogReader::take_old_record(labcomm::Decoder& decoder, const labcomm::Packet& packet,
                                 const labcomm::IncomingSample<OldRecord>& sample, OldRecord& decoded,
-                                std::uint64_t at) {
+                                int version, std::uint64_t at) {
+  labcomm::Received rx;
+  if (decoder.process(packet, rx) != labcomm::Error::ok || rx.kind != labcomm::PacketKind::sample ||
+      !rx.is(sample)) {
+    return false;
+  }
   const labcomm::Error d = decoder.decode(rx, sample, decoded);
   if (d != labcomm::Error::ok) {
     fail("damaged sample at byte " + std::to_string(at) + ": " + std::string(labcomm::message(d)));
   }
+  // The fields of later versions are never decoded into `decoded`: they keep their defaults (version 4's
+  // config_version 0, no controller reset, no link reference).
   record_ = decoded.record;
-  // Before version 3 the only reason for `limited` was the reference limiter's bounds, and the simulator's
-  // truth was not recorded: absent (empty, NaN), never zero.
-  record_.limit_reasons = record_.limited ? control::kLimitJoints : control::kLimitNone;
-  record_.truth.resize(0);
-  record_.sep_region.fill(std::numeric_limits<double>::quiet_NaN());
-  record_.approach_speed_mps = std::numeric_limits<double>::quiet_NaN();
+  if (version < 2) record_.spot_sigma_m.resize(0);
+  if (version < 3) {
+    // Before version 3 the only reason for `limited` was the reference limiter's bounds, and the
+    // simulator's truth was not recorded: absent (empty, NaN), never zero.
+    record_.limit_reasons = record_.limited ? control::kLimitJoints : control::kLimitNone;
+    record_.truth.resize(0);
+    record_.sep_region.fill(std::numeric_limits<double>::quiet_NaN());
+    record_.approach_speed_mps = std::numeric_limits<double>::quiet_NaN();
+  }
   ++records_read_;
+  return true;
 }
 
 LogReader::Item LogReader::next() {
@@ -195,23 +209,12 @@ LogReader::Item LogReader::next() {
     }
     const std::uint64_t at = consumed_ - packet.size;
     const labcomm::Error e = decoder_.process(packet, rx);
-    labcomm::Received rx_v1;
-    const labcomm::Error e_v1 = decoder_v1_.process(packet, rx_v1);
-    labcomm::Received rx_v2;
-    const labcomm::Error e_v2 = decoder_v2_.process(packet, rx_v2);
     // A record of an older version: this build's decoder refused its SAMPLE_DEF (another signature), the
-    // decoder of that version took it.
-    if (e != labcomm::Error::ok && e_v1 == labcomm::Error::ok && rx_v1.kind == labcomm::PacketKind::sample &&
-        rx_v1.is(record_v1_sample_)) {
-      take_old_record(decoder_v1_, rx_v1, record_v1_sample_, *record_v1_, at);
-      record_.spot_sigma_m.resize(0);
-      return Item::kRecord;
-    }
-    if (e != labcomm::Error::ok && e_v2 == labcomm::Error::ok && rx_v2.kind == labcomm::PacketKind::sample &&
-        rx_v2.is(record_v2_sample_)) {
-      take_old_record(decoder_v2_, rx_v2, record_v2_sample_, *record_v2_, at);
-      return Item::kRecord;
-    }
+    // decoder of that version takes it. Every decoder sees every packet (VERSION and SAMPLE_DEFs).
+    const bool v1 = take_old_record(decoder_v1_, packet, record_v1_sample_, *record_v1_, 1, at);
+    const bool v2 = take_old_record(decoder_v2_, packet, record_v2_sample_, *record_v2_, 2, at);
+    const bool v3 = take_old_record(decoder_v3_, packet, record_v3_sample_, *record_v3_, 3, at);
+    if (e != labcomm::Error::ok && (v1 || v2 || v3)) return Item::kRecord;
     if (e == labcomm::Error::unregistered_sample) {
       ++skipped_;
       continue;

@@ -53,10 +53,11 @@ class LogReader {
   void read_header();
   void check_header_version(const labcomm::Packet& packet) const;
   void check_version(std::int32_t version, const std::string& where) const;
-  // An older version's record, decoded into record_ with the fields that version lacks set as absent.
+  // An older version's record (`version`), decoded into record_ with the fields that version lacks set as
+  // absent. False when the packet is not such a record.
   template <class OldRecord>
-  void take_old_record(labcomm::Decoder& decoder, const labcomm::Received& rx,
-                       const labcomm::IncomingSample<OldRecord>& sample, OldRecord& decoded,
+  bool take_old_record(labcomm::Decoder& decoder, const labcomm::Packet& packet,
+                       const labcomm::IncomingSample<OldRecord>& sample, OldRecord& decoded, int version,
                        std::uint64_t at);
 
   std::string path_;
@@ -70,13 +71,16 @@ class LogReader {
   labcomm::IncomingSample<LogHeader> header_sample_;
   labcomm::IncomingSample<CycleRecord> record_sample_;
   labcomm::IncomingSample<LogEvent> event_sample_;
-  // Records of format versions 1 and 2 (other cycle_record signatures), each through a decoder of its own.
+  // Records of format versions 1 to 3 (other cycle_record signatures), each through a decoder of its own.
   labcomm::Decoder decoder_v1_;
   labcomm::IncomingSample<CycleRecordV1> record_v1_sample_;
   std::unique_ptr<CycleRecordV1> record_v1_;
   labcomm::Decoder decoder_v2_;
   labcomm::IncomingSample<CycleRecordV2> record_v2_sample_;
   std::unique_ptr<CycleRecordV2> record_v2_;
+  labcomm::Decoder decoder_v3_;
+  labcomm::IncomingSample<CycleRecordV3> record_v3_sample_;
+  std::unique_ptr<CycleRecordV3> record_v3_;
   std::map<std::uint32_t, std::string> defined_names_;  // the file's sample ids
   std::uint32_t foreign_header_id_ = 0;                 // a log_header defined with another layout (0: none)
 

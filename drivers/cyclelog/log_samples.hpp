@@ -16,9 +16,10 @@
 namespace cellguard::cyclelog {
 
 inline constexpr std::string_view kFormatName = "cellguard.cyclelog";
-inline constexpr std::int32_t kFormatVersion = 3;
+inline constexpr std::int32_t kFormatVersion = 4;
 // The oldest version this build still reads (a version-1 record lacks spot_sigma_m, a version-2 record the
-// simulator's truth and limit_reasons; see docs/log-format.md).
+// simulator's truth and limit_reasons, a version-3 record what the control thread did to the controller
+// outside its step; see docs/log-format.md).
 inline constexpr std::int32_t kOldestReadVersion = 1;
 
 inline constexpr std::size_t kMaxSpots = 32;
@@ -32,6 +33,8 @@ using Joints = std::array<double, kJoints>;
 using Vector3 = std::array<double, 3>;
 template <class T>
 using PerSpot = labcomm::BoundedVector<T, kMaxSpots>;
+// Six joint values, or none (empty).
+using JointsOrNone = labcomm::BoundedVector<double, kJoints>;
 
 // log_header.source.
 enum class LogSource : std::uint8_t {
@@ -142,6 +145,15 @@ struct CycleRecord {
   Joints q{};   // rad
   Joints qd{};  // rad/s
   std::int32_t consecutive_overruns = 0;
+  // What the control thread did to the controller outside its step (version 4 on): the configuration
+  // snapshot the step ran with (1: the one loaded at start, +1 per applied reload; 0 when not known), a
+  // reset at the measured pose before the step (a new session of the link), and the reference the link
+  // sent on its own (it braked: the answer was late or said hold, or the link was in a controlled stop),
+  // which the step continued from (empty when it did not).
+  std::int64_t config_version = 0;
+  bool controller_reset = false;
+  JointsOrNone link_q_ref;   // rad
+  JointsOrNone link_qd_ref;  // rad/s
 
   // Outputs (control::CycleOutput).
   Joints q_ref{};   // rad
@@ -187,7 +199,7 @@ struct CycleRecord {
     fields_of_version<kFormatVersion>(visit, self);
   }
 
-  // The record's layout in format version `Version` (versions 1 and 2 for reading older logs).
+  // The record's layout in format version `Version` (versions 1 to 3 for reading older logs).
   template <std::int32_t Version, class Visitor, class Self>
   static constexpr void fields_of_version(Visitor& visit, Self& self) {
     visit("cycle", self.cycle);
@@ -211,6 +223,12 @@ struct CycleRecord {
     visit("q", self.q);
     visit("qd", self.qd);
     visit("consecutive_overruns", self.consecutive_overruns);
+    if constexpr (Version >= 4) {
+      visit("config_version", self.config_version);
+      visit("controller_reset", self.controller_reset);
+      visit("link_q_ref", self.link_q_ref);
+      visit("link_qd_ref", self.link_qd_ref);
+    }
     visit("q_ref", self.q_ref);
     visit("qd_ref", self.qd_ref);
     visit("hold", self.hold);
@@ -268,6 +286,18 @@ struct CycleRecordV2 {
   template <class Visitor, class Self>
   static constexpr void labcomm_fields(Visitor& visit, Self& self) {
     CycleRecord::fields_of_version<2>(visit, self.record);
+  }
+};
+
+// A cycle_record as format version 3 wrote it (nothing of what the control thread did outside the step),
+// read into a current CycleRecord.
+struct CycleRecordV3 {
+  static constexpr std::string_view labcomm_name = "cycle_record";
+  CycleRecord record;
+
+  template <class Visitor, class Self>
+  static constexpr void labcomm_fields(Visitor& visit, Self& self) {
+    CycleRecord::fields_of_version<3>(visit, self.record);
   }
 };
 

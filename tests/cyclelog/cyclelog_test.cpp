@@ -295,8 +295,18 @@ TEST(CycleLog, UnknownFormatVersionIsNamed) {
   EXPECT_NE(error_of(path).find("format version 9 is not supported"), std::string::npos) << error_of(path);
 }
 
+// A record as a version-3 build read it back: nothing of what the control thread did outside the step.
+CycleRecord as_version_three(CycleRecord record) {
+  record.config_version = 0;
+  record.controller_reset = false;
+  record.link_q_ref.resize(0);
+  record.link_qd_ref.resize(0);
+  return record;
+}
+
 // A record as a version-2 build read it back: no simulator truth (empty, NaN), limit_reasons from limited.
 CycleRecord as_version_two(CycleRecord record) {
+  record = as_version_three(record);
   record.truth.resize(0);
   record.sep_region.fill(std::numeric_limits<double>::quiet_NaN());
   record.approach_speed_mps = std::numeric_limits<double>::quiet_NaN();
@@ -305,7 +315,7 @@ CycleRecord as_version_two(CycleRecord record) {
 }
 
 // Writes the synthetic records 0 .. count-1 in the layout of an older format version (OldRecord: the
-// CycleRecordV1 or CycleRecordV2 wrapper, which encodes that version's fields only) and returns them.
+// CycleRecordV1, V2 or V3 wrapper, which encodes that version's fields only) and returns them.
 template <class OldRecord>
 std::vector<CycleRecord> write_old_log(const std::string& path, std::int32_t version, int count) {
   labcomm::Encoder encoder;
@@ -383,18 +393,44 @@ TEST(CycleLog, VersionTwoLogsStillRead) {
   EXPECT_EQ(reader.skipped_samples(), 0u);
 }
 
-// Version 3's new fields read back as written: limit_reasons, the truth per spot, the region separations
-// (+inf with nobody in the cell) and the approach speed (NaN with nobody).
-TEST(CycleLog, VersionThreeCarriesLimitReasonsAndTheSimulatorsTruth) {
+// A log written by a version-3 build (nothing of what the control thread did outside the step) still
+// reads, field for field, with those fields absent: configuration version 0, no reset, no link reference.
+TEST(CycleLog, VersionThreeLogsStillRead) {
+  TempDir dir;
+  const std::string path = dir.file("v3.cglog");
+  constexpr int kCount = 30;
+  const std::vector<CycleRecord> written = write_old_log<CycleRecordV3>(path, 3, kCount);
+  ASSERT_EQ(written[2].link_q_ref.size(), kJoints);
+  ASSERT_TRUE(written[0].controller_reset);
+
+  LogReader reader(path);
+  EXPECT_EQ(reader.header().format_version, 3);
+  for (const CycleRecord& expected : written) {
+    ASSERT_EQ(reader.next(), LogReader::Item::kRecord);
+    const CycleRecord& r = reader.record();
+    EXPECT_EQ(r.config_version, 0);
+    EXPECT_FALSE(r.controller_reset);
+    EXPECT_TRUE(r.link_q_ref.empty());
+    EXPECT_TRUE(r.link_qd_ref.empty());
+    EXPECT_EQ(encoding(r), encoding(as_version_three(expected)));
+  }
+  EXPECT_EQ(reader.next(), LogReader::Item::kEnd);
+  EXPECT_EQ(reader.skipped_samples(), 0u);
+}
+
+// The fields of versions 3 and 4 read back as written: limit_reasons, the truth per spot, the region
+// separations (+inf with nobody in the cell) and the approach speed (NaN with nobody); the configuration
+// version, the controller's reset and the link's braking reference (six joints or none).
+TEST(CycleLog, VersionsThreeAndFourFieldsReadBackAsWritten) {
   TempDir dir;
   const std::string path = dir.file("v3.cglog");
   constexpr int kCount = 60;
   testing::write_synthetic_log(path, kCount, LogSource::kSimulate);
   LogReader reader(path);
-  EXPECT_EQ(reader.header().format_version, 3);
+  EXPECT_EQ(reader.header().format_version, kFormatVersion);
   std::set<std::uint8_t> codes;
   std::set<std::uint8_t> reasons;
-  int nobody = 0;
+  int nobody = 0, resets = 0, references = 0;
   for (int k = 0; k < kCount;) {
     const LogReader::Item item = reader.next();
     ASSERT_NE(item, LogReader::Item::kEnd);
@@ -420,8 +456,21 @@ TEST(CycleLog, VersionThreeCarriesLimitReasonsAndTheSimulatorsTruth) {
     } else {
       EXPECT_FALSE(std::isnan(r.approach_speed_mps));
     }
+    EXPECT_EQ(r.config_version, k < 25 ? 1 : 2);
+    EXPECT_EQ(r.controller_reset, k % 19 == 0);
+    resets += r.controller_reset ? 1 : 0;
+    ASSERT_EQ(r.link_q_ref.size(), k % 5 == 2 ? kJoints : 0u);
+    ASSERT_EQ(r.link_qd_ref.size(), r.link_q_ref.size());
+    for (std::size_t j = 0; j < r.link_q_ref.size(); ++j) {
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(r.link_q_ref[j]), std::bit_cast<std::uint64_t>(w.link_q_ref[j]));
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(r.link_qd_ref[j]),
+                std::bit_cast<std::uint64_t>(w.link_qd_ref[j]));
+    }
+    references += r.link_q_ref.empty() ? 0 : 1;
     ++k;
   }
+  EXPECT_EQ(resets, 4);       // 0, 19, 38, 57
+  EXPECT_EQ(references, 12);  // 2, 7, ..., 57
   EXPECT_EQ(codes.size(), 7u);
   EXPECT_EQ(reasons, (std::set<std::uint8_t>{0, control::kLimitJoints, control::kLimitPresence,
                                              control::kLimitJoints | control::kLimitPresence}));

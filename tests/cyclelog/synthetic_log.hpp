@@ -148,6 +148,15 @@ inline CycleRecord synthetic_record(std::int64_t k, LogSource source = LogSource
   }
   raw.compute_ns = source == LogSource::kSimulate ? 0 : 150'000 + k;
   raw.wakeup_latency_ns = source == LogSource::kSimulate ? 0 : 20'000 + k % 100;
+  // What the daemon's control thread did outside the step (version 4): a reload at record 25, a reset
+  // every 19 records, the link's braking reference every 5.
+  raw.config_version = k < 25 ? 1 : 2;
+  raw.controller_reset = k % 19 == 0;
+  raw.link_reference = k % 5 == 2;
+  for (std::size_t j = 0; j < kJoints; ++j) {
+    raw.link_q_ref[j] = 0.1 * static_cast<double>(j) - 1.0 / 3.0 * 1e-3 * static_cast<double>(k);
+    raw.link_qd_ref[j] = -0.02 * static_cast<double>(j + 1);
+  }
 
   CycleRecord record;
   fill_record(raw, in, out, frame, record);

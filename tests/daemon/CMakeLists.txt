@@ -5,6 +5,7 @@ if(NOT TARGET cellguard_daemon)
 endif()
 include(${CMAKE_SOURCE_DIR}/tools/sim_controller/CMakeLists.txt)
 include(${CMAKE_SOURCE_DIR}/tools/simulation/CMakeLists.txt)
+include(${CMAKE_SOURCE_DIR}/tools/replay/CMakeLists.txt)
 
 # Replaces the global allocation functions and counts per thread name (see thread_allocation_counter.hpp).
 add_library(cellguard_test_thread_allocation_counter OBJECT ${CMAKE_SOURCE_DIR}/tests/support/thread_allocation_counter.cpp)
@@ -25,6 +26,9 @@ cellguard_add_test(control_overrun_test TIMING
 cellguard_add_test(daemon_runtime_test TIMING
   SOURCES daemon_runtime_test.cpp
   LIBS ${_daemon_test_libs})
+cellguard_add_test(daemon_replay_test TIMING
+  SOURCES daemon_replay_test.cpp
+  LIBS ${_daemon_test_libs} cellguard_replay)
 cellguard_add_test(daemon_allocation_test TIMING
   SOURCES daemon_allocation_test.cpp
   LIBS ${_daemon_test_libs} cellguard_test_thread_allocation_counter)

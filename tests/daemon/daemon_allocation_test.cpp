@@ -33,12 +33,7 @@ TEST(DaemonAllocationTest, CounterSeesAThreadByItsName) {
 
 TEST(DaemonAllocationTest, RealTimeThreadsDoNotAllocateInSteadyOperation) {
   TempDir dir;
-  runtime::DaemonOptions o;
-  o.config_path = kConfig;
-  o.socket_path = dir.file("cg.sock");
-  o.log_path = dir.file("run.log");
-  o.bind_any_port = true;
-  DaemonThread d(o);
+  DaemonThread d(daemon_options(dir));
   ASSERT_TRUE(d.wait_ready());
   StallMonitor stalls;
   ControllerThread controller(controller_for(d.daemon().bound_port(), start_pose()));

@@ -270,6 +270,16 @@ inline std::vector<double> cpu_shares(const std::vector<std::string>& names,
   return shares;
 }
 
+// A daemon of `config` with its socket and log in `dir`, on a port the kernel picks.
+inline runtime::DaemonOptions daemon_options(const TempDir& dir, const std::string& config = kConfig) {
+  runtime::DaemonOptions o;
+  o.config_path = config;
+  o.socket_path = dir.file("cg.sock");
+  o.log_path = dir.file("run.log");
+  o.bind_any_port = true;
+  return o;
+}
+
 using cellguard::testing::FakeServiceManager;
 
 // runtime::Daemon with run() on its own thread.

@@ -112,6 +112,7 @@ void print_summary(std::ostream& out, const replay::ReplaySummary& s, bool what_
     out << line;
   }
   for (const std::string& why : s.unchecked) out << "not checked: " << why << '\n';
+  for (const std::string& what : s.lacks) out << "older log: " << what << '\n';
 }
 
 nlohmann::json to_json(const replay::ReplaySummary& s, bool what_if, bool exact, bool truncated) {
@@ -143,6 +144,7 @@ nlohmann::json to_json(const replay::ReplaySummary& s, bool what_if, bool exact,
                          {"f", s.max_f_change},
                          {"cdf_n", s.max_cdf_n_change}};
   j["not_checked"] = s.unchecked;
+  j["older_log"] = s.lacks;
   return j;
 }
 
@@ -203,6 +205,7 @@ int run_replay(const ReplayOptions& options) {
 
   replay::LogReplay replay(*config, exact ? replay::Match::kExact : replay::Match::kTolerant,
                            header.period_s);
+  replay.set_format_version(header.format_version);
   if (header.file_index > 0) {
     replay.stop_checking(
         "the log is file " + std::to_string(header.file_index) +

@@ -40,8 +40,21 @@ void LogReplay::stop_checking(const std::string& why) {
   checking_ = false;
 }
 
+void LogReplay::set_format_version(std::int32_t version) {
+  format_version_ = version;
+  if (version < 4) {
+    summary_.lacks.push_back(
+        "the records of format version " + std::to_string(version) +
+        " do not say what the daemon's control thread did to the controller outside its step (a reset at a "
+        "new session, the link's braking reference it continued from, the configuration version): cycles "
+        "after a link fault, a late answer or a reload may diverge");
+  }
+}
+
 void LogReplay::event(const cyclelog::LogEvent& event) {
-  if (event.kind == static_cast<std::int32_t>(cyclelog::EventKind::kReloadApplied)) {
+  // From format version 4 on every record names its configuration version, which says exactly where a
+  // reload took effect (see replay()).
+  if (format_version_ < 4 && event.kind == static_cast<std::int32_t>(cyclelog::EventKind::kReloadApplied)) {
     stop_checking("a reload (" + std::string(event.text.view()) +
                   ") was applied at t = " + std::to_string(event.t_s) +
                   " s: the log does not hold the new configuration, so the cycles after it are not checked");
@@ -58,6 +71,14 @@ const cyclelog::CycleRecord& LogReplay::replay(const cyclelog::CycleRecord& reco
                   " are missing (dropped): the controller's state after the gap is not in the log");
   }
   last_cycle_ = recorded.cycle;
+  if (!config_version_) config_version_ = recorded.config_version;
+  if (recorded.config_version != *config_version_ && checking_) {
+    stop_checking(
+        "configuration version " + std::to_string(recorded.config_version) +
+        " (a reload) took effect at cycle " + std::to_string(recorded.cycle) +
+        ", t = " + std::to_string(recorded.t_s) +
+        " s: the log does not hold the new configuration, so the cycles from it on are not checked");
+  }
   add_level(summary_.recorded_levels, recorded.level, period_s_);
   if (!checking_) {
     add_level(summary_.replayed_levels, recorded.level, period_s_);
@@ -71,6 +92,15 @@ const cyclelog::CycleRecord& LogReplay::replay(const cyclelog::CycleRecord& reco
     summary_.unchecked.push_back(
         "the records hold no spot_sigma_m (format version 1): the cell model runs with sigma 0, so the "
         "fates and everything after them may differ");
+  }
+  // What the daemon's control thread did before the step (format version 4): a reset at the measured pose
+  // (a new session), and the reference the link sent on its own, which the step continues from.
+  if (recorded.controller_reset) control::SafetyController::reset(c.state, c.input.q);
+  if (recorded.link_q_ref.size() == cyclelog::kJoints && recorded.link_qd_ref.size() == cyclelog::kJoints) {
+    for (int j = 0; j < control::kNumJoints; ++j) {
+      c.state.q_ref(j) = recorded.link_q_ref[static_cast<std::size_t>(j)];
+      c.state.qd_ref(j) = recorded.link_qd_ref[static_cast<std::size_t>(j)];
+    }
   }
   if (before_first_robot_state(recorded) && !c.state.initialised) {
     c.output = output_without_robot_state();

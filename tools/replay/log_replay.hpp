@@ -38,6 +38,7 @@ struct ReplaySummary {
   std::optional<Divergence> last;      // the first differing field of the last divergent cycle
   std::map<std::string, std::uint64_t> cycles_by_field;  // divergent cycles per field name (no index)
   std::vector<std::string> unchecked;  // what could not be checked, and why (gaps, reloads, ...)
+  std::vector<std::string> lacks;      // what an older format's records do not hold (may diverge there)
   LevelSeconds recorded_levels{};
   LevelSeconds replayed_levels{};
   double max_q_ref_change = 0.0;  // rad, largest |q_ref replayed - recorded| over joints and cycles
@@ -65,6 +66,9 @@ class LogReplay {
   // Nothing is checked from here on; `why` goes into the summary.
   void stop_checking(const std::string& why);
 
+  // The log's format version (log_header.format_version): what an older one lacks goes into the summary.
+  void set_format_version(std::int32_t version);
+
   // The differences of the last replayed record (empty when it matched or was not checked).
   [[nodiscard]] const std::vector<FieldDifference>& last_differences() const noexcept { return differences_; }
   // The largest |q_ref replayed - recorded| over the joints of the last record (rad; 0 when not checked).
@@ -80,6 +84,8 @@ class LogReplay {
   bool checking_ = true;
   bool warned_no_sigma_ = false;
   std::int64_t last_cycle_ = -1;
+  std::int32_t format_version_ = cyclelog::kFormatVersion;
+  std::optional<std::int64_t> config_version_;  // of the first checked record
   std::unique_ptr<cyclelog::CycleRecord> replayed_;
   std::vector<FieldDifference> differences_;
   double q_ref_change_ = 0.0;

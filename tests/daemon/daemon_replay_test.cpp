@@ -1,0 +1,199 @@
+// The daemon's log of a run in which things go wrong on purpose replays bit for bit (docs/replay.md): stale
+// sensor frames (the sensor thread stalled), a late control thread (its answers come after the link's
+// deadline: the link brakes on its own, the cycles are overruns, "control answers late" and a reset),
+// robot states that stop (a silence: stale states, a comm timeout and a reset), a new session and a reload.
+// The faults come from test hooks and the simulated controller's fault plan, not from the host's load; the
+// replay's verdict does not depend on the host at all. About 7 s (ctest label `timing`, run serially).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <memory>
+#include <vector>
+
+#include "control/cycle.hpp"
+#include "daemon/config/controller_config.hpp"
+#include "drivers/cyclelog/log_reader.hpp"
+#include "tests/daemon/daemon_test_support.hpp"
+#include "tools/replay/log_replay.hpp"
+
+namespace cellguard::daemon_test {
+namespace {
+
+using namespace std::chrono_literals;
+
+struct RecordedRun {
+  std::unique_ptr<cyclelog::LogHeader> header;
+  std::vector<cyclelog::CycleRecord> records;
+  std::vector<cyclelog::LogEvent> events;
+  std::vector<bool> event_first;  // file order: true for an event, false for a record
+};
+
+RecordedRun read_run(const std::string& path) {
+  RecordedRun run;
+  cyclelog::LogReader reader(path);
+  run.header = std::make_unique<cyclelog::LogHeader>(reader.header());
+  for (auto item = reader.next(); item != cyclelog::LogReader::Item::kEnd; item = reader.next()) {
+    if (item == cyclelog::LogReader::Item::kRecord) run.records.push_back(reader.record());
+    if (item == cyclelog::LogReader::Item::kEvent) run.events.push_back(reader.event());
+    run.event_first.push_back(item == cyclelog::LogReader::Item::kEvent);
+  }
+  EXPECT_FALSE(reader.truncated());
+  return run;
+}
+
+// The records (and events, in file order) through the controller again, exact: the same build.
+replay::ReplaySummary replay_run(const RecordedRun& run) {
+  const control::ControllerConfig config = config::load_controller_config(
+      std::string(run.header->config_path.view()), std::string(run.header->scenario_path.view()));
+  replay::LogReplay replay(config, replay::Match::kExact, run.header->period_s);
+  replay.set_format_version(run.header->format_version);
+  std::size_t record = 0, event = 0;
+  for (const bool is_event : run.event_first) {
+    if (is_event) {
+      replay.event(run.events[event++]);
+    } else {
+      (void)replay.replay(run.records[record++]);
+    }
+  }
+  return replay.summary();
+}
+
+std::size_t count_if_record(const RecordedRun& run,
+                            const std::function<bool(const cyclelog::CycleRecord&)>& f) {
+  return static_cast<std::size_t>(std::count_if(run.records.begin(), run.records.end(), f));
+}
+
+bool overridden(const cyclelog::CycleRecord& r, control::OverrideReason reason) {
+  return r.override_reason == static_cast<std::uint8_t>(reason);
+}
+
+// Asks for `cellguard reset` until it is accepted (the link takes it once the cause has gone).
+bool reset_until_rearmed(runtime::Daemon& daemon, std::chrono::milliseconds limit) {
+  return wait_for([&] { return daemon.reset().rearmed; }, limit);
+}
+
+TEST(DaemonReplay, ALogOfStaleStatesLateAnswersResetsAndAReloadReplaysBitForBit) {
+  TempDir dir;
+  const std::string config = dir.file("cellguard.yaml");
+  const std::string text = absolute_config_text();
+  write_text(config, text);
+  DaemonThread d(daemon_options(dir, config));
+  ASSERT_TRUE(d.wait_ready());
+  runtime::Daemon& daemon = d.daemon();
+
+  sim::ControllerConfig c = controller_for(daemon.bound_port(), start_pose());
+  c.faults.silence_at_s = 4.0;  // 0.1 s without states: stale states, then a comm timeout
+  c.faults.silence_s = 0.1;
+  c.faults.restart_at_s = 5.5;  // a new session (new id): the controller resets at the measured pose
+  StallMonitor stalls;
+  const auto started = std::chrono::steady_clock::now();
+  ControllerThread controller(c);
+  CG_ASSERT_COMMANDING(daemon, stalls, 3s);
+
+  // Stale sensor frames: the sensor thread stops for 0.1 s (the stale limit is 8 ms).
+  daemon.stall_sensor(true);
+  std::this_thread::sleep_for(100ms);
+  daemon.stall_sensor(false);
+
+  // A late control thread: five answers 3 ms after their step, past the link's 1.5 ms deadline. The link
+  // brakes on its own from its last reference, the third late answer in a row is a controlled stop, and the
+  // control thread counts overruns (a protective stop at the third).
+  daemon.make_control_late(5, 3'000'000);
+  CG_ASSERT_WITHIN(
+      stalls, [&] { return daemon.status().link.fault == "control answers late"; }, 2s,
+      "no \"control answers late\" (fault " << daemon.status().link.fault << ")");
+  ASSERT_TRUE(reset_until_rearmed(daemon, 2s)) << "the reset after the late answers was not accepted";
+
+  // The silence at 4.0 s: a comm timeout, then the states are back and a reset re-arms the link.
+  std::this_thread::sleep_until(started + 4050ms);
+  CG_ASSERT_WITHIN(
+      stalls, [&] { return daemon.status().link.fault == "comm timeout"; }, 1s,
+      "no comm timeout during the silence (fault " << daemon.status().link.fault << ")");
+  std::this_thread::sleep_until(started + 4300ms);
+  ASSERT_TRUE(reset_until_rearmed(daemon, 2s)) << "the reset after the silence was not accepted";
+
+  // After the new session (5.5 s), a reload: new release thresholds.
+  std::this_thread::sleep_until(started + 6000ms);
+  std::string reloaded = text;
+  ASSERT_TRUE(replace_once(reloaded, "thresholds: " + source_path("config/thresholds/derived.yaml"),
+                           "delta_th: 12.0\n  epsilon: 0.15\n  delta_th_f: 7.5\n  epsilon_f: 0.25"));
+  write_text(config, reloaded);
+  const supervisor::ReloadOutcome applied = daemon.reload();
+  ASSERT_TRUE(applied.is_applied()) << applied.reason;
+  ASSERT_TRUE(wait_for([&] { return daemon.config_versions().control == 2; }, 1s));
+  std::this_thread::sleep_for(300ms);
+  const sim::ControllerStats stats = controller.stop();
+  EXPECT_EQ(d.stop(), 0);
+  EXPECT_EQ(stats.sessions, 2u);
+  write_text(config, text);  // the recorded configuration, as the log's header holds it
+
+  const RecordedRun run = read_run(daemon.log_path());
+  ASSERT_FALSE(run.records.empty());
+  EXPECT_EQ(run.header->format_version, cyclelog::kFormatVersion);
+
+  // Everything the test made happen is in the log.
+  using control::OverrideReason;
+  EXPECT_GT(count_if_record(run, [](const auto& r) { return overridden(r, OverrideReason::kSensorStale); }),
+            0u);
+  EXPECT_GT(
+      count_if_record(run, [](const auto& r) { return overridden(r, OverrideReason::kDeadlineOverrun); }),
+      0u);
+  EXPECT_GT(count_if_record(run, [](const auto& r) { return overridden(r, OverrideReason::kRobotStale); }),
+            0u);
+  EXPECT_GE(count_if_record(run, [](const auto& r) { return r.consecutive_overruns >= 3; }), 1u);
+  const std::size_t braked = count_if_record(run, [](const auto& r) { return !r.link_q_ref.empty(); });
+  EXPECT_GE(braked, 3u) << "the step never continued from the link's braking reference";
+  EXPECT_EQ(count_if_record(run, [](const auto& r) { return r.controller_reset; }), 2u)
+      << "one reset per session";
+  const std::size_t rearms =
+      static_cast<std::size_t>(std::count_if(run.events.begin(), run.events.end(), [](const auto& e) {
+        return e.text.view() == "link re-armed by cellguard reset";
+      }));
+  EXPECT_EQ(rearms, 2u);
+  const auto reload_at = std::find_if(run.records.begin(), run.records.end(),
+                                      [](const auto& r) { return r.config_version == 2; });
+  ASSERT_NE(reload_at, run.records.end());
+  const auto checkable = static_cast<std::uint64_t>(reload_at - run.records.begin());
+
+  // Events are in the file before the record of the cycle they happened in, never after a later one.
+  {
+    double last_record_t = -1.0;
+    std::size_t record = 0, event = 0;
+    for (const bool is_event : run.event_first) {
+      if (is_event) {
+        EXPECT_GE(run.events[event++].t_s, last_record_t) << "an event after a later cycle's record";
+      } else {
+        last_record_t = run.records[record++].t_s;
+      }
+    }
+  }
+
+  // The replay: every cycle up to the reload checked, none divergent; the reload named.
+  const replay::ReplaySummary summary = replay_run(run);
+  EXPECT_EQ(summary.records, run.records.size());
+  EXPECT_EQ(summary.checked, checkable);
+  EXPECT_EQ(summary.divergent_cycles, 0u)
+      << "first divergence: cycle " << summary.first->cycle << " " << summary.first->difference.field
+      << " recorded " << summary.first->difference.recorded << " replayed "
+      << summary.first->difference.replayed;
+  ASSERT_EQ(summary.unchecked.size(), 1u);
+  EXPECT_NE(summary.unchecked[0].find("configuration version 2"), std::string::npos) << summary.unchecked[0];
+  EXPECT_TRUE(summary.lacks.empty());
+
+  // Without what the control thread did outside the step (a format-3 log of the same run) the replay
+  // diverges: the check above could fail.
+  RecordedRun stripped;
+  stripped.header = std::make_unique<cyclelog::LogHeader>(*run.header);
+  stripped.records = run.records;
+  stripped.events = run.events;
+  stripped.event_first = run.event_first;
+  for (cyclelog::CycleRecord& r : stripped.records) {
+    r.link_q_ref.resize(0);
+    r.link_qd_ref.resize(0);
+    r.controller_reset = false;
+  }
+  EXPECT_GT(replay_run(stripped).divergent_cycles, 0u);
+}
+
+}  // namespace
+}  // namespace cellguard::daemon_test
