@@ -531,6 +531,13 @@ supervisor::ReloadOutcome Daemon::Impl::reload() {
       log->warn("reload rejected: {}", why);
       return supervisor::ReloadOutcome::rejected(why);
     }
+    // The log holds the new configuration before the first record that runs with it (replay goes on).
+    LogHeaderSources files;
+    files.config_path = options.config_path;
+    files.scenario_path = task_path;
+    recorder->add_config_snapshot(
+        make_config_snapshot(static_cast<std::int64_t>(controller_config.published_version() + 1),
+                             static_cast<double>(rt::system_monotonic_clock().now_ns()) * 1e-9, files));
     published_config_version = controller_config.publish(std::move(config));
   } catch (const std::exception& e) {
     log->warn("reload rejected: {}", e.what());

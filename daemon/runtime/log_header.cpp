@@ -32,6 +32,17 @@ void assign_cut(labcomm::BoundedString<Capacity>& field, std::string_view value)
   (void)field.assign(value.substr(0, Capacity));
 }
 
+// The configuration and scenario files, verbatim (a header's or a reload's).
+template <class Sample>
+void assign_files(Sample& sample, const LogHeaderSources& sources) {
+  assign(sample.config_path, sources.config_path, "the configuration path");
+  assign(sample.config_text, read_text(sources.config_path), sources.config_path.c_str());
+  if (!sources.scenario_path.empty()) {
+    assign(sample.scenario_path, sources.scenario_path, "the scenario path");
+    assign(sample.scenario_text, read_text(sources.scenario_path), sources.scenario_path.c_str());
+  }
+}
+
 }  // namespace
 
 std::unique_ptr<cyclelog::LogHeader> make_log_header(const control::ControllerConfig& config,
@@ -60,13 +71,17 @@ std::unique_ptr<cyclelog::LogHeader> make_log_header(const control::ControllerCo
   assign_cut(header->build_type, build.build_type);
   assign_cut(header->build_flags, build.cxx_flags);
 
-  assign(header->config_path, sources.config_path, "the configuration path");
-  assign(header->config_text, read_text(sources.config_path), sources.config_path.c_str());
-  if (!sources.scenario_path.empty()) {
-    assign(header->scenario_path, sources.scenario_path, "the scenario path");
-    assign(header->scenario_text, read_text(sources.scenario_path), sources.scenario_path.c_str());
-  }
+  assign_files(*header, sources);
   return header;
+}
+
+std::unique_ptr<cyclelog::ConfigSnapshot> make_config_snapshot(std::int64_t config_version, double t_s,
+                                                               const LogHeaderSources& sources) {
+  auto snapshot = std::make_unique<cyclelog::ConfigSnapshot>();
+  snapshot->config_version = config_version;
+  snapshot->t_s = t_s;
+  assign_files(*snapshot, sources);
+  return snapshot;
 }
 
 }  // namespace cellguard::runtime

@@ -28,4 +28,8 @@ struct LogHeaderSources {
 std::unique_ptr<cyclelog::LogHeader> make_log_header(const control::ControllerConfig& config,
                                                      const LogHeaderSources& sources);
 
+// The files of a reload, read as the header reads them (throws std::runtime_error the same way).
+std::unique_ptr<cyclelog::ConfigSnapshot> make_config_snapshot(std::int64_t config_version, double t_s,
+                                                               const LogHeaderSources& sources);
+
 }  // namespace cellguard::runtime

@@ -56,6 +56,22 @@ std::size_t Recorder::write_events_until(double t_s) noexcept {
   }
 }
 
+void Recorder::add_config_snapshot(std::unique_ptr<cyclelog::ConfigSnapshot> snapshot) {
+  const std::lock_guard<std::mutex> lock(snapshots_mutex_);
+  snapshots_.push_back(std::move(snapshot));
+}
+
+void Recorder::write_config_snapshots() noexcept {
+  const std::lock_guard<std::mutex> lock(snapshots_mutex_);
+  for (auto& snapshot : snapshots_) {
+    (void)writer_.write(*snapshot);
+    snapshot_version_ = std::max(snapshot_version_, snapshot->config_version);
+  }
+  snapshots_.clear();
+  // A record of a version without a snapshot (none was added) does not look for one at every record.
+  snapshot_version_ = std::max(snapshot_version_, record_->config_version);
+}
+
 std::size_t Recorder::drain() noexcept {
   // The control thread pushes a cycle's events before its record, with the cycle's time: once a record is
   // taken, every event up to its time is in the ring, and goes into the file before it. The file holds
@@ -65,6 +81,8 @@ std::size_t Recorder::drain() noexcept {
   while (records_.try_pop(*record_)) {
     ++taken;
     taken += write_events_until(record_->t_s);
+    // A reload's configuration is added before it is published: it is here when its first record is.
+    if (record_->config_version > snapshot_version_) write_config_snapshots();
     (void)writer_.write(*record_);
   }
   const std::uint64_t dropped = records_.dropped();

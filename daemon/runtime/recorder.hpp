@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,10 @@ class Recorder {
   // Writes the queued records, each after the events up to its time; returns the number of samples
   // written. An event of a cycle whose record is not queued yet waits for it (or for run()'s end).
   std::size_t drain() noexcept;
+  // From the supervisor (any thread but the recorder's), before the configuration is published to the
+  // control thread: goes into the file before the first record that names its version.
+  void add_config_snapshot(std::unique_ptr<cyclelog::ConfigSnapshot> snapshot);
+
   // Until `stop` is set, then drains and closes.
   void run(const std::atomic<bool>& stop) noexcept;
   void close() noexcept;
@@ -57,9 +62,14 @@ class Recorder {
   std::unique_ptr<cyclelog::CycleRecord> record_;
   // Writes the queued events up to `t_s` (on the cycle clock); returns how many.
   std::size_t write_events_until(double t_s) noexcept;
+  // Writes the snapshots added so far.
+  void write_config_snapshots() noexcept;
 
   cyclelog::LogEvent event_{};
   bool event_held_ = false;  // event_ was taken from the ring and is not written yet
+  std::mutex snapshots_mutex_;
+  std::vector<std::unique_ptr<cyclelog::ConfigSnapshot>> snapshots_;  // added, not written yet
+  std::int64_t snapshot_version_ = 1;  // the newest configuration version in the file (1: the header's)
   std::uint64_t drops_reported_ = 0;
   std::atomic<std::uint64_t> records_written_{0};
   std::atomic<std::uint64_t> records_lost_{0};

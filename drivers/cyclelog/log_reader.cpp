@@ -30,6 +30,7 @@ LogReader::LogReader(const std::string& path)
   header_sample_ = decoder_.add<LogHeader>();
   record_sample_ = decoder_.add<CycleRecord>();
   event_sample_ = decoder_.add<LogEvent>();
+  snapshot_sample_ = decoder_.add<ConfigSnapshot>();
   record_v1_sample_ = decoder_v1_.add<CycleRecordV1>();
   record_v2_sample_ = decoder_v2_.add<CycleRecordV2>();
   record_v3_sample_ = decoder_v3_.add<CycleRecordV3>();
@@ -42,6 +43,17 @@ LogReader::LogReader(const std::string& path)
   file_bytes_ = static_cast<std::uint64_t>(info.st_size);
   window_.resize(kInitialWindow);
   read_header();
+}
+
+const ConfigSnapshot* LogReader::config_snapshot(std::int64_t version) const noexcept {
+  const auto found = snapshots_.find(version);
+  return found != snapshots_.end() ? found->second.get() : nullptr;
+}
+
+std::vector<std::int64_t> LogReader::config_snapshot_versions() const {
+  std::vector<std::int64_t> versions;
+  for (const auto& [version, snapshot] : snapshots_) versions.push_back(version);
+  return versions;
 }
 
 LogReader::~LogReader() {
@@ -240,6 +252,14 @@ LogReader::Item LogReader::next() {
       if (d == labcomm::Error::ok) {
         ++events_read_;
         return Item::kEvent;
+      }
+    } else if (rx.is(snapshot_sample_)) {
+      auto snapshot = std::make_unique<ConfigSnapshot>();
+      d = decoder_.decode(rx, snapshot_sample_, *snapshot);
+      if (d == labcomm::Error::ok) {
+        const std::int64_t version = snapshot->config_version;
+        snapshots_[version] = std::move(snapshot);
+        continue;
       }
     } else if (rx.is(header_sample_)) {
       auto next_header = std::make_unique<LogHeader>();

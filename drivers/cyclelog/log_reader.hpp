@@ -35,6 +35,11 @@ class LogReader {
   Item next();
   [[nodiscard]] const CycleRecord& record() const noexcept { return record_; }
   [[nodiscard]] const LogEvent& event() const noexcept { return event_; }
+  // The reloaded configuration of `version` when the file held it up to here (ConfigSnapshot; next() reads
+  // them as they come, without returning them), else nullptr.
+  [[nodiscard]] const ConfigSnapshot* config_snapshot(std::int64_t version) const noexcept;
+  // The configuration versions of the snapshots read so far, in ascending order.
+  [[nodiscard]] std::vector<std::int64_t> config_snapshot_versions() const;
 
   // After kEnd: whether the file ended inside a sample, and how many bytes are whole samples.
   [[nodiscard]] bool truncated() const noexcept { return truncated_; }
@@ -71,6 +76,8 @@ class LogReader {
   labcomm::IncomingSample<LogHeader> header_sample_;
   labcomm::IncomingSample<CycleRecord> record_sample_;
   labcomm::IncomingSample<LogEvent> event_sample_;
+  labcomm::IncomingSample<ConfigSnapshot> snapshot_sample_;
+  std::map<std::int64_t, std::unique_ptr<ConfigSnapshot>> snapshots_;
   // Records of format versions 1 to 3 (other cycle_record signatures), each through a decoder of its own.
   labcomm::Decoder decoder_v1_;
   labcomm::IncomingSample<CycleRecordV1> record_v1_sample_;

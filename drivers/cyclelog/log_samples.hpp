@@ -337,4 +337,28 @@ struct LogEvent {
 
 static_assert(std::is_trivially_copyable_v<LogEvent>);
 
+// The configuration a reload gave the controller (version 4 on), in the file before the first record that
+// names its version (CycleRecord::config_version): the files as the daemon read them, verbatim, so that a
+// replay goes on through the reload. The configuration of version 1 is the header's.
+struct ConfigSnapshot {
+  static constexpr std::string_view labcomm_name = "config_snapshot";
+
+  std::int64_t config_version = 0;  // 2, 3, ... in the order the reloads were applied
+  double t_s = 0.0;                 // when it was published, on the cycle clock
+  labcomm::BoundedString<kPathCapacity> config_path;
+  labcomm::BoundedString<kConfigTextCapacity> config_text;
+  labcomm::BoundedString<kPathCapacity> scenario_path;
+  labcomm::BoundedString<kConfigTextCapacity> scenario_text;
+
+  template <class Visitor, class Self>
+  static constexpr void labcomm_fields(Visitor& visit, Self& self) {
+    visit("config_version", self.config_version);
+    visit("t_s", self.t_s);
+    visit("config_path", self.config_path);
+    visit("config_text", self.config_text);
+    visit("scenario_path", self.scenario_path);
+    visit("scenario_text", self.scenario_text);
+  }
+};
+
 }  // namespace cellguard::cyclelog

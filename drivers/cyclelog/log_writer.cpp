@@ -51,6 +51,7 @@ LogWriter::LogWriter(std::span<std::uint8_t> buffer, WriterOptions options)
   header_sample_ = encoder_.add<LogHeader>();
   record_sample_ = encoder_.add<CycleRecord>();
   event_sample_ = encoder_.add<LogEvent>();
+  snapshot_sample_ = encoder_.add<ConfigSnapshot>();
 }
 
 LogWriter::~LogWriter() { close(); }
@@ -221,6 +222,10 @@ WriteStatus LogWriter::write(const CycleRecord& record) noexcept {
 }
 
 WriteStatus LogWriter::write(const LogEvent& event) noexcept { return append(event_sample_, event, false); }
+
+WriteStatus LogWriter::write(const ConfigSnapshot& snapshot) noexcept {
+  return append(snapshot_sample_, snapshot, false);
+}
 
 WriteStatus LogWriter::sync() noexcept {
   const WriteStatus status = flush();

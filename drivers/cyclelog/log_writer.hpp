@@ -68,6 +68,8 @@ class LogWriter {
   // Appends one sample. Flushes (and rotates) when needed.
   WriteStatus write(const CycleRecord& record) noexcept;
   WriteStatus write(const LogEvent& event) noexcept;
+  // A reloaded configuration (counted with the events). Needs a buffer that holds it (up to 130 KiB).
+  WriteStatus write(const ConfigSnapshot& snapshot) noexcept;
 
   // Writes the buffered samples to the file (not fsync).
   WriteStatus flush() noexcept;
@@ -96,6 +98,7 @@ class LogWriter {
   labcomm::OutgoingSample<LogHeader> header_sample_;
   labcomm::OutgoingSample<CycleRecord> record_sample_;
   labcomm::OutgoingSample<LogEvent> event_sample_;
+  labcomm::OutgoingSample<ConfigSnapshot> snapshot_sample_;
 
   std::string path_;
   std::vector<std::string> rotated_paths_;  // [0]: PATH.1 ...

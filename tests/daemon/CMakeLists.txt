@@ -29,6 +29,7 @@ cellguard_add_test(daemon_runtime_test TIMING
 cellguard_add_test(daemon_replay_test TIMING
   SOURCES daemon_replay_test.cpp
   LIBS ${_daemon_test_libs} cellguard_replay)
+add_dependencies(daemon_replay_test cellguard)
 cellguard_add_test(daemon_allocation_test TIMING
   SOURCES daemon_allocation_test.cpp
   LIBS ${_daemon_test_libs} cellguard_test_thread_allocation_counter)

@@ -139,22 +139,6 @@ class Child {
   bool exited_ = false;
 };
 
-// Runs a command line; its standard output, and its exit code in `code`.
-std::string run(const std::string& command, int& code) {
-  std::string out;
-  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) {
-    code = -1;
-    return out;
-  }
-  char buffer[4096];
-  std::size_t n = 0;
-  while ((n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) out.append(buffer, n);
-  const int status = ::pclose(pipe);
-  code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return out;
-}
-
 // The link's bound address from the daemon's "running: ..." line: "127.0.0.1:<port>".
 std::uint16_t port_from(const std::string& output) {
   static const std::regex link(R"(link 127\.0\.0\.1:(\d+))");
@@ -200,7 +184,7 @@ TEST_F(CellguarddProcessTest, NotifiesAnswersReloadsAndStopsCleanlyOnSigterm) {
   nlohmann::json status;
   ASSERT_TRUE(wait_for(
       [&] {
-        const std::string text = run(kCli + " status --json --socket " + socket, code);
+        const std::string text = run_command(kCli + " status --json --socket " + socket, code);
         if (code != 0) return false;
         status = nlohmann::json::parse(text, nullptr, false);
         commanding = !status.is_discarded() && status["link"]["state"] == "commanding";
@@ -211,7 +195,7 @@ TEST_F(CellguarddProcessTest, NotifiesAnswersReloadsAndStopsCleanlyOnSigterm) {
   EXPECT_EQ(status["state"], "running");
   EXPECT_EQ(status["pid"], daemon.pid());
 
-  const std::string reload = run(kCli + " reload --socket " + socket, code);
+  const std::string reload = run_command(kCli + " reload --socket " + socket, code);
   EXPECT_EQ(code, 0) << reload;
   EXPECT_EQ(reload.rfind("applied", 0), 0u) << reload;
 

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <map>
 #include <memory>
 #include <vector>
 
@@ -15,6 +16,7 @@
 #include "drivers/cyclelog/log_reader.hpp"
 #include "tests/daemon/daemon_test_support.hpp"
 #include "tools/replay/log_replay.hpp"
+#include "tools/replay/recorded_config.hpp"
 
 namespace cellguard::daemon_test {
 namespace {
@@ -26,6 +28,7 @@ struct RecordedRun {
   std::vector<cyclelog::CycleRecord> records;
   std::vector<cyclelog::LogEvent> events;
   std::vector<bool> event_first;  // file order: true for an event, false for a record
+  std::map<std::int64_t, std::unique_ptr<cyclelog::ConfigSnapshot>> snapshots;  // the reloads'
 };
 
 RecordedRun read_run(const std::string& path) {
@@ -38,15 +41,41 @@ RecordedRun read_run(const std::string& path) {
     run.event_first.push_back(item == cyclelog::LogReader::Item::kEvent);
   }
   EXPECT_FALSE(reader.truncated());
+  for (const std::int64_t version : reader.config_snapshot_versions()) {
+    run.snapshots[version] = std::make_unique<cyclelog::ConfigSnapshot>(*reader.config_snapshot(version));
+  }
   return run;
 }
 
-// The records (and events, in file order) through the controller again, exact: the same build.
+RecordedRun copy_of(const RecordedRun& run) {
+  RecordedRun copy;
+  copy.header = std::make_unique<cyclelog::LogHeader>(*run.header);
+  copy.records = run.records;
+  copy.events = run.events;
+  copy.event_first = run.event_first;
+  for (const auto& [version, snapshot] : run.snapshots) {
+    copy.snapshots[version] = std::make_unique<cyclelog::ConfigSnapshot>(*snapshot);
+  }
+  return copy;
+}
+
+// The records (and events, in file order) through the controller again, exact (the same build), with
+// the configurations the log recorded: the header's, then each reload's.
 replay::ReplaySummary replay_run(const RecordedRun& run) {
-  const control::ControllerConfig config = config::load_controller_config(
-      std::string(run.header->config_path.view()), std::string(run.header->scenario_path.view()));
-  replay::LogReplay replay(config, replay::Match::kExact, run.header->period_s);
-  replay.set_format_version(run.header->format_version);
+  const cyclelog::LogHeader& h = *run.header;
+  const auto config = replay::load_recorded_config(h.config_path.view(), h.config_text.view(),
+                                                   h.scenario_path.view(), h.scenario_text.view());
+  replay::LogReplay replay(*config, replay::Match::kExact, h.period_s);
+  replay.set_format_version(h.format_version);
+  std::vector<std::unique_ptr<control::ControllerConfig>> reloaded;
+  replay.set_config_source([&](std::int64_t version, std::string&) -> const control::ControllerConfig* {
+    const auto found = run.snapshots.find(version);
+    if (found == run.snapshots.end()) return nullptr;
+    const cyclelog::ConfigSnapshot& s = *found->second;
+    reloaded.push_back(replay::load_recorded_config(s.config_path.view(), s.config_text.view(),
+                                                    s.scenario_path.view(), s.scenario_text.view()));
+    return reloaded.back().get();
+  });
   std::size_t record = 0, event = 0;
   for (const bool is_event : run.event_first) {
     if (is_event) {
@@ -112,11 +141,12 @@ TEST(DaemonReplay, ALogOfStaleStatesLateAnswersResetsAndAReloadReplaysBitForBit)
   std::this_thread::sleep_until(started + 4300ms);
   ASSERT_TRUE(reset_until_rearmed(daemon, 2s)) << "the reset after the silence was not accepted";
 
-  // After the new session (5.5 s), a reload: new release thresholds.
+  // After the new session (5.5 s), a reload: new release thresholds and orientation gain.
   std::this_thread::sleep_until(started + 6000ms);
   std::string reloaded = text;
   ASSERT_TRUE(replace_once(reloaded, "thresholds: " + source_path("config/thresholds/derived.yaml"),
                            "delta_th: 12.0\n  epsilon: 0.15\n  delta_th_f: 7.5\n  epsilon_f: 0.25"));
+  ASSERT_TRUE(replace_once(reloaded, "k_low: 10.0", "k_low: 8.0"));  // changes every running cycle's q_ref
   write_text(config, reloaded);
   const supervisor::ReloadOutcome applied = daemon.reload();
   ASSERT_TRUE(applied.is_applied()) << applied.reason;
@@ -125,7 +155,6 @@ TEST(DaemonReplay, ALogOfStaleStatesLateAnswersResetsAndAReloadReplaysBitForBit)
   const sim::ControllerStats stats = controller.stop();
   EXPECT_EQ(d.stop(), 0);
   EXPECT_EQ(stats.sessions, 2u);
-  write_text(config, text);  // the recorded configuration, as the log's header holds it
 
   const RecordedRun run = read_run(daemon.log_path());
   ASSERT_FALSE(run.records.empty());
@@ -150,10 +179,8 @@ TEST(DaemonReplay, ALogOfStaleStatesLateAnswersResetsAndAReloadReplaysBitForBit)
         return e.text.view() == "link re-armed by cellguard reset";
       }));
   EXPECT_EQ(rearms, 2u);
-  const auto reload_at = std::find_if(run.records.begin(), run.records.end(),
-                                      [](const auto& r) { return r.config_version == 2; });
-  ASSERT_NE(reload_at, run.records.end());
-  const auto checkable = static_cast<std::uint64_t>(reload_at - run.records.begin());
+  EXPECT_TRUE(std::any_of(run.records.begin(), run.records.end(),
+                          [](const auto& r) { return r.config_version == 2; }));
 
   // Events are in the file before the record of the cycle they happened in, never after a later one.
   {
@@ -168,31 +195,49 @@ TEST(DaemonReplay, ALogOfStaleStatesLateAnswersResetsAndAReloadReplaysBitForBit)
     }
   }
 
-  // The replay: every cycle up to the reload checked, none divergent; the reload named.
+  // The replay: every cycle checked, through the reload, none divergent.
+  ASSERT_EQ(run.snapshots.count(2), 1u) << "the reloaded configuration is not in the log";
+  EXPECT_EQ(run.snapshots.at(2)->config_text.view(), reloaded);
   const replay::ReplaySummary summary = replay_run(run);
   EXPECT_EQ(summary.records, run.records.size());
-  EXPECT_EQ(summary.checked, checkable);
+  EXPECT_EQ(summary.checked, run.records.size());
+  EXPECT_EQ(summary.reloads_followed, 1u);
   EXPECT_EQ(summary.divergent_cycles, 0u)
       << "first divergence: cycle " << summary.first->cycle << " " << summary.first->difference.field
       << " recorded " << summary.first->difference.recorded << " replayed "
       << summary.first->difference.replayed;
-  ASSERT_EQ(summary.unchecked.size(), 1u);
-  EXPECT_NE(summary.unchecked[0].find("configuration version 2"), std::string::npos) << summary.unchecked[0];
+  EXPECT_TRUE(summary.unchecked.empty()) << summary.unchecked.front();
   EXPECT_TRUE(summary.lacks.empty());
+
+  // The same through `cellguard replay`, with the configuration file as the reload left it.
+  int code = -1;
+  const std::string out = run_command(
+      std::string(CELLGUARD_BINARY_DIR) + "/bin/cellguard replay --quiet " + daemon.log_path(), code);
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_NE(out.find(std::to_string(run.records.size()) + " records, " + std::to_string(run.records.size()) +
+                     " checked, 0 divergent"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("1 reload replayed through the configuration the log recorded"), std::string::npos)
+      << out;
+  EXPECT_NE(out.find("every checked cycle matched bit for bit"), std::string::npos) << out;
 
   // Without what the control thread did outside the step (a format-3 log of the same run) the replay
   // diverges: the check above could fail.
-  RecordedRun stripped;
-  stripped.header = std::make_unique<cyclelog::LogHeader>(*run.header);
-  stripped.records = run.records;
-  stripped.events = run.events;
-  stripped.event_first = run.event_first;
+  RecordedRun stripped = copy_of(run);
   for (cyclelog::CycleRecord& r : stripped.records) {
     r.link_q_ref.resize(0);
     r.link_qd_ref.resize(0);
     r.controller_reset = false;
   }
   EXPECT_GT(replay_run(stripped).divergent_cycles, 0u);
+
+  // Nor without the reload's configuration: the cycles after it replayed through the first one diverge.
+  RecordedRun first_config_only = copy_of(run);
+  for (cyclelog::CycleRecord& r : first_config_only.records) r.config_version = 1;
+  const replay::ReplaySummary without_reload = replay_run(first_config_only);
+  EXPECT_EQ(without_reload.reloads_followed, 0u);
+  EXPECT_GT(without_reload.divergent_cycles, 0u);
 }
 
 }  // namespace

@@ -27,12 +27,7 @@ using namespace std::chrono_literals;
 class DaemonRuntimeTest : public ::testing::Test {
  protected:
   runtime::DaemonOptions options(const std::string& config = kConfig) const {
-    runtime::DaemonOptions o;
-    o.config_path = config;
-    o.socket_path = dir_.file("cg.sock");
-    o.log_path = dir_.file("run.log");
-    o.bind_any_port = true;
-    return o;
+    return daemon_options(dir_, config);
   }
 
   static bool commanding(runtime::Daemon& d) { return d.status().link.state == "commanding"; }

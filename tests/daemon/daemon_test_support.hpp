@@ -9,12 +9,14 @@
 #include <pthread.h>
 #include <sched.h>
 #include <stdlib.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <ctime>
 #include <filesystem>
@@ -268,6 +270,21 @@ inline std::vector<double> cpu_shares(const std::vector<std::string>& names,
     shares.push_back(before[i] < 0.0 || after < 0.0 ? -1.0 : (after - before[i]) / elapsed_s);
   }
   return shares;
+}
+
+// Runs a command line; its output (standard output and error), and its exit code in `code`.
+inline std::string run_command(const std::string& command, int& code) {
+  std::string out;
+  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
+  if (pipe == nullptr) {
+    code = -1;
+    return out;
+  }
+  char buffer[4096];
+  for (std::size_t n = 0; (n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0;) out.append(buffer, n);
+  const int status = ::pclose(pipe);
+  code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return out;
 }
 
 // A daemon of `config` with its socket and log in `dir`, on a port the kernel picks.

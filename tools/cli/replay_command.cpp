@@ -2,12 +2,15 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -22,6 +25,7 @@
 #include "tools/cli/export_command.hpp"
 #include "tools/cli/judge_command.hpp"
 #include "tools/replay/log_replay.hpp"
+#include "tools/replay/recorded_config.hpp"
 #include "tools/safety/iso15066_oracle.hpp"
 
 namespace cellguard::tools {
@@ -45,19 +49,42 @@ struct ReplayOptions {
   throw CLI::RuntimeError(kExitBadInput);
 }
 
+// The texts the log's reloads recorded (config_snapshot), per file: a file that a reload changed holds one
+// of them now.
+struct ReloadedTexts {
+  std::vector<std::string> config;
+  std::vector<std::string> scenario;
+};
+
+ReloadedTexts reloaded_texts(const std::string& log_path) {
+  ReloadedTexts texts;
+  cyclelog::LogReader reader(log_path);
+  while (reader.next() != cyclelog::LogReader::Item::kEnd) {
+  }
+  for (const std::int64_t version : reader.config_snapshot_versions()) {
+    const cyclelog::ConfigSnapshot& s = *reader.config_snapshot(version);
+    texts.config.emplace_back(s.config_text.view());
+    texts.scenario.emplace_back(s.scenario_text.view());
+  }
+  return texts;
+}
+
 // The file a replay runs with: the one given on the command line (a what-if when its text differs from
-// the recorded one), else the recorded file, which must still hold the recorded text.
+// the recorded one), else the recorded file, which must still hold the recorded text or a text that a
+// reload recorded in the log gave it (then the recorded text is replayed, `from_log`).
 struct ChosenFile {
   std::string path;
   bool what_if = false;
+  bool from_log = false;
 };
 
 ChosenFile choose_file(const char* what, const std::string& given, std::string_view recorded_path,
-                       std::string_view recorded_text, const char* option) {
+                       std::string_view recorded_text, const char* option,
+                       const std::function<const std::vector<std::string>&()>& reloaded) {
   if (!given.empty()) {
     if (!std::filesystem::is_regular_file(given))
       refuse(std::string(option) + ": " + given + ": no such file");
-    return {given, read_text_file(given) != recorded_text};
+    return {given, read_text_file(given) != recorded_text, false};
   }
   const std::string path(recorded_path);
   if (path.empty()) return {};
@@ -65,13 +92,14 @@ ChosenFile choose_file(const char* what, const std::string& given, std::string_v
     refuse("the recorded " + std::string(what) + " " + path + " is not there any more; give " + option +
            " FILE to replay through another one (a what-if)");
   }
-  if (read_text_file(path) != recorded_text) {
-    refuse("the recorded " + std::string(what) + " " + path +
-           " has changed since the log was written; give " + option +
-           " FILE to replay through it as a what-if, or restore the recorded text (cellguard export shows "
-           "nothing of it; the log's header holds it verbatim)");
-  }
-  return {path, false};
+  const std::string now = read_text_file(path);
+  if (now == recorded_text) return {path, false, false};
+  const std::vector<std::string>& texts = reloaded();
+  if (std::find(texts.begin(), texts.end(), now) != texts.end()) return {path, false, true};
+  refuse("the recorded " + std::string(what) + " " + path + " has changed since the log was written; give " +
+         option +
+         " FILE to replay through it as a what-if, or restore the recorded text (cellguard export shows "
+         "nothing of it; the log's header holds it verbatim)");
 }
 
 bool same_build(const cyclelog::LogHeader& header) {
@@ -85,6 +113,10 @@ std::string level_name(std::size_t level) { return cyclelog::level_name(static_c
 
 void print_summary(std::ostream& out, const replay::ReplaySummary& s, bool what_if) {
   out << s.records << " records, " << s.checked << " checked, " << s.divergent_cycles << " divergent\n";
+  if (s.reloads_followed > 0) {
+    out << s.reloads_followed << " reload" << (s.reloads_followed > 1 ? "s" : "")
+        << " replayed through the configuration the log recorded\n";
+  }
   if (s.first) {
     const auto print = [&](const char* which, const replay::Divergence& d) {
       out << which << " divergence: cycle " << d.cycle << ", t = " << format_double(d.t_s) << " s, "
@@ -120,6 +152,7 @@ nlohmann::json to_json(const replay::ReplaySummary& s, bool what_if, bool exact,
   j["records"] = s.records;
   j["checked"] = s.checked;
   j["divergent_cycles"] = s.divergent_cycles;
+  j["reloads_followed"] = s.reloads_followed;
   j["what_if"] = what_if;
   j["match"] = exact ? "exact" : "tolerant";
   j["truncated"] = truncated;
@@ -173,18 +206,33 @@ int run_replay(const ReplayOptions& options) {
     refuse(e.what());
   }
   const cyclelog::LogHeader& header = reader->header();
-  const ChosenFile config_file = choose_file("configuration", options.config_path, header.config_path.view(),
-                                             header.config_text.view(), "--config");
+  std::optional<ReloadedTexts> reloaded;  // read on demand: only a changed file needs them
+  const auto reloaded_of = [&](bool config_file) -> const std::vector<std::string>& {
+    try {
+      if (!reloaded) reloaded = reloaded_texts(options.log_path);
+    } catch (const cyclelog::LogError& e) {
+      refuse(e.what());
+    }
+    return config_file ? reloaded->config : reloaded->scenario;
+  };
+  const ChosenFile config_file =
+      choose_file("configuration", options.config_path, header.config_path.view(), header.config_text.view(),
+                  "--config", [&]() -> const std::vector<std::string>& { return reloaded_of(true); });
   if (config_file.path.empty()) refuse("the log names no configuration file; give --config FILE");
-  const ChosenFile scenario_file = choose_file("scenario", options.scenario_path, header.scenario_path.view(),
-                                               header.scenario_text.view(), "--scenario");
+  const ChosenFile scenario_file =
+      choose_file("scenario", options.scenario_path, header.scenario_path.view(), header.scenario_text.view(),
+                  "--scenario", [&]() -> const std::vector<std::string>& { return reloaded_of(false); });
   const bool what_if = config_file.what_if || scenario_file.what_if;
   const bool exact = same_build(header);
 
   std::unique_ptr<control::ControllerConfig> config;
   try {
-    config = std::make_unique<control::ControllerConfig>(
-        config::load_controller_config(config_file.path, scenario_file.path));
+    // A file that a reload in the log changed since: the header's text, as the run started with it.
+    config = config_file.from_log || scenario_file.from_log
+                 ? replay::load_recorded_config(config_file.path, header.config_text.view(),
+                                                scenario_file.path, header.scenario_text.view())
+                 : std::make_unique<control::ControllerConfig>(
+                       config::load_controller_config(config_file.path, scenario_file.path));
   } catch (const std::exception& e) {
     refuse(e.what());
   }
@@ -206,6 +254,29 @@ int run_replay(const ReplayOptions& options) {
   replay::LogReplay replay(*config, exact ? replay::Match::kExact : replay::Match::kTolerant,
                            header.period_s);
   replay.set_format_version(header.format_version);
+  // A reload: on through the configuration the log recorded for it (not in a what-if, which replays
+  // through one configuration).
+  std::vector<std::unique_ptr<control::ControllerConfig>> reloaded_configs;
+  replay.set_config_source([&](std::int64_t version, std::string& why) -> const control::ControllerConfig* {
+    const cyclelog::ConfigSnapshot* snapshot = reader->config_snapshot(version);
+    if (what_if) {
+      why = "a what-if replays through one configuration";
+      return nullptr;
+    }
+    if (snapshot == nullptr) {
+      why = "the log does not hold configuration version " + std::to_string(version);
+      return nullptr;
+    }
+    try {
+      reloaded_configs.push_back(
+          replay::load_recorded_config(snapshot->config_path.view(), snapshot->config_text.view(),
+                                       snapshot->scenario_path.view(), snapshot->scenario_text.view()));
+    } catch (const std::exception& e) {
+      why = std::string("its configuration cannot be loaded: ") + e.what();
+      return nullptr;
+    }
+    return reloaded_configs.back().get();
+  });
   if (header.file_index > 0) {
     replay.stop_checking(
         "the log is file " + std::to_string(header.file_index) +

@@ -19,8 +19,8 @@ void add_level(LevelSeconds& levels, std::uint8_t level, double period_s) {
 }  // namespace
 
 struct LogReplay::Controller {
-  explicit Controller(const control::ControllerConfig& c) : config(c) {}
-  const control::ControllerConfig& config;
+  explicit Controller(const control::ControllerConfig& c) : config(&c) {}
+  const control::ControllerConfig* config;
   control::SafetyController controller;
   control::ControllerState state;
   control::CycleInput input;
@@ -73,11 +73,20 @@ const cyclelog::CycleRecord& LogReplay::replay(const cyclelog::CycleRecord& reco
   last_cycle_ = recorded.cycle;
   if (!config_version_) config_version_ = recorded.config_version;
   if (recorded.config_version != *config_version_ && checking_) {
-    stop_checking(
-        "configuration version " + std::to_string(recorded.config_version) +
-        " (a reload) took effect at cycle " + std::to_string(recorded.cycle) +
-        ", t = " + std::to_string(recorded.t_s) +
-        " s: the log does not hold the new configuration, so the cycles from it on are not checked");
+    // A reload took effect at this cycle: on through the configuration the log recorded for it.
+    std::string why = "the log does not hold the new configuration";
+    const control::ControllerConfig* reloaded =
+        config_source_ ? config_source_(recorded.config_version, why) : nullptr;
+    if (reloaded != nullptr) {
+      controller_->config = reloaded;
+      config_version_ = recorded.config_version;
+      ++summary_.reloads_followed;
+    } else {
+      stop_checking("configuration version " + std::to_string(recorded.config_version) +
+                    " (a reload) took effect at cycle " + std::to_string(recorded.cycle) +
+                    ", t = " + std::to_string(recorded.t_s) + " s: " + why +
+                    ", so the cycles from it on are not checked");
+    }
   }
   add_level(summary_.recorded_levels, recorded.level, period_s_);
   if (!checking_) {
@@ -105,7 +114,7 @@ const cyclelog::CycleRecord& LogReplay::replay(const cyclelog::CycleRecord& reco
   if (before_first_robot_state(recorded) && !c.state.initialised) {
     c.output = output_without_robot_state();
   } else {
-    c.controller.step(c.config, c.input, c.state, c.output);
+    c.controller.step(*c.config, c.input, c.state, c.output);
   }
   cyclelog::fill_outputs(c.output, static_cast<std::size_t>(c.input.spot_count), *replayed_);
 

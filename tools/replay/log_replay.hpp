@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -34,6 +35,7 @@ struct ReplaySummary {
   std::uint64_t records = 0;           // records read
   std::uint64_t checked = 0;           // records whose outputs were compared
   std::uint64_t divergent_cycles = 0;  // checked records with at least one differing field
+  std::uint64_t reloads_followed = 0;  // reloads replayed through the configuration the log recorded
   std::optional<Divergence> first;     // the first differing field of the first divergent cycle
   std::optional<Divergence> last;      // the first differing field of the last divergent cycle
   std::map<std::string, std::uint64_t> cycles_by_field;  // divergent cycles per field name (no index)
@@ -69,6 +71,12 @@ class LogReplay {
   // The log's format version (log_header.format_version): what an older one lacks goes into the summary.
   void set_format_version(std::int32_t version);
 
+  // Where the configuration of a reload comes from: given the version a record names, the configuration
+  // (it must outlive the replay), or nullptr with `why` set. Without a source a reload ends the checking.
+  using ConfigSource =
+      std::function<const control::ControllerConfig*(std::int64_t version, std::string& why)>;
+  void set_config_source(ConfigSource source) { config_source_ = std::move(source); }
+
   // The differences of the last replayed record (empty when it matched or was not checked).
   [[nodiscard]] const std::vector<FieldDifference>& last_differences() const noexcept { return differences_; }
   // The largest |q_ref replayed - recorded| over the joints of the last record (rad; 0 when not checked).
@@ -85,7 +93,8 @@ class LogReplay {
   bool warned_no_sigma_ = false;
   std::int64_t last_cycle_ = -1;
   std::int32_t format_version_ = cyclelog::kFormatVersion;
-  std::optional<std::int64_t> config_version_;  // of the first checked record
+  std::optional<std::int64_t> config_version_;  // the configuration version replayed with
+  ConfigSource config_source_;
   std::unique_ptr<cyclelog::CycleRecord> replayed_;
   std::vector<FieldDifference> differences_;
   double q_ref_change_ = 0.0;
