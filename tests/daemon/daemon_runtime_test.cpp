@@ -61,6 +61,7 @@ struct LogSummary {
   std::vector<cyclelog::CycleRecord> records;
   std::uint64_t events = 0;
   std::vector<std::string> notes;  // the text of kNote events
+  std::vector<double> note_t_s;    // and their times
   bool truncated = true;
   std::int32_t spot_count = -1;
   double delta_th = 0.0;
@@ -81,6 +82,7 @@ LogSummary read_log(const std::string& path) {
       ++s.events;
       if (reader.event().kind == static_cast<std::int32_t>(cyclelog::EventKind::kNote)) {
         s.notes.emplace_back(reader.event().text.view());
+        s.note_t_s.push_back(reader.event().t_s);
       }
     }
   }
@@ -330,8 +332,42 @@ TEST_F(DaemonRuntimeTest, ResetRearmsTheLinkAfterACommTimeoutOnlyOnceTheControll
     CG_SKIP_IF_HOST_STALLED(stalls, "reset refused: " << rearmed.reason);
   }
   EXPECT_TRUE(rearmed.rearmed) << rearmed.reason;
-  // A host stall after the re-arm times the link out again (seen once in CI): the stall monitor decides.
-  CG_ASSERT_COMMANDING(d.daemon(), stalls, 3s);
+  // Once seen in CI: after the accepted reset "comm timeout" again and no commanding. The link's rules do
+  // not do that while the states keep coming (OrcaHardening.ARearmedLinkCommandsAgainUnlessTheStatesStop-
+  // OnceMore, at every phase of the reset); it needs 20 ms without a state. The log says whose: the
+  // controller's own time stamps (robot_time_s) of consecutive states far apart, its thread was held up
+  // (the host: the stall monitor sees only stalls of the whole machine); 4 ms apart but received 20 ms
+  // apart, or states lost, the delivery or the daemon.
+  if (!wait_for([&] { return commanding(d.daemon()); }, 3s)) {
+    const std::string fault = d.daemon().status().link.fault;
+    controller.stop();
+    ASSERT_EQ(d.stop(), 0);
+    const LogSummary log = read_log(d.daemon().log_path());
+    ASSERT_FALSE(log.note_t_s.empty()) << "no re-arm in the log";
+    // Between states of consecutive sequence numbers: the controller's own lateness (a lost state is a
+    // gap in the numbers instead).
+    double sent_gap_s = 0.0, received_gap_s = 0.0;
+    const cyclelog::CycleRecord* previous = nullptr;
+    for (const auto& r : log.records) {
+      if (r.t_s < log.note_t_s.back()) continue;
+      received_gap_s = std::max(received_gap_s, r.robot_age_s);
+      if (!r.robot_fresh) continue;
+      if (previous != nullptr && r.robot_seq == previous->robot_seq + 1) {
+        sent_gap_s = std::max(sent_gap_s, r.robot_time_s - previous->robot_time_s);
+      }
+      previous = &r;
+    }
+    const std::string figures = "after the re-arm the controller sent states up to " +
+                                std::to_string(sent_gap_s * 1e3) + " ms apart, the daemon went up to " +
+                                std::to_string(received_gap_s * 1e3) + " ms without one (link fault " +
+                                fault + ")";
+    // Three periods late or more, the controller alone leaves the daemon a gap near the comm timeout.
+    const config::LinkSettings link = config::load_daemon_config(kConfig).link;
+    if (sent_gap_s >= link.comm_timeout - link.period || stalls.worst_ms() >= kInconclusiveStallMs) {
+      GTEST_SKIP() << "the host held the simulated controller up: " << figures;
+    }
+    FAIL() << "not commanding after the reset: " << figures;
+  }
   EXPECT_EQ(d.daemon().status().link.fault, "none");
   const supervisor::ResetOutcome nothing = supervisor::request_reset(d.daemon().socket_path(), 5s);
   EXPECT_FALSE(nothing.rearmed);

@@ -3,7 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <iostream>
+#include <utility>
 
 #include "drivers/orca/speed_limit.hpp"
 #include "link_harness.hpp"
@@ -162,6 +165,54 @@ TEST(OrcaHardening, RearmClearsAFaultOnlyOnceItsCauseHasGone) {
   EXPECT_EQ(h.link.rearm(h.now_us), RearmOutcome::bad_datagrams);
   h.cycle();
   EXPECT_EQ(h.link.rearm(h.now_us), RearmOutcome::rearmed);
+}
+
+// The daemon test ResetRearmsTheLinkAfterACommTimeoutOnlyOnceTheControllerIsBack once saw, in CI, an
+// accepted reset followed by "comm timeout" again and no commanding within 3 s. Its sequence, driven here
+// by a clock of the test's own: a 1 s silence (comm timeout), the same session's states back, then the
+// reset at every phase within a period, before and after the state of that period. As long as the states
+// keep coming the re-armed link commands within the quality window; only a gap of the comm timeout after
+// the re-arm (the controller's states stopped again: on the test host, its thread or the loopback) gives
+// the fault again, latched until the next reset, as in CI.
+TEST(OrcaHardening, ARearmedLinkCommandsAgainUnlessTheStatesStopOnceMore) {
+  constexpr int kSilentCycles = 250;  // 1 s
+  constexpr int kBackCycles = 75;     // 0.3 s of states before the reset
+  const auto run = [](std::int64_t reset_phase_us, int gap_after_reset) {
+    LinkHarness h;
+    h.start_commanding();
+    EXPECT_EQ(h.link.state(), LinkState::commanding);
+    for (int i = 0; i < kSilentCycles; ++i) h.silent_cycle();
+    EXPECT_EQ(h.link.fault(), LinkFault::comm_timeout);
+    h.cycles(kBackCycles);
+    EXPECT_EQ(h.link.state(), LinkState::fault);
+    // The reset comes `reset_phase_us` into the period after the last state (the link thread serves it at
+    // its next pass: at that state's arrival or at its own deadline, whichever is first).
+    EXPECT_EQ(h.link.rearm(h.now_us - kPeriodUs + reset_phase_us), RearmOutcome::rearmed);
+    for (int i = 0; i < gap_after_reset; ++i) h.silent_cycle();
+    int cycles_to_commanding = -1;
+    for (int i = 0; i < 2 * QualityWindow::kCycles && cycles_to_commanding < 0; ++i) {
+      // As the link thread does with each fresh state: start commanding when the quality allows.
+      if (h.link.state() == LinkState::monitoring) (void)h.link.start_commanding();
+      if (h.link.state() == LinkState::commanding) cycles_to_commanding = i;
+      h.cycle();
+    }
+    return std::pair{cycles_to_commanding, h.link.fault()};
+  };
+  int slowest = 0;
+  for (std::int64_t phase_us = 0; phase_us < kPeriodUs; phase_us += 250) {
+    const auto [cycles, fault] = run(phase_us, 0);
+    slowest = std::max(slowest, cycles);
+    EXPECT_GE(cycles, 0) << "reset " << phase_us << " us into the period: not commanding";
+    EXPECT_LE(cycles, QualityWindow::kCycles) << "reset " << phase_us << " us into the period";
+    EXPECT_EQ(fault, LinkFault::none) << "reset " << phase_us << " us into the period";
+  }
+  std::cout << "re-armed: commanding after at most " << slowest << " states\n";
+  // Four missing states after the reset: no fault (the timeout is five periods) ...
+  EXPECT_EQ(run(0, 4).second, LinkFault::none);
+  // ... five: the comm timeout again, and no commanding without another reset.
+  const auto [cycles, fault] = run(0, 5);
+  EXPECT_EQ(fault, LinkFault::comm_timeout);
+  EXPECT_EQ(cycles, -1);
 }
 
 }  // namespace
