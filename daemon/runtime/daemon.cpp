@@ -535,9 +535,13 @@ supervisor::ReloadOutcome Daemon::Impl::reload() {
     LogHeaderSources files;
     files.config_path = options.config_path;
     files.scenario_path = task_path;
-    recorder->add_config_snapshot(
-        make_config_snapshot(static_cast<std::int64_t>(controller_config.published_version() + 1),
-                             static_cast<double>(rt::system_monotonic_clock().now_ns()) * 1e-9, files));
+    if (!recorder->add_config_snapshot(
+            make_config_snapshot(static_cast<std::int64_t>(controller_config.published_version() + 1),
+                                 static_cast<double>(rt::system_monotonic_clock().now_ns()) * 1e-9, files))) {
+      log->warn(
+          "reload: the recorder has not written the earlier reloads yet; the log will not hold this "
+          "configuration (a replay stops at it)");
+    }
     published_config_version = controller_config.publish(std::move(config));
   } catch (const std::exception& e) {
     log->warn("reload rejected: {}", e.what());

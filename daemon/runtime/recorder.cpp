@@ -56,19 +56,23 @@ std::size_t Recorder::write_events_until(double t_s) noexcept {
   }
 }
 
-void Recorder::add_config_snapshot(std::unique_ptr<cyclelog::ConfigSnapshot> snapshot) {
-  const std::lock_guard<std::mutex> lock(snapshots_mutex_);
-  snapshots_.push_back(std::move(snapshot));
+Recorder::~Recorder() {
+  for (cyclelog::ConfigSnapshot* snapshot = nullptr; snapshots_.try_pop(snapshot);) delete snapshot;
+}
+
+bool Recorder::add_config_snapshot(std::unique_ptr<cyclelog::ConfigSnapshot> snapshot) noexcept {
+  if (!snapshots_.try_push(snapshot.get())) return false;
+  (void)snapshot.release();  // the ring's entry owns it now
+  return true;
 }
 
 void Recorder::write_config_snapshots() noexcept {
-  const std::lock_guard<std::mutex> lock(snapshots_mutex_);
-  for (auto& snapshot : snapshots_) {
+  for (cyclelog::ConfigSnapshot* taken = nullptr; snapshots_.try_pop(taken);) {
+    const std::unique_ptr<cyclelog::ConfigSnapshot> snapshot(taken);
     (void)writer_.write(*snapshot);
     snapshot_version_ = std::max(snapshot_version_, snapshot->config_version);
   }
-  snapshots_.clear();
-  // A record of a version without a snapshot (none was added) does not look for one at every record.
+  // A record of a version without a snapshot (it was dropped) does not look for one at every record.
   snapshot_version_ = std::max(snapshot_version_, record_->config_version);
 }
 

@@ -7,7 +7,6 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
-#include <mutex>
 #include <string>
 #include <vector>
 
@@ -42,9 +41,12 @@ class Recorder {
   // Writes the queued records, each after the events up to its time; returns the number of samples
   // written. An event of a cycle whose record is not queued yet waits for it (or for run()'s end).
   std::size_t drain() noexcept;
-  // From the supervisor (any thread but the recorder's), before the configuration is published to the
-  // control thread: goes into the file before the first record that names its version.
-  void add_config_snapshot(std::unique_ptr<cyclelog::ConfigSnapshot> snapshot);
+  // From the supervisor (one thread at a time: reloads are serialised), before the configuration is
+  // published to the control thread: goes into the file before the first record that names its version.
+  // False when kPendingSnapshots are still waiting for the recorder (the snapshot is dropped).
+  static constexpr std::size_t kPendingSnapshots = 16;
+  bool add_config_snapshot(std::unique_ptr<cyclelog::ConfigSnapshot> snapshot) noexcept;
+  ~Recorder();
 
   // Until `stop` is set, then drains and closes.
   void run(const std::atomic<bool>& stop) noexcept;
@@ -67,8 +69,9 @@ class Recorder {
 
   cyclelog::LogEvent event_{};
   bool event_held_ = false;  // event_ was taken from the ring and is not written yet
-  std::mutex snapshots_mutex_;
-  std::vector<std::unique_ptr<cyclelog::ConfigSnapshot>> snapshots_;  // added, not written yet
+  // Added, not written yet; owned by the ring's entries (no lock: the recorder is not a real-time thread,
+  // but under Xenomai a std::thread may not take the wrapped pthread mutexes, daemon/README.md).
+  handoff::SpscRing<cyclelog::ConfigSnapshot*> snapshots_{kPendingSnapshots};
   std::int64_t snapshot_version_ = 1;  // the newest configuration version in the file (1: the header's)
   std::uint64_t drops_reported_ = 0;
   std::atomic<std::uint64_t> records_written_{0};

@@ -310,6 +310,7 @@ int run_replay(const ReplayOptions& options) {
   safety::Iso15066Oracle replayed_case(oracle_params, header.period_s);
   bool robot_seen = false;  // as cellguard judge: from the first robot state on
 
+  std::int64_t written_config_version = 1;  // the header's
   int next_progress = 1;
   const std::uint64_t file_bytes = std::max<std::uint64_t>(reader->file_bytes(), 1);
   try {
@@ -320,6 +321,13 @@ int run_replay(const ReplayOptions& options) {
         continue;
       }
       const cyclelog::CycleRecord& replayed = replay.replay(reader->record());
+      // LOG2 holds the reloads' configurations too, before their first records, as the daemon's log does.
+      if (const cyclelog::ConfigSnapshot* snapshot = reader->config_snapshot(replayed.config_version);
+          writer && snapshot != nullptr && replayed.config_version > written_config_version) {
+        written_config_version = replayed.config_version;
+        if (writer->write(*snapshot) != cyclelog::WriteStatus::kOk)
+          refuse(options.out_path + ": write failed");
+      }
       if (writer && writer->write(replayed) != cyclelog::WriteStatus::kOk) {
         refuse(options.out_path + ": write failed");
       }
