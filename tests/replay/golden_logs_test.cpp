@@ -45,6 +45,9 @@ TEST(GoldenLogs, EveryOneReplaysWithoutADivergence) {
     EXPECT_EQ(r.exit_code, 0) << log.filename() << ":\n" << r.out << "(tools/regenerate-golden-logs)";
     EXPECT_NE(r.out.find(" 0 divergent"), std::string::npos) << r.out;
     EXPECT_EQ(r.out.find("not checked:"), std::string::npos) << r.out;
+    // A log older than format 4 says what it lacks (what the daemon's control thread did outside the step).
+    const bool older = reader.header().format_version < cyclelog::kFormatVersion;
+    EXPECT_EQ(r.out.find("older log: the records of format version ") != std::string::npos, older) << r.out;
   }
   EXPECT_LE(bytes, 4u << 20) << "golden logs must stay small";
 }
