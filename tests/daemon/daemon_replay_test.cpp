@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <iostream>
 #include <map>
 #include <memory>
 #include <vector>
@@ -194,6 +195,12 @@ TEST(DaemonReplay, ALogOfStaleStatesLateAnswersResetsAndAReloadReplaysBitForBit)
       }
     }
   }
+
+  std::cout << run.records.size() << " records: " << braked
+            << " continued from the link's braking reference, " << rearms << " resets, "
+            << count_if_record(run, [](const auto& r) { return r.consecutive_overruns > 0; })
+            << " after an overrun, " << count_if_record(run, [](const auto& r) { return !r.robot_fresh; })
+            << " without a fresh state\n";
 
   // The replay: every cycle checked, through the reload, none divergent.
   ASSERT_EQ(run.snapshots.count(2), 1u) << "the reloaded configuration is not in the log";
