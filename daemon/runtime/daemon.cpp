@@ -532,6 +532,17 @@ supervisor::ReloadOutcome Daemon::Impl::reload() {
       log->warn("reload rejected: {}", why);
       return supervisor::ReloadOutcome::rejected(why);
     }
+    // The log holds the new configuration before the first record that runs with it (replay goes on).
+    LogHeaderSources files;
+    files.config_path = options.config_path;
+    files.scenario_path = task_path;
+    if (!recorder->add_config_snapshot(
+            make_config_snapshot(static_cast<std::int64_t>(controller_config.published_version() + 1),
+                                 static_cast<double>(rt::system_monotonic_clock().now_ns()) * 1e-9, files))) {
+      log->warn(
+          "reload: the recorder has not written the earlier reloads yet; the log will not hold this "
+          "configuration (a replay stops at it)");
+    }
     published_config_version = controller_config.publish(std::move(config));
   } catch (const std::exception& e) {
     log->warn("reload rejected: {}", e.what());
@@ -776,6 +787,9 @@ supervisor::ReloadOutcome Daemon::reload() { return impl_->reload(); }
 supervisor::ResetOutcome Daemon::reset() { return impl_->reset(); }
 void Daemon::stall_sensor(bool stalled) noexcept { impl_->sensor_stalled = stalled; }
 void Daemon::stall_control(bool stalled) noexcept { impl_->control_stalled = stalled; }
+void Daemon::make_control_late(int cycles, std::int64_t late_ns) noexcept {
+  impl_->control_loop->make_late(cycles, late_ns);
+}
 void Daemon::inject_daq_error(daq::DaqError error) noexcept { impl_->source->fail_reads(error); }
 void Daemon::inject_daq_start_error(daq::DaqError error) noexcept { impl_->source->fail_start(error); }
 std::uint64_t Daemon::daq_read_errors() const noexcept {

@@ -39,8 +39,16 @@ class Recorder {
   Recorder(const RecorderOptions& options, const cyclelog::LogHeader& header,
            handoff::SpscRing<cyclelog::CycleRecord>& records, handoff::SpscRing<cyclelog::LogEvent>& events);
 
-  // Writes everything queued; returns the number of samples taken from the rings.
+  // Writes the queued records, each after the events up to its time; returns the number of samples
+  // written. An event of a cycle whose record is not queued yet waits for it (or for run()'s end).
   std::size_t drain() noexcept;
+  // From the supervisor (one thread at a time: reloads are serialised), before the configuration is
+  // published to the control thread: goes into the file before the first record that names its version.
+  // False when kPendingSnapshots are still waiting for the recorder (the snapshot is dropped).
+  static constexpr std::size_t kPendingSnapshots = 16;
+  bool add_config_snapshot(std::unique_ptr<cyclelog::ConfigSnapshot> snapshot) noexcept;
+  ~Recorder();
+
   // Until `stop` is set, then drains and closes.
   void run(const std::atomic<bool>& stop) noexcept;
   void close() noexcept;
@@ -55,7 +63,17 @@ class Recorder {
   handoff::SpscRing<cyclelog::CycleRecord>& records_;
   handoff::SpscRing<cyclelog::LogEvent>& events_;
   std::unique_ptr<cyclelog::CycleRecord> record_;
+  // Writes the queued events up to `t_s` (on the cycle clock); returns how many.
+  std::size_t write_events_until(double t_s) noexcept;
+  // Writes the snapshots added so far.
+  void write_config_snapshots() noexcept;
+
   cyclelog::LogEvent event_{};
+  bool event_held_ = false;  // event_ was taken from the ring and is not written yet
+  // Added, not written yet; owned by the ring's entries (no lock: the recorder is not a real-time thread,
+  // but under Xenomai a std::thread may not take the wrapped pthread mutexes, daemon/README.md).
+  handoff::SpscRing<cyclelog::ConfigSnapshot*> snapshots_{kPendingSnapshots};
+  std::int64_t snapshot_version_ = 1;  // the newest configuration version in the file (1: the header's)
   std::uint64_t drops_reported_ = 0;
   std::atomic<std::uint64_t> records_written_{0};
   std::atomic<std::uint64_t> records_lost_{0};

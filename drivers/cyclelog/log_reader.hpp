@@ -36,6 +36,11 @@ class LogReader {
   Item next();
   [[nodiscard]] const CycleRecord& record() const noexcept { return record_; }
   [[nodiscard]] const LogEvent& event() const noexcept { return event_; }
+  // The reloaded configuration of `version` when the file held it up to here (ConfigSnapshot; next() reads
+  // them as they come, without returning them), else nullptr.
+  [[nodiscard]] const ConfigSnapshot* config_snapshot(std::int64_t version) const noexcept;
+  // The configuration versions of the snapshots read so far, in ascending order.
+  [[nodiscard]] std::vector<std::int64_t> config_snapshot_versions() const;
 
   // After kEnd: whether the file ended inside a sample, and how many bytes are whole samples.
   [[nodiscard]] bool truncated() const noexcept { return truncated_; }
@@ -56,10 +61,11 @@ class LogReader {
   void read_header();
   void check_header_version(const labcomm::Packet& packet) const;
   void check_version(std::int32_t version, const std::string& where) const;
-  // An older version's record, decoded into record_ with the fields that version lacks set as absent.
+  // An older version's record (`version`), decoded into record_ with the fields that version lacks set as
+  // absent. False when the packet is not such a record.
   template <class OldRecord>
-  void take_old_record(labcomm::Decoder& decoder, const labcomm::Received& rx,
-                       const labcomm::IncomingSample<OldRecord>& sample, OldRecord& decoded,
+  bool take_old_record(labcomm::Decoder& decoder, const labcomm::Packet& packet,
+                       const labcomm::IncomingSample<OldRecord>& sample, OldRecord& decoded, int version,
                        std::uint64_t at);
 
   std::string path_;
@@ -74,13 +80,18 @@ class LogReader {
   labcomm::IncomingSample<LogHeader> header_sample_;
   labcomm::IncomingSample<CycleRecord> record_sample_;
   labcomm::IncomingSample<LogEvent> event_sample_;
-  // Records of format versions 1 and 2 (other cycle_record signatures), each through a decoder of its own.
+  labcomm::IncomingSample<ConfigSnapshot> snapshot_sample_;
+  std::map<std::int64_t, std::unique_ptr<ConfigSnapshot>> snapshots_;
+  // Records of format versions 1 to 3 (other cycle_record signatures), each through a decoder of its own.
   labcomm::Decoder decoder_v1_;
   labcomm::IncomingSample<CycleRecordV1> record_v1_sample_;
   std::unique_ptr<CycleRecordV1> record_v1_;
   labcomm::Decoder decoder_v2_;
   labcomm::IncomingSample<CycleRecordV2> record_v2_sample_;
   std::unique_ptr<CycleRecordV2> record_v2_;
+  labcomm::Decoder decoder_v3_;
+  labcomm::IncomingSample<CycleRecordV3> record_v3_sample_;
+  std::unique_ptr<CycleRecordV3> record_v3_;
   std::map<std::uint32_t, std::string> defined_names_;  // the file's sample ids
   std::uint32_t foreign_header_id_ = 0;                 // a log_header defined with another layout (0: none)
 
