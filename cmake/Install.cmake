@@ -36,6 +36,9 @@ install(FILES systemd/cellguard.sysusers.conf DESTINATION "${CELLGUARD_SYSUSERSD
 install(FILES systemd/cellguard.tmpfiles.conf DESTINATION "${CELLGUARD_TMPFILESDIR}" RENAME cellguard.conf)
 install(FILES systemd/91-cellguard-comedi.rules DESTINATION "${CELLGUARD_UDEVRULESDIR}")
 
+# The live view's page (docs/view.md); three.js comes from Debian's libjs-three.
+install(FILES daemon/view/page/index.html DESTINATION "${CMAKE_INSTALL_DATADIR}/cellguard/view")
+
 install(FILES README.md DESTINATION "${CMAKE_INSTALL_DOCDIR}")
 install(FILES systemd/README.md DESTINATION "${CMAKE_INSTALL_DOCDIR}" RENAME README.systemd.md)
 install(DIRECTORY docs/ DESTINATION "${CMAKE_INSTALL_DOCDIR}" FILES_MATCHING PATTERN "*.md")

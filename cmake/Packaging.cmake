@@ -27,7 +27,7 @@ set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 # Library dependencies come from dpkg-shlibdeps (dpkg-dev), e.g. libcomedi0, which also creates the group
 # iocard; the unit and the snippets want systemd.
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
-set(CPACK_DEBIAN_PACKAGE_RECOMMENDS systemd)
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "systemd, libjs-three")
 
 # The configuration in /etc is the administrator's: dpkg keeps local changes on upgrade (conffiles).
 set(_conffiles "")

@@ -104,6 +104,10 @@ daemon:
   # retained JSON topics <topic_prefix>/{state,danger,stops,link,threads} on an MQTT broker.
   metrics: {enabled: false, address: 127.0.0.1, port: 9467}
   mqtt: {enabled: false, host: 127.0.0.1, port: 1883, topic_prefix: cellguard, client_id: cellguardd, qos: 1}
+  # The live view (docs/view.md): the cell in 3-D at http://listen/ and for Foxglove or Lichtblick
+  # (ws://listen), read-only, off the real-time threads; on in `cellguard demo`. A non-loopback address
+  # shows the cell to everyone who can reach it.
+  view: {enabled: false, listen: 127.0.0.1:8765, rate_hz: 25, max_clients: 4}
 
 # Safety controller (paper Sec. IV; values of Sec. VI). Optional: a key left out keeps its built-in default.
 controller:

@@ -18,7 +18,7 @@ target_compile_definitions(cellguard_config PRIVATE
   CELLGUARD_INSTALLED_BINDIR="${CMAKE_INSTALL_FULL_BINDIR}"
   CELLGUARD_INSTALLED_CONFIG="${CMAKE_INSTALL_FULL_SYSCONFDIR}/cellguard/cellguard.yaml")
 
-foreach(part handoff rt supervisor plant recorder runtime)
+foreach(part handoff rt supervisor plant view recorder runtime)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt" AND NOT part IN_LIST CELLGUARD_EXCLUDE_PARTS)
     add_subdirectory(${part})
   endif()

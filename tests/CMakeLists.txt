@@ -126,7 +126,7 @@ target_include_directories(cellguard_test_allocation_counter PUBLIC "${CMAKE_SOU
 target_link_libraries(cellguard_test_allocation_counter PRIVATE cellguard_flags)
 
 foreach(part control config controller task simulation labcomm sensing daq simcell simdaq orca egm udp cyclelog
-             rt supervisor plant daemon systemd tools replay placement safety)
+             rt supervisor plant view daemon systemd tools replay placement safety)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt" AND NOT part IN_LIST CELLGUARD_EXCLUDE_PARTS)
     add_subdirectory(${part})
   endif()

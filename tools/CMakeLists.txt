@@ -11,6 +11,7 @@ include(cli/demo_command.cmake)
 include(cli/replay_command.cmake)
 include(cli/judge_command.cmake)
 include(cli/placement_command.cmake)
+include(cli/view_command.cmake)
 
 add_library(cellguard_cli STATIC
   cli/arguments.cpp
@@ -24,6 +25,6 @@ add_executable(cellguard cellguard.cpp)
 target_link_libraries(cellguard PRIVATE cellguard_cli cellguard_cli_calibrate cellguard_cli_sim_controller
                                 cellguard_cli_simulate cellguard_cli_status cellguard_cli_spots cellguard_cli_reload
                                 cellguard_cli_export cellguard_cli_plot cellguard_cli_demo cellguard_cli_replay
-                                cellguard_cli_judge
+                                cellguard_cli_judge cellguard_cli_view
                                 cellguard_cli_placement
                                 cellguard_flags)

@@ -22,6 +22,7 @@
 #include "tools/cli/simulate_command.hpp"
 #include "tools/cli/spots_command.hpp"
 #include "tools/cli/status_command.hpp"
+#include "tools/cli/view_command.hpp"
 
 namespace {
 
@@ -57,6 +58,7 @@ int main(int argc, char** argv) {
   cellguard::tools::add_replay_command(app);
   cellguard::tools::add_judge_command(app);
   cellguard::tools::add_placement_command(app);
+  cellguard::tools::add_view_command(app);
 
   const auto commands = app.get_subcommands([](const CLI::App*) { return true; });
   const bool known = argc > 1 && std::any_of(commands.begin(), commands.end(),

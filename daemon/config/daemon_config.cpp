@@ -303,7 +303,37 @@ void read_mqtt(const YamlNode& node, MqttSettings& mqtt) {
   if (node.has("qos")) mqtt.qos = node["qos"].as_int_in(0, 2);
 }
 
+void read_view(const YamlNode& node, ViewSettings& view) {
+  node.expect_keys({"enabled", "listen", "rate_hz", "max_clients"});
+  view.enabled = node.get_bool("enabled", view.enabled);
+  if (node.has("listen") && !parse_listen(node["listen"].as_string(), false, view.address, view.port)) {
+    node["listen"].fail("'" + node["listen"].as_string() +
+                        "' is not ADDRESS:PORT with an IPv4 address and a port in [1, 65535] (like "
+                        "127.0.0.1:8765)");
+  }
+  if (node.has("rate_hz")) view.rate_hz = node["rate_hz"].as_double_in(0.1, 100.0);
+  if (node.has("max_clients")) view.max_clients = node["max_clients"].as_int_in(1, 64);
+}
+
 }  // namespace
+
+bool parse_listen(const std::string& text, bool port_zero, std::string& address, std::uint16_t& port) {
+  const std::size_t colon = text.rfind(':');
+  if (colon == std::string::npos) return false;
+  const std::string ip = text.substr(0, colon);
+  const std::string port_text = text.substr(colon + 1);
+  in_addr parsed{};
+  if (inet_pton(AF_INET, ip.c_str(), &parsed) != 1) return false;
+  if (port_text.empty() || port_text.find_first_not_of("0123456789") != std::string::npos ||
+      port_text.size() > 5) {
+    return false;
+  }
+  const long value = std::stol(port_text);
+  if (value > 65535 || (value == 0 && !port_zero)) return false;
+  address = ip;
+  port = static_cast<std::uint16_t>(value);
+  return true;
+}
 
 DaemonConfig load_daemon_config(const std::string& path) {
   DaemonConfig config;
@@ -312,7 +342,7 @@ DaemonConfig load_daemon_config(const std::string& path) {
   if (root.is_map() && root.has("daemon")) {
     const YamlNode section = root["daemon"];
     section.expect_keys({"threads", "allow_degraded", "lock_memory", "task", "link", "daq", "control_socket",
-                         "recorder", "watchdog", "metrics", "mqtt"});
+                         "recorder", "watchdog", "metrics", "mqtt", "view"});
     // The robot's task: a file with a `task:` section (the scenarios' format; only that section is read).
     if (section.has("task")) config.task = existing_file(section["task"], path);
     // The DAQ first: the source decides the default of allow_degraded.
@@ -332,6 +362,7 @@ DaemonConfig load_daemon_config(const std::string& path) {
     }
     if (section.has("metrics")) read_metrics(section["metrics"], config.metrics);
     if (section.has("mqtt")) read_mqtt(section["mqtt"], config.mqtt);
+    if (section.has("view")) read_view(section["view"], config.view);
   }
   if (config.recorder.folder.empty()) config.recorder.folder = default_log_folder();
   return config;

@@ -105,6 +105,16 @@ struct MqttSettings {
   int qos = 1;
 };
 
+// The live view (docs/view.md): a read-only Foxglove WebSocket server and its page. Off by default in
+// cellguardd, on in `cellguard demo`. Loopback unless another address is named here.
+struct ViewSettings {
+  bool enabled = false;
+  std::string address = "127.0.0.1";
+  std::uint16_t port = 8765;
+  double rate_hz = 25.0;
+  int max_clients = 4;
+};
+
 struct DaemonConfig {
   ThreadsSettings threads;
   // Run with ordinary scheduling when SCHED_FIFO or mlockall is refused (warned and reported in the
@@ -121,6 +131,7 @@ struct DaemonConfig {
   WatchdogSettings watchdog;
   MetricsSettings metrics;
   MqttSettings mqtt;
+  ViewSettings view;
 };
 
 // Reads the `daemon:` section of the configuration file at `path` (defaults when it has none). Relative
@@ -128,6 +139,10 @@ struct DaemonConfig {
 // recorder.folder, logs go to $LOGS_DIRECTORY (set by systemd's LogsDirectory=) or, when that is unset,
 // to ./cellguard-logs in the working directory. Throws ConfigError.
 DaemonConfig load_daemon_config(const std::string& path);
+
+// "ADDRESS:PORT" with an IPv4 address and a port in [1, 65535] (0 too when port_zero: any free port);
+// false when the text is not that.
+bool parse_listen(const std::string& text, bool port_zero, std::string& address, std::uint16_t& port);
 
 const char* to_string(LinkProtocol protocol);
 const char* to_string(DaqSource source);

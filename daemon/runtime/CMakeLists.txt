@@ -17,7 +17,7 @@ if(TARGET cellguard_rt AND TARGET cellguard_supervisor AND TARGET cellguard_hand
   )
   target_include_directories(cellguard_daemon PUBLIC "${CMAKE_SOURCE_DIR}")
   target_link_libraries(cellguard_daemon
-    PUBLIC cellguard_runtime cellguard_rt cellguard_handoff cellguard_supervisor cellguard_plant cellguard_orca cellguard_egm cellguard_udp
+    PUBLIC cellguard_runtime cellguard_rt cellguard_handoff cellguard_supervisor cellguard_plant cellguard_view cellguard_orca cellguard_egm cellguard_udp
            cellguard_daq cellguard_simdaq cellguard_simcell cellguard_sensing spdlog::spdlog
            PkgConfig::SYSTEMD
     PRIVATE cellguard_flags)

@@ -44,6 +44,8 @@
 #include "daemon/supervisor/supervisor_loop.hpp"
 #include "daemon/supervisor/systemd_notifier.hpp"
 #include "daemon/supervisor/watchdog.hpp"
+#include "daemon/view/view_frames.hpp"
+#include "daemon/view/view_server.hpp"
 #include "drivers/cyclelog/log_codes.hpp"
 #include "drivers/daq/comedi_scan_source.hpp"
 #include "drivers/daq/comedilib_api.hpp"
@@ -216,6 +218,7 @@ struct Daemon::Impl {
   // Plant interfaces (daemon.metrics, daemon.mqtt): fed by the supervisor's tick once a second.
   std::unique_ptr<plant::MetricsServer> metrics;
   std::unique_ptr<plant::MqttPublisher> mqtt;
+  std::unique_ptr<view::ViewServer> view_server;  // daemon.view: its own thread, reads the hand-offs
 
   std::atomic<bool> stop_requested{false};
   std::atomic<bool> stop_sensor{false}, stop_link{false}, stop_control{false}, stop_recorder{false};
@@ -244,6 +247,7 @@ struct Daemon::Impl {
   void start_threads(std::vector<rt::RealtimeThread>& threads, std::thread& recorder_thread);
   void stop_threads(std::vector<rt::RealtimeThread>& threads, std::thread& recorder_thread) noexcept;
   void supervise_daq();
+  void start_view();
   supervisor::DaemonStatus status() const;
   supervisor::ReloadOutcome reload();
   supervisor::ResetOutcome reset();
@@ -271,7 +275,7 @@ void Daemon::Impl::load_configuration() {
   restart_policy.main_keys.insert(
       restart_policy.main_keys.end(),
       {"daemon.threads", "daemon.control_socket", "daemon.recorder", "daemon.lock_memory",
-       "daemon.allow_degraded", "daemon.metrics", "daemon.mqtt"});
+       "daemon.allow_degraded", "daemon.metrics", "daemon.mqtt", "daemon.view"});
   auto config = config::load_controller_config(options.config_path, task_path);
   first_config = std::make_shared<const control::ControllerConfig>(config);
   published_config_version = controller_config.publish(std::move(config));
@@ -409,9 +413,40 @@ void Daemon::Impl::open_devices() {
       throw DeviceError(std::string("daemon.mqtt: ") + e.what());
     }
   }
+  start_view();
   watchdog = std::make_unique<supervisor::Watchdog>(
       notifier, heartbeat,
       daemon_config.watchdog.enabled ? supervisor::SystemdNotifier::watchdog_interval() : std::nullopt);
+}
+
+// The view reads the same hand-offs as status() (a reader never holds up a writer) from its own thread.
+void Daemon::Impl::start_view() {
+  if (!daemon_config.view.enabled && !options.view) return;
+  view::ViewServerSettings settings;
+  settings.address = daemon_config.view.address;
+  settings.port = daemon_config.view.port;
+  settings.rate_hz = daemon_config.view.rate_hz;
+  settings.max_clients = daemon_config.view.max_clients;
+  auto frame = [this]() -> std::optional<view::ViewFrame> {
+    handoff::Sample<RobotSample> robot_sample;
+    handoff::Sample<ControlStatus> control;
+    if (!robot.try_read(robot_sample) || !robot_sample.valid()) return std::nullopt;
+    const bool control_known = control_status.try_read(control) && control.valid();
+    const auto q = orca::to_control(robot_sample.value.state.q);
+    std::array<double, 6> joints{};
+    for (std::size_t i = 0; i < joints.size(); ++i) joints[i] = q[static_cast<Eigen::Index>(i)];
+    const double now_s =
+        std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+    return view::frame_from_status(status(), joints,
+                                   control_known ? control::to_string(control.value.phase) : "", now_s);
+  };
+  try {
+    view_server = std::make_unique<view::ViewServer>(settings, first_config->cell, frame);
+  } catch (const view::ViewError& e) {
+    if (!options.view) throw DeviceError(std::string("daemon.view: ") + e.what());
+    settings.port = 0;  // the demo: the configured port is taken
+    view_server = std::make_unique<view::ViewServer>(settings, first_config->cell, frame);
+  }
 }
 
 void Daemon::Impl::start_threads(std::vector<rt::RealtimeThread>& threads, std::thread& recorder_thread) {
@@ -692,7 +727,9 @@ Daemon::Daemon(const DaemonOptions& options) : impl_(std::make_unique<Impl>(opti
   impl_->open_devices();
 }
 
-Daemon::~Daemon() = default;
+Daemon::~Daemon() {
+  impl_->view_server.reset();  // its thread reads the daemon's state: gone before the rest is
+}
 
 int Daemon::run() {
   Impl& d = *impl_;
@@ -719,6 +756,7 @@ int Daemon::run() {
               d.server->path(), udp::to_string(d.socket->local_address()));
   if (d.metrics)
     d.log->info("metrics: http://{}:{}/metrics", d.daemon_config.metrics.address, d.metrics->port());
+  if (d.view_server) d.log->info("view: {} (read-only)", d.view_server->url());
   if (d.mqtt) {
     d.log->info("mqtt: retained topics {}/... on {}:{}", d.daemon_config.mqtt.topic_prefix,
                 d.daemon_config.mqtt.host, d.daemon_config.mqtt.port);
@@ -770,6 +808,9 @@ bool Daemon::ready() const noexcept { return impl_->ready; }
 std::uint16_t Daemon::bound_port() const noexcept { return impl_->socket->local_address().port; }
 const std::string& Daemon::socket_path() const noexcept { return impl_->server->path(); }
 const std::string& Daemon::log_path() const noexcept { return impl_->log_path; }
+std::string Daemon::view_url() const {
+  return impl_->view_server ? impl_->view_server->url() : std::string();
+}
 supervisor::DaemonStatus Daemon::status() const { return impl_->status(); }
 supervisor::ReloadOutcome Daemon::reload() { return impl_->reload(); }
 supervisor::ResetOutcome Daemon::reset() { return impl_->reset(); }

@@ -42,6 +42,9 @@ struct DaemonOptions {
   std::uint16_t bind_port = 0;        // 0: as configured; the bound port is bound_port()
   bool bind_any_port = false;         // bind port 0 (the kernel picks; see bound_port())
   bool egm = false;                   // run the EGM link whatever daemon.link.protocol says (the demo)
+  // Serve the view (daemon.view) whatever daemon.view.enabled says, on any free port when the configured
+  // one is taken (the demo).
+  bool view = false;
   // Test hook: runs on run()'s thread once every thread has started; may throw.
   std::function<void()> on_threads_started;
 };
@@ -63,6 +66,8 @@ class Daemon {
   std::uint16_t bound_port() const noexcept;
   const std::string& socket_path() const noexcept;
   const std::string& log_path() const noexcept;
+  // The view's address (http://address:port/); empty when it is off.
+  std::string view_url() const;
 
   supervisor::DaemonStatus status() const;
   supervisor::ReloadOutcome reload();

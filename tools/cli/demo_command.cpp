@@ -523,6 +523,7 @@ int run_demo(const DemoOptions& options) {
   daemon_options.bind_any_port = true;  // next to a cellguardd on the default port
   daemon_options.simulation_seed = options.seed;
   daemon_options.egm = egm;
+  daemon_options.view = true;  // daemon.view, on any free port when its own is taken
   std::unique_ptr<runtime::Daemon> daemon;
   try {
     daemon = std::make_unique<runtime::Daemon>(daemon_options);
@@ -583,6 +584,9 @@ int run_demo(const DemoOptions& options) {
     std::cerr << "cellguard demo: " << scenario.name << " for " << duration
               << " s in real time; daemon on 127.0.0.1:" << daemon->bound_port() << ", control socket "
               << socket.path() << " (Ctrl-C stops)\n";
+    const std::string view = daemon->view_url();
+    std::cerr << "cellguard demo: view " << view << " in a browser; Foxglove or Lichtblick: ws://"
+              << view.substr(7, view.size() - 8) << " (docs/view.md)\n";
   }
 
   const auto start = Clock::now();
