@@ -15,3 +15,8 @@ add_test(NAME view_page
          COMMAND ${CELLGUARD_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/view_page_test.py
                  $<TARGET_FILE:cellguard> ${CMAKE_SOURCE_DIR}/config ${CMAKE_CURRENT_BINARY_DIR}/page)
 set_tests_properties(view_page PROPERTIES TIMEOUT 120)
+# The daemon's own view in `cellguard demo` (real-time threads: with the timing tests, one at a time).
+add_test(NAME view_demo
+         COMMAND ${CELLGUARD_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/view_demo_test.py
+                 $<TARGET_FILE:cellguard> ${CMAKE_CURRENT_BINARY_DIR}/demo)
+set_tests_properties(view_demo PROPERTIES LABELS timing RUN_SERIAL TRUE TIMEOUT 60)
