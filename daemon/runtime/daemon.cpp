@@ -45,6 +45,7 @@
 #include "daemon/supervisor/systemd_notifier.hpp"
 #include "daemon/supervisor/watchdog.hpp"
 #include "daemon/view/view_frames.hpp"
+#include "daemon/view/view_people.hpp"
 #include "daemon/view/view_server.hpp"
 #include "drivers/cyclelog/log_codes.hpp"
 #include "drivers/daq/comedi_scan_source.hpp"
@@ -427,7 +428,13 @@ void Daemon::Impl::start_view() {
   settings.port = daemon_config.view.port;
   settings.rate_hz = daemon_config.view.rate_hz;
   settings.max_clients = daemon_config.view.max_clients;
-  auto frame = [this]() -> std::optional<view::ViewFrame> {
+  // The simulated cell's people, at the simulator's time of the newest scan (drawn apart from the sensing).
+  std::shared_ptr<const view::SimulatedPeople> people;
+  if (simulated != nullptr) {
+    people =
+        std::make_shared<const view::SimulatedPeople>(simcell::load_scenario(daemon_config.daq.scenario));
+  }
+  auto frame = [this, people]() -> std::optional<view::ViewFrame> {
     handoff::Sample<RobotSample> robot_sample;
     handoff::Sample<ControlStatus> control;
     if (!robot.try_read(robot_sample) || !robot_sample.valid()) return std::nullopt;
@@ -437,8 +444,13 @@ void Daemon::Impl::start_view() {
     for (std::size_t i = 0; i < joints.size(); ++i) joints[i] = q[static_cast<Eigen::Index>(i)];
     const double now_s =
         std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-    return view::frame_from_status(status(), joints,
-                                   control_known ? control::to_string(control.value.phase) : "", now_s);
+    view::ViewFrame f = view::frame_from_status(
+        status(), joints, control_known ? control::to_string(control.value.phase) : "", now_s);
+    handoff::Sample<SensorSample> scan;
+    if (people && sensor.try_read(scan) && scan.valid()) {
+      f.people = people->at(simulated->scan_time_s(scan.value.frame.scan_number));
+    }
+    return f;
   };
   try {
     view_server = std::make_unique<view::ViewServer>(settings, first_config->cell, frame);

@@ -2,12 +2,13 @@
 # (Boost.Beast and nlohmann-json stay inside this library's sources).
 add_library(cellguard_view STATIC
   view_frames.cpp
+  view_people.cpp
   view_scene.cpp
   view_server.cpp
 )
 target_include_directories(cellguard_view PUBLIC "${CMAKE_SOURCE_DIR}")
 target_link_libraries(cellguard_view
-  PUBLIC cellguard_control cellguard_supervisor cellguard_cyclelog
+  PUBLIC cellguard_control cellguard_supervisor cellguard_cyclelog cellguard_simcell
   PRIVATE cellguard_flags Boost::system Threads::Threads nlohmann_json::nlohmann_json)
 # An executable in the installed bindir serves the installed page; one in the build tree the source's.
 target_compile_definitions(cellguard_view PRIVATE

@@ -17,13 +17,20 @@ using nlohmann::json;
 // A number, or null for NaN and infinities (JSON has neither).
 json number(double value) { return std::isfinite(value) ? json(value) : json(nullptr); }
 
-json vec(const Vector3& v) { return {{"x", v.x()}, {"y", v.y()}, {"z", v.z()}}; }
+// The scene's resolution: 1 um for positions and sizes, 1e-7 for a quaternion's components, 1e-4 for a
+// colour's, so that the text stays short (a number prints in its shortest exact form).
+double rounded(double value, double step) { return std::round(value / step) * step; }
+constexpr double kMetre = 1e-6;
+
+json vec(const Vector3& v) {
+  return {{"x", rounded(v.x(), kMetre)}, {"y", rounded(v.y(), kMetre)}, {"z", rounded(v.z(), kMetre)}};
+}
 
 json colour(const char* hex, double alpha) {
   const long rgb = std::strtol(hex + 1, nullptr, 16);
-  return {{"r", static_cast<double>((rgb >> 16) & 0xff) / 255.0},
-          {"g", static_cast<double>((rgb >> 8) & 0xff) / 255.0},
-          {"b", static_cast<double>(rgb & 0xff) / 255.0},
+  return {{"r", rounded(static_cast<double>((rgb >> 16) & 0xff) / 255.0, 1e-4)},
+          {"g", rounded(static_cast<double>((rgb >> 8) & 0xff) / 255.0, 1e-4)},
+          {"b", rounded(static_cast<double>(rgb & 0xff) / 255.0, 1e-4)},
           {"a", alpha}};
 }
 
@@ -63,7 +70,7 @@ json entity(const std::string& id, double time_s) {
 
 json sphere(const Vector3& centre, double radius, const json& rgba) {
   return {{"pose", pose_along(centre, Vector3::Zero())},
-          {"size", {{"x", 2 * radius}, {"y", 2 * radius}, {"z", 2 * radius}}},
+          {"size", vec(Vector3::Constant(2 * radius))},
           {"color", rgba}};
 }
 
@@ -72,7 +79,7 @@ void add_capsule(json& e, const Vector3& a, const Vector3& b, double radius, con
   const Vector3 axis = b - a;
   const double length = axis.norm();
   e["cylinders"].push_back({{"pose", pose_along((a + b) / 2, length > 0 ? Vector3(axis / length) : axis)},
-                            {"size", {{"x", 2 * radius}, {"y", 2 * radius}, {"z", length}}},
+                            {"size", vec(Vector3(2 * radius, 2 * radius, length))},
                             {"bottom_scale", 1.0},
                             {"top_scale", 1.0},
                             {"color", rgba}});

@@ -23,7 +23,16 @@ from view_support import (Failures, ViewProcess, apply, decode_message, distance
                           open_client, same_cycle, subscribe, transform, urdf_capsules)
 
 TOPICS = ["/cell/scene", "/cell/state", "/cell/spots"]
+RESOLUTION = 2e-6  # m: the scene's positions are rounded to 1 um (docs/view.md), each of three coordinates
 START_S = 5.0  # the cycle the paused view shows (walk-by: a person beside the robot)
+
+
+def segment_distance(p, a, b):
+    p, a, b = ([v["x"], v["y"], v["z"]] for v in (p, a, b))
+    ab = [y - x for x, y in zip(a, b)]
+    length2 = sum(v * v for v in ab)
+    t = 0.0 if length2 == 0 else max(0.0, min(1.0, sum((pi - ai) * v for pi, ai, v in zip(p, a, ab)) / length2))
+    return math.dist(p, [ai + t * v for ai, v in zip(a, ab)])
 
 
 def load_spot_table(path):
@@ -89,21 +98,21 @@ async def scene_against_log(f, port, cellguard, config_dir, rows):
         expected = capsules.get(meta["frame"], [])
         f.check(len(e["cylinders"]) == 1 and len(e["spheres"]) == 2, f"{e['id']}: a cylinder and two spheres")
         ends = [s["pose"]["position"] for s in e["spheres"]]
-        match = any(distance(ends[0], transform(frames[meta["frame"]], a)) < 1e-6 and
-                    distance(ends[1], transform(frames[meta["frame"]], b)) < 1e-6 and
-                    abs(e["spheres"][0]["size"]["x"] - 2 * r) < 1e-9 for a, b, r in expected)
+        match = any(distance(ends[0], transform(frames[meta["frame"]], a)) < RESOLUTION and
+                    distance(ends[1], transform(frames[meta["frame"]], b)) < RESOLUTION and
+                    abs(e["spheres"][0]["size"]["x"] - 2 * r) < RESOLUTION for a, b, r in expected)
         f.check(match, f"{e['id']} ({meta['frame']}): ends {ends} against the URDF at q")
         checked += 1
     f.check(checked == sum(len(v) for v in capsules.values()), f"every URDF capsule drawn ({checked})")
     tool = entities.get("tool")
     if f.check(tool is not None, "the tool is drawn"):
         ends = [s["pose"]["position"] for s in tool["spheres"]]
-        f.check(distance(ends[0], frames["tool0"][0]) < 1e-6 and distance(ends[1], frames["tcp"][0]) < 1e-6,
+        f.check(distance(ends[0], frames["tool0"][0]) < RESOLUTION and distance(ends[1], frames["tcp"][0]) < RESOLUTION,
                 "the tool runs from tool0 to the TCP")
     colour = state["level_colour"]
     rgb = [int(colour[i:i + 2], 16) / 255 for i in (1, 3, 5)]
     body = entities["capsule/0"]["cylinders"][0]["color"]
-    f.check(all(abs(body[k] - v) < 1e-6 for k, v in zip("rgb", rgb)), "the robot in the level's colour")
+    f.check(all(abs(body[k] - v) < 1e-4 for k, v in zip("rgb", rgb)), "the robot in the level's colour")
 
     # The beams: from the spot's pose on its link along its direction, to its reading or its full range.
     table = load_spot_table(os.path.join(config_dir, "spots", "irb140-22.yaml"))
@@ -119,8 +128,8 @@ async def scene_against_log(f, port, cellguard, config_dir, rows):
         direction = apply(link[1], [v / norm for v in spot["direction"]])
         logged = row[f"d{i + 1}"]
         reach = float(logged) if logged != "" else 0.80  # detection.max_range of the shipped file
-        f.check(distance(start, origin) < 1e-6, f"spot {spot['id']}: the beam starts at the spot")
-        f.check(distance(end, [o + reach * d for o, d in zip(origin, direction)]) < 1e-6,
+        f.check(distance(start, origin) < RESOLUTION, f"spot {spot['id']}: the beam starts at the spot")
+        f.check(distance(end, [o + reach * d for o, d in zip(origin, direction)]) < RESOLUTION,
                 f"spot {spot['id']}: the beam ends at its reading {logged or 'none (full range)'}")
         readings += logged != ""
         sent = spots["spots"][i]
@@ -131,8 +140,28 @@ async def scene_against_log(f, port, cellguard, config_dir, rows):
         meta = {m["key"]: m["value"] for m in e["metadata"]}
         f.check(meta["fate"] == sent["fate"], f"spot {spot['id']}: the beam's fate is the spot's")
     f.check(readings > 0, "the cycle has readings to check")
+
+    # The simulated people where the simulator had them: a beam whose simulated ray met a person (the
+    # log's truth) reads about the distance to the surface of one of the drawn bodies.
+    people = entities["people"]
+    bodies = [(s1["pose"]["position"], s2["pose"]["position"], s1["size"]["x"] / 2)
+              for s1, s2 in zip(people["spheres"][0::2], people["spheres"][1::2])]
+    f.check(len(people["cylinders"]) == len(bodies) and len(bodies) % 8 == 0 and bodies,
+            f"the simulated people as capsules: {len(bodies)}")
+    near_person, gaps = 0, []
+    for i, spot in enumerate(table):
+        if not row[f"truth{i + 1}"].startswith("person") or row[f"d{i + 1}"] == "":
+            continue
+        end = entities[f"spot/{spot['id']}"]["lines"][0]["points"][1]
+        gap = min(segment_distance(end, a, b) - r for a, b, r in bodies)
+        f.check(abs(gap) < 0.1, f"spot {spot['id']} reads a person {gap:+.3f} m from a drawn body's surface")
+        near_person += 1
+        gaps.append(gap)
+    f.check(near_person > 0, "the cycle has a beam that meets a person")
+    print(f"{near_person} beams meet a person; their readings lie {', '.join(f'{g * 1000:+.0f}' for g in gaps)} mm "
+          f"from the surface of a drawn body")
     print(f"scene at t = {state['time_s']:.3f} s: level {state['level']}, {checked} capsules, "
-          f"{len(table)} beams ({readings} with a reading)")
+          f"{len(table)} beams ({readings} with a reading); {len(json.dumps(scene))} bytes of JSON")
 
     # Unsubscribe: the scene stops, the state goes on.
     scene_id = next(k for k, v in subscriptions.items() if v == "/cell/scene")

@@ -15,9 +15,11 @@
 #include "daemon/config/cell_config.hpp"
 #include "daemon/config/daemon_config.hpp"
 #include "daemon/view/view_frames.hpp"
+#include "daemon/view/view_people.hpp"
 #include "daemon/view/view_server.hpp"
 #include "drivers/cyclelog/log_error.hpp"
 #include "drivers/cyclelog/log_reader.hpp"
+#include "drivers/simcell/scenario_yaml.hpp"
 #include "tools/cli/arguments.hpp"
 
 namespace cellguard::tools {
@@ -37,8 +39,16 @@ struct ViewOptions {
 // The log's cycles on the log's clock: the cycle shown is the last one at or before the playback time.
 class Player {
  public:
-  Player(std::vector<cyclelog::CycleRecord> records, const control::CellModel& cell, double speed)
-      : records_(std::move(records)), cell_(cell), speed_(speed), position_s_(records_.front().t_s) {}
+  // people: the simulated cell's (a log of the simulated cell), null for the real cell; scan_period_s
+  // turns a scan number into the simulator's time.
+  Player(std::vector<cyclelog::CycleRecord> records, const control::CellModel& cell, double speed,
+         std::unique_ptr<view::SimulatedPeople> people, double scan_period_s)
+      : records_(std::move(records)),
+        cell_(cell),
+        speed_(speed),
+        position_s_(records_.front().t_s),
+        people_(std::move(people)),
+        scan_period_s_(scan_period_s) {}
 
   void play(bool playing) {
     position_s_ = now_s();
@@ -63,6 +73,7 @@ class Player {
     const cyclelog::CycleRecord& shown = after == records_.begin() ? records_.front() : *(after - 1);
     view::ViewFrame f = view::frame_from_record(shown, cell_);
     f.replay = {true, playing_, start_s(), end_s(), speed_};
+    if (people_) f.people = people_->at(static_cast<double>(shown.scan_number) * scan_period_s_);
     return f;
   }
 
@@ -79,6 +90,8 @@ class Player {
   double position_s_;
   bool playing_ = true;
   Clock::time_point since_ = Clock::now();
+  std::unique_ptr<view::SimulatedPeople> people_;
+  double scan_period_s_;
 };
 
 int run_view(const ViewOptions& options) {
@@ -94,8 +107,22 @@ int run_view(const ViewOptions& options) {
   const config::CellConfig cell = config::load_cell_config(config_path);
 
   std::vector<cyclelog::CycleRecord> records;
+  std::unique_ptr<view::SimulatedPeople> people;
+  double scan_period_s = 0.004;
   try {
     cyclelog::LogReader reader(options.log_path);
+    const cyclelog::LogHeader& header = reader.header();
+    scan_period_s = header.period_s;
+    // A log of the simulated cell holds its scenario: the people are drawn as the simulator had them.
+    if (header.source == static_cast<std::uint8_t>(cyclelog::LogSource::kSimulate) &&
+        !header.scenario_text.view().empty()) {
+      try {
+        people = std::make_unique<view::SimulatedPeople>(
+            simcell::parse_scenario(header.scenario_text.view(), std::string(header.scenario_path.view())));
+      } catch (const std::exception& e) {
+        std::cerr << "cellguard view: the log's scenario: " << e.what() << " (people not drawn)\n";
+      }
+    }
     for (cyclelog::LogReader::Item item; (item = reader.next()) != cyclelog::LogReader::Item::kEnd;) {
       if (item == cyclelog::LogReader::Item::kRecord) records.push_back(reader.record());
     }
@@ -118,7 +145,7 @@ int run_view(const ViewOptions& options) {
   sigaddset(&stop_signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
 
-  Player player(std::move(records), cell.cell, options.speed);
+  Player player(std::move(records), cell.cell, options.speed, std::move(people), scan_period_s);
   if (std::isfinite(options.start_s)) player.seek(options.start_s);
   if (options.paused) player.play(false);
   view::ViewServerSettings settings;
