@@ -1,5 +1,7 @@
 #include "daemon/view/view_server.hpp"
 
+#include <pthread.h>
+
 #include <atomic>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/steady_timer.hpp>
@@ -497,7 +499,10 @@ ViewServer::ViewServer(const ViewServerSettings& settings, const control::CellMo
   d.next_tick = std::chrono::steady_clock::now();
   d.accept();
   asio::post(d.io, [&d] { d.tick(); });
-  d.thread = std::thread([&d] { d.io.run(); });
+  d.thread = std::thread([&d] {
+    pthread_setname_np(pthread_self(), "cg-view");  // for top -H and tools/bench-view; not a real-time thread
+    d.io.run();
+  });
 }
 
 ViewServer::~ViewServer() {

@@ -253,6 +253,31 @@ TEST_F(DaemonConfigFile, ErrorsNameFileLineAndKey) {
   expect_error("daemon:\n  watchdog:\n    interval: 1\n", 3, "daemon.watchdog.interval", "unknown key");
 }
 
+// daemon.view (docs/view.md): off by default, on loopback; listen is ADDRESS:PORT.
+TEST_F(DaemonConfigFile, ViewSection) {
+  const DaemonConfig defaults = load_daemon_config(write("robot: {}\n"));
+  EXPECT_FALSE(defaults.view.enabled);
+  EXPECT_EQ(defaults.view.address, "127.0.0.1");
+  EXPECT_EQ(defaults.view.port, 8765);
+  EXPECT_EQ(defaults.view.rate_hz, 25.0);
+  EXPECT_EQ(defaults.view.max_clients, 4);
+  const DaemonConfig config = load_daemon_config(
+      write("daemon:\n  view: {enabled: true, listen: 192.168.125.10:9000, rate_hz: 10, max_clients: 2}\n"));
+  EXPECT_TRUE(config.view.enabled);
+  EXPECT_EQ(config.view.address, "192.168.125.10");
+  EXPECT_EQ(config.view.port, 9000);
+  EXPECT_EQ(config.view.rate_hz, 10.0);
+  EXPECT_EQ(config.view.max_clients, 2);
+  for (const char* listen :
+       {"8765", "localhost:8765", "127.0.0.1:", "127.0.0.1:0", "127.0.0.1:70000", "1.2.3:80"}) {
+    expect_error(std::string("daemon:\n  view:\n    listen: \"") + listen + "\"\n", 3, "daemon.view.listen",
+                 "is not ADDRESS:PORT");
+  }
+  expect_error("daemon:\n  view:\n    rate_hz: 0\n", 3, "daemon.view.rate_hz", "out of range");
+  expect_error("daemon:\n  view:\n    max_clients: 0\n", 3, "daemon.view.max_clients", "out of range");
+  expect_error("daemon:\n  view:\n    port: 8765\n", 3, "daemon.view.port", "");
+}
+
 TEST(DaemonConfigShipped, SimulatedCellLoads) {
   const std::string path = kConfigDir + "/cellguard.yaml";
   EXPECT_NO_THROW(load_cell_config(path));  // the cell configuration accepts the daemon section

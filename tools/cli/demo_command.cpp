@@ -584,9 +584,10 @@ int run_demo(const DemoOptions& options) {
     std::cerr << "cellguard demo: " << scenario.name << " for " << duration
               << " s in real time; daemon on 127.0.0.1:" << daemon->bound_port() << ", control socket "
               << socket.path() << " (Ctrl-C stops)\n";
-    const std::string view = daemon->view_url();
-    std::cerr << "cellguard demo: view " << view << " in a browser; Foxglove or Lichtblick: ws://"
-              << view.substr(7, view.size() - 8) << " (docs/view.md)\n";
+    if (const std::string view = daemon->view_url(); !view.empty()) {
+      std::cerr << "cellguard demo: view " << view << " in a browser; Foxglove or Lichtblick: ws://"
+                << view.substr(7, view.size() - 8) << " (docs/view.md)\n";
+    }
   }
 
   const auto start = Clock::now();
