@@ -153,7 +153,9 @@ def main():
     profile = tempfile.mkdtemp(prefix="cellguard-chromium-", dir=workdir)
     browser = None
     try:
+        started = time.monotonic()
         state = asyncio.run(find_person_cycle(view.port))
+        print(f"  (the search: {time.monotonic() - started:.1f} s)")
         if not f.check(state is not None, "the log has a cycle where a spot sees a person"):
             return f.exit_code()
         print(f"person seen at t = {state['time_s']:.3f} s, level {state['level']}")
@@ -168,8 +170,10 @@ def main():
             time.sleep(0.1)
         with open(port_file) as pf:
             devtools_port = int(pf.readline())
+        print(f"  (chromium up: {time.monotonic() - started:.1f} s)")
         shot_path = os.path.join(workdir, "view-page.png")
         page_state, png = asyncio.run(devtools(devtools_port, f"http://127.0.0.1:{view.port}/", f, shot_path))
+        print(f"  (the page drawn: {time.monotonic() - started:.1f} s)")
         f.check(page_state.get("scenes", 0) >= 5, f"the page drew scenes: {page_state}")
         f.check(page_state.get("level") == state["level"].upper(),
                 f"the page shows the level as text: {page_state.get('level')!r}, the log's {state['level']}")

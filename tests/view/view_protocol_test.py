@@ -166,12 +166,7 @@ async def scene_against_log(f, port, cellguard, config_dir, rows):
     # Unsubscribe: the scene stops, the state goes on.
     scene_id = next(k for k, v in subscriptions.items() if v == "/cell/scene")
     await ws.send(json.dumps({"op": "unsubscribe", "subscriptionIds": [scene_id]}))
-    await asyncio.sleep(0.3)
-    while True:  # what was in flight
-        try:
-            await asyncio.wait_for(ws.recv(), 0.05)
-        except asyncio.TimeoutError:
-            break
+    await count_messages(ws, 0.3)  # what was in flight
     got = set()
     end = time.monotonic() + 0.5
     while time.monotonic() < end:
@@ -394,13 +389,11 @@ def main():
         f.check(status.endswith("404 Not Found"), f"nothing else is served ({status})")
 
         async def run():
-            await negotiation(f, view.port)
-            await scene_against_log(f, view.port, cellguard, config_dir, rows)
-            await playback(f, view.port)
-            await max_clients(f, view.port)
-            await stuck_client(f, view.port)
-            await hundred_connects(f, view.port)
-            await malformed(f, view.port)
+            for part in (negotiation, lambda f, port: scene_against_log(f, port, cellguard, config_dir, rows),
+                         playback, max_clients, stuck_client, hundred_connects, malformed):
+                started = time.monotonic()
+                await part(f, view.port)
+                print(f"  ({time.monotonic() - started:.1f} s)")
         asyncio.run(run())
     finally:
         code, err = view.stop()
