@@ -20,3 +20,6 @@ add_test(NAME view_demo
          COMMAND ${CELLGUARD_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/view_demo_test.py
                  $<TARGET_FILE:cellguard> ${CMAKE_CURRENT_BINARY_DIR}/demo)
 set_tests_properties(view_demo PROPERTIES LABELS timing RUN_SERIAL TRUE TIMEOUT 60)
+cellguard_add_test(view_scene_test
+  SOURCES view_scene_test.cpp
+  LIBS cellguard_view cellguard_config nlohmann_json::nlohmann_json)
