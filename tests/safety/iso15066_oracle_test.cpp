@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "drivers/cyclelog/log_codes.hpp"
+
 #include "control/cycle.hpp"
 #include "control/detection.hpp"
 
@@ -92,6 +94,11 @@ struct RegionCase {
   bool admissible;
 };
 
+// What gtest and ctest print of a case: its fields, not its bytes (whose padding is not initialised).
+void PrintTo(const RegionCase& c, std::ostream* os) {
+  *os << cyclelog::body_part_name(static_cast<std::uint8_t>(c.part)) << " at " << c.speed_mps << " m/s";
+}
+
 class ContactVerdict : public ::testing::TestWithParam<RegionCase> {};
 
 TEST_P(ContactVerdict, OneEventWithItsRegionSpeedLimitAndVerdict) {
@@ -120,7 +127,12 @@ INSTANTIATE_TEST_SUITE_P(EverySimulatorRegion, ContactVerdict,
                                            RegionCase{BodyPart::kLeg, 0.25, kLegLimit, false},
                                            // The head: never admissible, however slow.
                                            RegionCase{BodyPart::kHead, 0.01, 0.0, false},
-                                           RegionCase{BodyPart::kHead, 0.0, 0.0, false}));
+                                           RegionCase{BodyPart::kHead, 0.0, 0.0, false}),
+                         // Names from the case (the default prints the struct's bytes, padding included).
+                         [](const ::testing::TestParamInfo<RegionCase>& param_info) {
+                           return cyclelog::body_part_name(static_cast<std::uint8_t>(param_info.param.part)) +
+                                  "_" + std::to_string(param_info.index);
+                         });
 
 TEST(SafetyOracle, ContactWithTheRobotStandingIsNotAMovingContact) {
   const SafetyCase f = contact_run(BodyPart::kHead, 0.0, false);
