@@ -73,7 +73,7 @@ daemon:
     device: /dev/comedi0
     subdevice: 0               # analog input of the PCI-6071E
     channels: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19]
-    aref: ground               # the Sharp outputs are referenced to ground (RSE)
+    reference: rse             # single-ended against the board's ground (64 inputs; diff: 32), docs/daq.md
     range: [0.0, 3.0]          # volts to cover: picks the board's 0..5 V range
     sample_period: 0.004       # hardware-timed scans, 250 Hz
     lost_after: 0.5            # s without a scan: DAQ lost (latched fault, watchdog no longer fed)

@@ -21,6 +21,26 @@ enum class DangerLevel : std::uint8_t {
   kWaiting,  // start-up: the sensing is not ready yet; nothing moves (not a protective stop)
 };
 
+// One bit per spot of the table (kMaxSpots), bit i of words[i / 32]: the spots counted at d_min.
+struct SpotMask {
+  static constexpr int kWords = (kMaxSpots + 31) / 32;
+  std::array<std::uint32_t, kWords> words{};
+
+  constexpr void set(int spot) noexcept {
+    words[static_cast<std::size_t>(spot / 32)] |= 1u << static_cast<unsigned>(spot % 32);
+  }
+  [[nodiscard]] constexpr bool test(int spot) const noexcept {
+    return (words[static_cast<std::size_t>(spot / 32)] >> static_cast<unsigned>(spot % 32) & 1u) != 0;
+  }
+  [[nodiscard]] constexpr bool any() const noexcept {
+    for (const std::uint32_t w : words) {
+      if (w != 0) return true;
+    }
+    return false;
+  }
+  friend constexpr bool operator==(const SpotMask&, const SpotMask&) = default;
+};
+
 // Why a protective stop (or a hold) is active. kNone: the controller runs normally.
 enum class OverrideReason : std::uint8_t {
   kNone,
@@ -92,7 +112,7 @@ struct CycleOutput {
   int detected_points = 0;
   // Bit i: spot i counted at d_min this cycle (a reading below it, in the fold-back zone, an unexplained
   // jump, or a covered spot), the cause of a minimum-range stop.
-  std::uint32_t forced_spots = 0;
+  SpotMask forced_spots{};
   std::array<PointFate, kMaxSpots> fate{};
   std::array<double, kMaxSpots> expected_m{};  // the cell model's expected range per spot (kNoHit: none)
 

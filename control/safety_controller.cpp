@@ -214,7 +214,7 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
   output.detected_points = detection_.count;
   for (int p = 0; p < detection_.count; ++p) {
     const DetectedPoint& point = detection_.point[static_cast<std::size_t>(p)];
-    if (point.forced && point.spot >= 0 && point.spot < kMaxSpots) output.forced_spots |= 1u << point.spot;
+    if (point.forced && point.spot >= 0 && point.spot < kMaxSpots) output.forced_spots.set(point.spot);
   }
   output.fate = detection_.fate;
   output.expected_m = detection_.expected_m;

@@ -9,13 +9,15 @@
 // The spots of the distributed distance sensor: where each one sits on the robot and where it looks.
 namespace cellguard::control {
 
-inline constexpr int kMaxSpots = 32;
+// Two PCI-6071E boards read single-ended: 2 x 64 channels (docs/daq.md, "Wiring").
+inline constexpr int kMaxSpots = 128;
 
 struct Spot {
   int id = 0;                                       // as printed on the robot and in logs
   int frame = 0;                                    // frame (link) carrying the spot
   Transform frame_to_spot = Transform::Identity();  // z axis = measuring direction
-  int channel = 0;                                  // DAQ analog input channel
+  int channel = 0;                                  // analog input channel of its board
+  int device = 0;                                   // its board: index into daemon.daq.devices
   std::string calibration;                          // calibration table file; empty: the nominal table
 };
 

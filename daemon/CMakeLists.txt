@@ -5,6 +5,7 @@ add_library(cellguard_config STATIC
   config/controller_config.cpp
   config/convex_hull.cpp
   config/daemon_config.cpp
+  config/daq_wiring.cpp
   config/sensing_setup.cpp
   config/task_config.cpp
   config/yaml_reader.cpp

@@ -80,7 +80,7 @@ control::SpotTable read_spot_table(const std::string& path, const control::Robot
   control::SpotTable table;
   for (std::size_t i = 0; i < list.size(); ++i) {
     const YamlNode entry = list.at(i);
-    entry.expect_keys({"id", "link", "xyz", "rpy", "direction", "channel", "calibration"});
+    entry.expect_keys({"id", "link", "xyz", "rpy", "direction", "channel", "device", "calibration"});
     control::Spot spot;
     spot.id = entry["id"].as_int_in(0, sensing::kMaxSpotId);
     spot.frame = read_frame(entry["link"], robot);
@@ -94,12 +94,15 @@ control::SpotTable read_spot_table(const std::string& path, const control::Robot
       spot.frame_to_spot.linear() = rotation_with_z(direction.normalized());
     }
     spot.channel = entry["channel"].as_int_in(0, 63);
+    // The board (daemon.daq.devices, 0 the first); whether the wiring reads it: config::check_spot_wiring.
+    if (entry.has("device")) spot.device = entry["device"].as_int_in(0, control::kMaxSpots / 64 - 1);
     const std::string calibration = entry.get_string("calibration", "nominal");
     spot.calibration = calibration == "nominal" ? std::string() : resolve_file(entry["calibration"], path);
     for (const control::Spot& other : table.spots) {
       if (other.id == spot.id) entry["id"].fail("duplicate spot id " + std::to_string(spot.id));
-      if (other.channel == spot.channel)
-        entry["channel"].fail("channel " + std::to_string(spot.channel) + " is used twice");
+      if (other.channel == spot.channel && other.device == spot.device)
+        entry["channel"].fail("channel " + std::to_string(spot.channel) + " is used twice" +
+                              (spot.device == 0 ? "" : " on device " + std::to_string(spot.device)));
     }
     table.spots.push_back(spot);
   }

@@ -15,7 +15,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr int kMaxDaqChannels = 32;  // daq::kMaxChannels
+constexpr int kMaxBoardChannels = 64;  // daq::kBoardChannels: a board's single-ended inputs
 constexpr std::uint64_t kKiB = 1024;
 
 fs::path relative_to_file(const std::string& value, const std::string& file) {
@@ -155,9 +155,57 @@ void read_link(const YamlNode& node, LinkSettings& link) {
   if (node.has("send_speed_ref")) link.send_speed_ref = node["send_speed_ref"].as_bool();
 }
 
+std::vector<unsigned> read_channels(const YamlNode& list) {
+  if (list.size() == 0 || list.size() > static_cast<std::size_t>(kMaxBoardChannels)) {
+    list.fail("must list 1 to " + std::to_string(kMaxBoardChannels) + " channels");
+  }
+  std::vector<unsigned> channels;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const auto channel = static_cast<unsigned>(list.at(i).as_int_in(0, kMaxBoardChannels - 1));
+    for (unsigned other : channels) {
+      if (other == channel) list.at(i).fail("channel " + std::to_string(channel) + " is listed twice");
+    }
+    channels.push_back(channel);
+  }
+  return channels;
+}
+
+std::string read_device_file(const YamlNode& node) {
+  std::string device = node.as_string();
+  if (!fs::path(device).is_absolute()) node.fail("must be an absolute path like /dev/comedi0");
+  return device;
+}
+
+// A board's scan: its channels one after another at the board's rate at most, within the sensor period.
+void check_scan_time(const YamlNode& node, double scan_time, std::size_t channels, double period) {
+  const double needed = static_cast<double>(channels) * kBoardConvertTime;
+  if (scan_time < needed) {
+    node.fail(std::to_string(scan_time * 1e6) + " us is too short: " + std::to_string(channels) +
+              " channels need at least " + std::to_string(needed * 1e6) + " us at 1.25 MS/s");
+  }
+  if (scan_time > period) {
+    node.fail(std::to_string(scan_time * 1e6) + " us does not fit in the sample period (" +
+              std::to_string(period * 1e6) + " us)");
+  }
+}
+
+DaqAref read_reference(const YamlNode& node, bool old_names) {
+  const std::string value = node.as_string();
+  if (old_names) {
+    if (value == "ground") return DaqAref::ground;
+    if (value == "common") return DaqAref::common;
+    if (value == "diff") return DaqAref::diff;
+    node.fail("'" + value + "' is not a reference (ground, common, diff; or daq.reference: rse, nrse, diff)");
+  }
+  if (value == "rse") return DaqAref::ground;
+  if (value == "nrse") return DaqAref::common;
+  if (value == "diff") return DaqAref::diff;
+  node.fail("'" + value + "' is not a reference (diff, rse, nrse)");
+}
+
 void read_daq(const YamlNode& node, const std::string& file, DaqSettings& daq) {
-  node.expect_keys({"source", "device", "subdevice", "channels", "aref", "range", "sample_period",
-                    "lost_after", "scenario", "replay_file"});
+  node.expect_keys({"source", "device", "subdevice", "channels", "reference", "aref", "range", "scan_time",
+                    "devices", "sample_period", "lost_after", "scenario", "replay_file"});
   if (node.has("source")) {
     const std::string source = node["source"].as_string();
     if (source == "comedi") {
@@ -170,38 +218,12 @@ void read_daq(const YamlNode& node, const std::string& file, DaqSettings& daq) {
       node["source"].fail("'" + source + "' is not a DAQ source (comedi, simulated, replay)");
     }
   }
-  if (node.has("device")) {
-    daq.device = node["device"].as_string();
-    if (!fs::path(daq.device).is_absolute())
-      node["device"].fail("must be an absolute path like /dev/comedi0");
-  }
+  if (node.has("device")) daq.device = read_device_file(node["device"]);
   if (node.has("subdevice")) daq.subdevice = node["subdevice"].as_int_in(-1, 255);
-  if (node.has("channels")) {
-    const YamlNode list = node["channels"];
-    if (list.size() == 0 || list.size() > static_cast<std::size_t>(kMaxDaqChannels)) {
-      list.fail("must list 1 to " + std::to_string(kMaxDaqChannels) + " channels");
-    }
-    daq.channels.clear();
-    for (std::size_t i = 0; i < list.size(); ++i) {
-      const auto channel = static_cast<unsigned>(list.at(i).as_int_in(0, 63));
-      for (unsigned other : daq.channels) {
-        if (other == channel) list.at(i).fail("channel " + std::to_string(channel) + " is listed twice");
-      }
-      daq.channels.push_back(channel);
-    }
-  }
-  if (node.has("aref")) {
-    const std::string aref = node["aref"].as_string();
-    if (aref == "ground") {
-      daq.aref = DaqAref::ground;
-    } else if (aref == "common") {
-      daq.aref = DaqAref::common;
-    } else if (aref == "diff") {
-      daq.aref = DaqAref::diff;
-    } else {
-      node["aref"].fail("'" + aref + "' is not a reference (ground, common, diff)");
-    }
-  }
+  if (node.has("channels")) daq.channels = read_channels(node["channels"]);
+  if (node.has("reference") && node.has("aref")) node["aref"].fail("give reference or aref, not both");
+  if (node.has("reference")) daq.aref = read_reference(node["reference"], false);
+  if (node.has("aref")) daq.aref = read_reference(node["aref"], true);
   if (node.has("range")) {
     const YamlNode range = node["range"];
     if (range.is_sequence()) {
@@ -217,6 +239,50 @@ void read_daq(const YamlNode& node, const std::string& file, DaqSettings& daq) {
   }
   if (node.has("sample_period")) daq.sample_period = node["sample_period"].as_double_in(0.001, 0.1);
   if (node.has("lost_after")) daq.lost_after = node["lost_after"].as_double_in(0.02, 60.0);
+  const unsigned inputs = board_inputs(daq.aref);
+  const auto check_board = [&](const YamlNode& where, const std::vector<unsigned>& channels) {
+    if (channels.size() > inputs) {
+      where.fail(std::to_string(channels.size()) + " channels, but a board wired " +
+                 (daq.aref == DaqAref::diff ? "differentially" : "single-ended") + " has " +
+                 std::to_string(inputs) + " (daemon.daq.reference)");
+    }
+    for (std::size_t i = 0; i < channels.size(); ++i) {
+      if (channels[i] >= inputs) {
+        where.at(i).fail("channel " + std::to_string(channels[i]) + " is not an input of a board wired " +
+                         (daq.aref == DaqAref::diff ? "differentially (0.." : "single-ended (0..") +
+                         std::to_string(inputs - 1) + ", daemon.daq.reference)");
+      }
+    }
+  };
+  if (node.has("channels")) check_board(node["channels"], daq.channels);
+  if (node.has("scan_time")) {
+    daq.scan_time = node["scan_time"].as_double_in(0.0, 0.1);
+    check_scan_time(node["scan_time"], daq.scan_time, daq.channels.size(), daq.sample_period);
+  }
+  if (node.has("devices")) {
+    for (const char* key : {"device", "channels", "scan_time"}) {
+      if (node.has(key)) node[key].fail(std::string("give the boards in devices, or ") + key + " without it");
+    }
+    const YamlNode list = node["devices"];
+    if (list.size() == 0) list.fail("must list at least one board");
+    daq.devices.clear();
+    for (std::size_t b = 0; b < list.size(); ++b) {
+      const YamlNode entry = list.at(b);
+      entry.expect_keys({"device", "channels", "scan_time"});
+      DaqDevice board;
+      board.device = read_device_file(entry["device"]);
+      for (const DaqDevice& other : daq.devices) {
+        if (other.device == board.device) entry["device"].fail(board.device + " is listed twice");
+      }
+      board.channels = read_channels(entry["channels"]);
+      check_board(entry["channels"], board.channels);
+      if (entry.has("scan_time")) {
+        board.scan_time = entry["scan_time"].as_double_in(0.0, 0.1);
+        check_scan_time(entry["scan_time"], board.scan_time, board.channels.size(), daq.sample_period);
+      }
+      daq.devices.push_back(std::move(board));
+    }
+  }
   if (node.has("scenario")) {
     if (daq.source != DaqSource::simulated)
       node["scenario"].fail("only the simulated source uses a scenario");
@@ -304,6 +370,13 @@ void read_mqtt(const YamlNode& node, MqttSettings& mqtt) {
 }
 
 }  // namespace
+
+unsigned board_inputs(DaqAref aref) noexcept { return aref == DaqAref::diff ? 32u : 64u; }
+
+std::vector<DaqDevice> DaqSettings::boards() const {
+  if (!devices.empty()) return devices;
+  return {DaqDevice{device, channels, scan_time}};
+}
 
 DaemonConfig load_daemon_config(const std::string& path) {
   DaemonConfig config;

@@ -50,7 +50,21 @@ struct LinkSettings {
 };
 
 enum class DaqSource : std::uint8_t { comedi, simulated, replay };
-enum class DaqAref : std::uint8_t { ground, common, diff };  // comedilib's AREF_GROUND, _COMMON, _DIFF
+// The boards' analogue reference, daq.reference: rse (comedilib's AREF_GROUND), nrse (AREF_COMMON), diff
+// (AREF_DIFF); the older key daq.aref names them ground, common, diff.
+enum class DaqAref : std::uint8_t { ground, common, diff };
+
+// Inputs of one PCI-6071E in this wiring: 64 single-ended, 32 differential (docs/daq.md, "Wiring").
+[[nodiscard]] unsigned board_inputs(DaqAref aref) noexcept;
+// The board's fastest conversion: 1.25 MS/s aggregate, so a scan of n channels takes at least n x 0.8 us.
+inline constexpr double kBoardConvertTime = 0.8e-6;  // s
+
+// One board of daq.devices.
+struct DaqDevice {
+  std::string device = "/dev/comedi0";
+  std::vector<unsigned> channels;  // board channels in scan order
+  double scan_time = 0.0;          // s the board may take for its scan within the period; 0: not given
+};
 
 struct DaqSettings {
   DaqSource source = DaqSource::simulated;
@@ -69,8 +83,14 @@ struct DaqSettings {
   // the robot stays stopped and the service watchdog is no longer fed. Shorter gaps are ridden out (the
   // control thread stops the robot on a stale frame meanwhile).
   double lost_after = 0.5;
+  double scan_time = 0.0;  // s, of the single board (device, channels); 0: not given
+  // daq.devices: the boards, each with its channels, read side by side (board 0's channels first). Empty:
+  // the single board of device, channels and scan_time. boards() gives either as a list.
+  std::vector<DaqDevice> devices;
   std::string scenario;     // simulated: scenario file (resolved); empty: a cell without people
   std::string replay_file;  // replay: recorded scans (resolved); required for that source
+
+  [[nodiscard]] std::vector<DaqDevice> boards() const;
 };
 
 struct ControlSocketSettings {

@@ -17,6 +17,7 @@
 #include "control/build_info.hpp"
 #include "daemon/config/controller_config.hpp"
 #include "daemon/config/daemon_config.hpp"
+#include "daemon/config/daq_wiring.hpp"
 #include "daemon/config/sensing_setup.hpp"
 #include "daemon/config/yaml_reader.hpp"
 #include "daemon/handoff/latest_value.hpp"
@@ -115,33 +116,14 @@ orca::LinkConfig link_config(const config::LinkSettings& settings, const control
   return c;
 }
 
-// The board scans daemon.daq.channels in order and the i-th sample is read as the i-th spot of the table:
-// a table that says a spot is wired to another channel would put one spot's distance on another's beam.
-void check_wiring(const control::SpotTable& table, const std::vector<unsigned>& channels,
-                  const std::string& config_path) {
-  if (channels.size() != table.spots.size()) {
-    throw config::ConfigError(config_path + ": daemon.daq.channels: " + std::to_string(channels.size()) +
-                              " channels for the spot table's " + std::to_string(table.spots.size()) +
-                              " spots");
-  }
-  for (std::size_t i = 0; i < channels.size(); ++i) {
-    const control::Spot& spot = table.spots[i];
-    if (spot.channel < 0 || static_cast<unsigned>(spot.channel) != channels[i]) {
-      throw config::ConfigError(config_path + ": daemon.daq.channels: position " + std::to_string(i + 1) +
-                                " scans channel " + std::to_string(channels[i]) + ", but spot " +
-                                std::to_string(spot.id) + " (position " + std::to_string(i + 1) +
-                                " of the spot table) is wired to channel " + std::to_string(spot.channel) +
-                                ": list the channels in the order of the spot table");
-    }
-  }
-}
-
 daq::DaqConfig comedi_config(const config::DaqSettings& settings) {
   daq::DaqConfig c;
-  c.device = settings.device;
+  const config::DaqDevice board = settings.boards().front();
+  c.device = board.device;
   c.subdevice = settings.subdevice;
-  c.channels = settings.channels;
+  c.channels = board.channels;
   c.period_ns = static_cast<std::int64_t>(std::llround(settings.sample_period * 1e9));
+  c.scan_time_ns = static_cast<std::int64_t>(std::llround(board.scan_time * 1e9));
   c.aref = static_cast<daq::Aref>(settings.aref);
   c.range_min_v = settings.range_min;
   c.range_max_v = settings.range_max;
@@ -285,6 +267,11 @@ void Daemon::Impl::open_devices() {
   socket = std::make_unique<udp::UdpSocket>(
       udp::parse_address(daemon_config.link.bind_address, std::to_string(daemon_config.link.bind_port)));
 
+  // Every source reads the spots as the boards are wired (daq.reference, daq.devices); the board itself
+  // also scans them in the order of the table.
+  config::check_spot_wiring(
+      config.cell.spots, daemon_config.daq, options.config_path,
+      options.scan_source == nullptr && daemon_config.daq.source == config::DaqSource::comedi);
   if (options.scan_source != nullptr) {
     configured_source = options.scan_source;
   } else {
@@ -295,6 +282,7 @@ void Daemon::Impl::open_devices() {
         simdaq::SimulatedDaqConfig sim;
         sim.period_ns = static_cast<std::int64_t>(std::llround(daemon_config.daq.sample_period * 1e9));
         sim.seed = options.simulation_seed;
+        sim.sensor = simdaq::sensor_params(static_cast<daq::Aref>(daemon_config.daq.aref));
         joint_state = std::make_unique<LinkJointState>(robot);
         auto simulated_source = std::make_unique<simdaq::SimulatedScanSource>(
             std::move(scenario), config.cell.spots, config.cell.robot, *joint_state, sim);
@@ -303,7 +291,14 @@ void Daemon::Impl::open_devices() {
         break;
       }
       case config::DaqSource::comedi: {
-        check_wiring(config.cell.spots, daemon_config.daq.channels, options.config_path);
+        // Boards read side by side need one scan clock (shared over RTSI), which this build does not set up.
+        if (daemon_config.daq.boards().size() > 1) {
+          throw config::ConfigError(
+              options.config_path +
+              ": daemon.daq.devices: the Comedi source reads one board; two boards need "
+              "one scan clock shared over RTSI, which cellguardd does not set up (the "
+              "simulated source reads them)");
+        }
         auto comedi = std::make_unique<daq::ComediScanSource>(comedi_config(daemon_config.daq),
                                                               daq::make_comedilib_api());
         if (comedi->open() != daq::DaqError::ok) {

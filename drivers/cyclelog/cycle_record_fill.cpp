@@ -96,7 +96,11 @@ void fill_outputs(const control::CycleOutput& output, std::size_t inputs, CycleR
   out.override_spot = output.override_spot;
   out.limited = output.limited;
   out.limit_reasons = output.limit_reasons;
-  out.forced_spots = static_cast<std::int32_t>(output.forced_spots);
+  static_assert(control::SpotMask::kWords == 1 + std::tuple_size_v<decltype(out.forced_spots_high)>);
+  out.forced_spots = static_cast<std::int32_t>(output.forced_spots.words[0]);
+  for (std::size_t k = 0; k < out.forced_spots_high.size(); ++k) {
+    out.forced_spots_high[k] = static_cast<std::int32_t>(output.forced_spots.words[k + 1]);
+  }
 }
 
 }  // namespace cellguard::cyclelog

@@ -5,6 +5,7 @@
 #include <cerrno>
 #include <cstring>
 #include <limits>
+#include <type_traits>
 
 #include "control/cycle.hpp"
 #include "drivers/cyclelog/log_error.hpp"
@@ -25,12 +26,14 @@ LogReader::LogReader(const std::string& path)
     : path_(path),
       record_v1_(std::make_unique<CycleRecordV1>()),
       record_v2_(std::make_unique<CycleRecordV2>()),
+      record_v3_(std::make_unique<CycleRecordV3>()),
       header_(std::make_unique<LogHeader>()) {
   header_sample_ = decoder_.add<LogHeader>();
   record_sample_ = decoder_.add<CycleRecord>();
   event_sample_ = decoder_.add<LogEvent>();
   record_v1_sample_ = decoder_v1_.add<CycleRecordV1>();
   record_v2_sample_ = decoder_v2_.add<CycleRecordV2>();
+  record_v3_sample_ = decoder_v3_.add<CycleRecordV3>();
 
   struct stat info {};
   if (::stat(path.c_str(), &info) != 0) fail(std::string("cannot be read: ") + std::strerror(errno));
@@ -125,6 +128,7 @@ void LogReader::read_header() {
     labcomm::Received rx_old;
     (void)decoder_v1_.process(packet, rx_old);  // the older layouts' decoders see the same VERSION and
     (void)decoder_v2_.process(packet, rx_old);  // SAMPLE_DEFs
+    (void)decoder_v3_.process(packet, rx_old);
     if (first) {
       if (e != labcomm::Error::ok || rx.kind != labcomm::PacketKind::version) {
         fail("not a cellguard log (it does not start with a LabComm2014 VERSION)");
@@ -171,13 +175,15 @@ void LogReader::take_old_record(labcomm::Decoder& decoder, const labcomm::Receiv
     fail("damaged sample at byte " + std::to_string(at) + ": " + std::string(labcomm::message(d)));
   }
   record_ = decoded.record;
+  record_.forced_spots_high.fill(0);  // before version 4: no spots beyond the 32nd were counted at d_min
+  ++records_read_;
+  if constexpr (std::is_same_v<OldRecord, CycleRecordV3>) return;
   // Before version 3 the only reason for `limited` was the reference limiter's bounds, and the simulator's
   // truth was not recorded: absent (empty, NaN), never zero.
   record_.limit_reasons = record_.limited ? control::kLimitJoints : control::kLimitNone;
   record_.truth.resize(0);
   record_.sep_region.fill(std::numeric_limits<double>::quiet_NaN());
   record_.approach_speed_mps = std::numeric_limits<double>::quiet_NaN();
-  ++records_read_;
 }
 
 LogReader::Item LogReader::next() {
@@ -199,6 +205,8 @@ LogReader::Item LogReader::next() {
     const labcomm::Error e_v1 = decoder_v1_.process(packet, rx_v1);
     labcomm::Received rx_v2;
     const labcomm::Error e_v2 = decoder_v2_.process(packet, rx_v2);
+    labcomm::Received rx_v3;
+    const labcomm::Error e_v3 = decoder_v3_.process(packet, rx_v3);
     // A record of an older version: this build's decoder refused its SAMPLE_DEF (another signature), the
     // decoder of that version took it.
     if (e != labcomm::Error::ok && e_v1 == labcomm::Error::ok && rx_v1.kind == labcomm::PacketKind::sample &&
@@ -210,6 +218,11 @@ LogReader::Item LogReader::next() {
     if (e != labcomm::Error::ok && e_v2 == labcomm::Error::ok && rx_v2.kind == labcomm::PacketKind::sample &&
         rx_v2.is(record_v2_sample_)) {
       take_old_record(decoder_v2_, rx_v2, record_v2_sample_, *record_v2_, at);
+      return Item::kRecord;
+    }
+    if (e != labcomm::Error::ok && e_v3 == labcomm::Error::ok && rx_v3.kind == labcomm::PacketKind::sample &&
+        rx_v3.is(record_v3_sample_)) {
+      take_old_record(decoder_v3_, rx_v3, record_v3_sample_, *record_v3_, at);
       return Item::kRecord;
     }
     if (e == labcomm::Error::unregistered_sample) {

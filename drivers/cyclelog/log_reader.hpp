@@ -70,13 +70,16 @@ class LogReader {
   labcomm::IncomingSample<LogHeader> header_sample_;
   labcomm::IncomingSample<CycleRecord> record_sample_;
   labcomm::IncomingSample<LogEvent> event_sample_;
-  // Records of format versions 1 and 2 (other cycle_record signatures), each through a decoder of its own.
+  // Records of format versions 1 to 3 (other cycle_record signatures), each through a decoder of its own.
   labcomm::Decoder decoder_v1_;
   labcomm::IncomingSample<CycleRecordV1> record_v1_sample_;
   std::unique_ptr<CycleRecordV1> record_v1_;
   labcomm::Decoder decoder_v2_;
   labcomm::IncomingSample<CycleRecordV2> record_v2_sample_;
   std::unique_ptr<CycleRecordV2> record_v2_;
+  labcomm::Decoder decoder_v3_;
+  labcomm::IncomingSample<CycleRecordV3> record_v3_sample_;
+  std::unique_ptr<CycleRecordV3> record_v3_;
   std::map<std::uint32_t, std::string> defined_names_;  // the file's sample ids
   std::uint32_t foreign_header_id_ = 0;                 // a log_header defined with another layout (0: none)
 

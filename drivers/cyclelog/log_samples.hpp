@@ -16,12 +16,12 @@
 namespace cellguard::cyclelog {
 
 inline constexpr std::string_view kFormatName = "cellguard.cyclelog";
-inline constexpr std::int32_t kFormatVersion = 3;
+inline constexpr std::int32_t kFormatVersion = 4;
 // The oldest version this build still reads (a version-1 record lacks spot_sigma_m, a version-2 record the
-// simulator's truth and limit_reasons; see docs/log-format.md).
+// simulator's truth and limit_reasons, a version-3 record forced_spots_high; see docs/log-format.md).
 inline constexpr std::int32_t kOldestReadVersion = 1;
 
-inline constexpr std::size_t kMaxSpots = 32;
+inline constexpr std::size_t kMaxSpots = 128;  // control::kMaxSpots (the wire format has no bound)
 inline constexpr std::size_t kJoints = 6;
 inline constexpr std::size_t kConfigTextCapacity = 64 * 1024;
 inline constexpr std::size_t kPathCapacity = 1024;
@@ -165,8 +165,10 @@ struct CycleRecord {
   std::int32_t override_spot = -1;
   bool limited = false;
   std::uint8_t limit_reasons = 0;  // control::LimitReason bits (version 3 on)
-  // Bit i: spot i counted at d_min (CycleOutput::forced_spots as a 32-bit pattern; version 3 on, 0 before).
+  // Bit i: spot i counted at d_min (CycleOutput::forced_spots' first word as a 32-bit pattern; version 3 on,
+  // 0 before), and bit i of forced_spots_high[k]: spot 32 (k + 1) + i (version 4 on, 0 before).
   std::int32_t forced_spots = 0;
+  std::array<std::int32_t, 3> forced_spots_high{};
 
   // Ground truth and timing.
   double min_separation_m = std::numeric_limits<double>::quiet_NaN();  // simulator only; NaN for real logs
@@ -187,7 +189,7 @@ struct CycleRecord {
     fields_of_version<kFormatVersion>(visit, self);
   }
 
-  // The record's layout in format version `Version` (versions 1 and 2 for reading older logs).
+  // The record's layout in format version `Version` (versions 1 to 3 for reading older logs).
   template <std::int32_t Version, class Visitor, class Self>
   static constexpr void fields_of_version(Visitor& visit, Self& self) {
     visit("cycle", self.cycle);
@@ -235,6 +237,7 @@ struct CycleRecord {
       visit("limit_reasons", self.limit_reasons);
       visit("forced_spots", self.forced_spots);
     }
+    if constexpr (Version >= 4) visit("forced_spots_high", self.forced_spots_high);
     visit("min_separation_m", self.min_separation_m);
     if constexpr (Version >= 3) {
       visit("truth", self.truth);
@@ -247,6 +250,7 @@ struct CycleRecord {
 };
 
 static_assert(std::is_trivially_copyable_v<CycleRecord>, "records are copied through a lock-free ring");
+static_assert(kMaxSpots <= 32 * 4, "forced_spots and forced_spots_high hold 128 bits");
 
 // A cycle_record as format version 1 wrote it, read into a current CycleRecord (spot_sigma_m stays empty).
 struct CycleRecordV1 {
@@ -268,6 +272,17 @@ struct CycleRecordV2 {
   template <class Visitor, class Self>
   static constexpr void labcomm_fields(Visitor& visit, Self& self) {
     CycleRecord::fields_of_version<2>(visit, self.record);
+  }
+};
+
+// A cycle_record as format version 3 wrote it (no forced_spots_high), read into a current CycleRecord.
+struct CycleRecordV3 {
+  static constexpr std::string_view labcomm_name = "cycle_record";
+  CycleRecord record;
+
+  template <class Visitor, class Self>
+  static constexpr void labcomm_fields(Visitor& visit, Self& self) {
+    CycleRecord::fields_of_version<3>(visit, self.record);
   }
 };
 

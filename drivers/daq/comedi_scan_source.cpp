@@ -117,10 +117,23 @@ DaqError ComediScanSource::open() {
 
 DaqError ComediScanSource::prepare() {
   const std::size_t n = config_.channels.size();
-  if (n == 0 || n > kMaxChannels) {
-    return fail(
-        DaqError::invalid_config, 0,
-        "channels: " + std::to_string(n) + " given, 1 to " + std::to_string(kMaxChannels) + " allowed");
+  // One board: 64 single-ended inputs, or 32 differential pairs (docs/daq.md, "Wiring").
+  const std::size_t board_limit = config_.aref == Aref::diff ? kBoardDiffChannels : kBoardChannels;
+  if (n == 0 || n > board_limit) {
+    return fail(DaqError::invalid_config, 0,
+                "channels: " + std::to_string(n) + " given, 1 to " + std::to_string(board_limit) +
+                    " allowed" + (config_.aref == Aref::diff ? " wired differentially" : ""));
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (config_.channels[i] >= board_limit) {
+      return fail(DaqError::invalid_config, 0,
+                  "channels[" + std::to_string(i) + "]: channel " + std::to_string(config_.channels[i]) +
+                      " is not an input of this wiring (0.." + std::to_string(board_limit - 1) + ")");
+    }
+  }
+  if (config_.scan_time_ns < 0 || config_.scan_time_ns > config_.period_ns) {
+    return fail(DaqError::invalid_config, 0,
+                "scan_time_ns: " + std::to_string(config_.scan_time_ns) + " is not within the period");
   }
   if (config_.period_ns <= 0 || config_.period_ns > std::numeric_limits<unsigned>::max()) {
     return fail(DaqError::invalid_config, 0, "period_ns: " + std::to_string(config_.period_ns));
@@ -234,6 +247,9 @@ DaqError ComediScanSource::prepare() {
   wanted.scan_end_arg = channels_;
   wanted.stop_src = comedi::kTrigNone;
   wanted.stop_arg = 0;
+  if (config_.scan_time_ns > 0 && wanted.convert_src == comedi::kTrigTimer) {
+    wanted.convert_arg = static_cast<unsigned>(config_.scan_time_ns / static_cast<std::int64_t>(n));
+  }
   wanted.chanlist = {};
   for (std::size_t i = 0; i < n; ++i) {
     wanted.chanlist[i] = comedi::cr_pack(config_.channels[i], ranges_[i], aref);
@@ -269,6 +285,16 @@ DaqError ComediScanSource::prepare() {
       !std::equal(wanted.chanlist.begin(), wanted.chanlist.begin() + n, cmd.chanlist.begin())) {
     return fail(DaqError::command_rejected, 0,
                 "the board changed the wake-up flag, stop condition or channel list");
+  }
+  // The board may have spaced the conversions wider than asked: then its scan does not fit the time given.
+  if (config_.scan_time_ns > 0 && cmd.convert_src == comedi::kTrigTimer &&
+      static_cast<std::int64_t>(cmd.convert_arg) * static_cast<std::int64_t>(n) > config_.scan_time_ns) {
+    return fail(
+        DaqError::command_rejected, 0,
+        "scan_time: the board converts " + std::to_string(n) + " channels " +
+            std::to_string(cmd.convert_arg) + " ns apart, " +
+            std::to_string(static_cast<std::int64_t>(cmd.convert_arg) * static_cast<std::int64_t>(n)) +
+            " ns per scan, more than the " + std::to_string(config_.scan_time_ns) + " ns given");
   }
   command_ = cmd;
 

@@ -32,11 +32,16 @@ struct DaqConfig {
   std::string device = "/dev/comedi0";
   // -1: the first analog input subdevice (subdevice 0 on the PCI-6071E).
   int subdevice = -1;
-  // Board channels in scan order; scan channel i is channels[i]. At most kMaxChannels.
+  // Board channels in scan order; scan channel i is channels[i]. At most kBoardChannels, numbered below
+  // kBoardDiffChannels with Aref::diff.
   std::vector<unsigned> channels = default_channels();
   // Scan period: 4 ms = 250 Hz, 80 000 ticks of the board's 20 MHz timebase (so it is exact).
   std::int64_t period_ns = 4'000'000;
   Aref aref = Aref::ground;
+  // The time the board may take for one scan within the period (its channels converted one after another),
+  // 0: the generic command's own spacing. Given, the conversions are spaced scan_time_ns / channels apart
+  // and the set-up refuses a board that needs longer.
+  std::int64_t scan_time_ns = 0;
 
   RangePolicy range_policy = RangePolicy::smallest_covering;
   // The Sharp sensors give 0.25-2.8 V typical, up to about 3.2 V worst case; [0, 3] V picks 0..5 V on the

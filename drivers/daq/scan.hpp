@@ -9,8 +9,12 @@
 
 namespace cellguard::daq {
 
-// Compile-time bound on the channels of a scan, so that a scan is a fixed-size value (the cell uses 20).
-inline constexpr std::size_t kMaxChannels = 32;
+// Compile-time bound on the channels of a scan, so that a scan is a fixed-size value (the cell uses 20): two
+// boards of kBoardChannels, their channels side by side (MultiBoardScanSource).
+inline constexpr std::size_t kMaxChannels = 128;
+// Analog inputs of one PCI-6071E: 64 single-ended (AREF_GROUND, AREF_COMMON), 32 differential (AREF_DIFF).
+inline constexpr std::size_t kBoardChannels = 64;
+inline constexpr std::size_t kBoardDiffChannels = 32;
 
 struct Scan {
   // Counts scans from the start of acquisition (scan 0), also across overrun recoveries: a gap in the numbers

@@ -28,6 +28,22 @@ bool all_finite(const JointState& state) noexcept { return state.q.allFinite() &
 
 }  // namespace
 
+simcell::SensorParams sensor_params(daq::Aref reference) noexcept {
+  simcell::SensorParams params;
+  switch (reference) {
+    case daq::Aref::ground:
+      params.daq_noise_v = kNoiseRse;
+      break;
+    case daq::Aref::common:
+      params.daq_noise_v = kNoiseNrse;
+      break;
+    case daq::Aref::diff:
+      params.daq_noise_v = kNoiseDiff;
+      break;
+  }
+  return params;
+}
+
 SimulatedScanSource::SimulatedScanSource(simcell::Scenario scenario, control::SpotTable spots,
                                          control::RobotModel robot, const JointStateProvider& joints,
                                          SimulatedDaqConfig config, daq::MonotonicClock& clock)
@@ -41,13 +57,19 @@ SimulatedScanSource::SimulatedScanSource(simcell::Scenario scenario, control::Sp
     throw std::invalid_argument("simulated DAQ: period_ns must be > 0, got " +
                                 std::to_string(config_.period_ns));
   }
+  // Without a channel list scan channel i is spot i, whichever board it is wired to (daq.devices: the same
+  // channel number on two boards).
+  const bool in_spot_order = config_.channels.empty();
   config_.channels = resolve_channels(config_, spots_);
   if (config_.channels.empty() || config_.channels.size() > daq::kMaxChannels) {
     throw std::invalid_argument("simulated DAQ: between 1 and " + std::to_string(daq::kMaxChannels) +
                                 " channels needed, got " + std::to_string(config_.channels.size()));
   }
   spot_of_channel_.fill(-1);
-  for (std::size_t i = 0; i < config_.channels.size(); ++i) {
+  for (std::size_t i = 0; i < config_.channels.size() && in_spot_order; ++i) {
+    spot_of_channel_[i] = static_cast<int>(i);
+  }
+  for (std::size_t i = 0; i < config_.channels.size() && !in_spot_order; ++i) {
     const unsigned channel = config_.channels[i];
     if (channel > kMaxBoardChannel) {
       throw std::invalid_argument("simulated DAQ: channel " + std::to_string(channel) +

@@ -16,6 +16,7 @@
 #include "control/robot_model.hpp"
 #include "control/spot_geometry.hpp"
 #include "drivers/daq/conversion.hpp"
+#include "drivers/daq/daq_config.hpp"
 #include "drivers/daq/monotonic_clock.hpp"
 #include "drivers/daq/scan_source.hpp"
 #include "drivers/simcell/scenario.hpp"
@@ -41,6 +42,19 @@ struct SimulatedDaqConfig {
   std::uint64_t seed = 1;          // of the sensor model's noise, spikes and update phases
   simcell::SensorParams sensor{};  // sensor model and the DAQ range (0..5 V, 12 bit)
 };
+
+// The board's noise per sample by its analogue reference (docs/daq.md, "Wiring"). The reference facts of the
+// PCI-6071E (docs/hardware.md) give its modes, not its noise; these are the model's figures. RSE reads each
+// spot against the board's analogue ground, so the voltage between the robot's and the cell PC's ground
+// (the LED's pulsed return current in the shared cable ground) adds to every sample: the 1.5 mV the model
+// has always used (1.2 LSB of the 0..5 V range). NRSE reads against AISENSE, tied to the spots' ground at the
+// robot, which removes the ground offset between the two ends but not the return current's drop along the
+// shared ground. Differential reads each output against its own sensor's ground: what remains is the
+// board's own input noise and quantisation (0.35 mV rms at 1.22 mV per code), 0.5 LSB.
+inline constexpr double kNoiseRse = 0.0015;   // V rms per sample
+inline constexpr double kNoiseNrse = 0.0011;  // V rms per sample
+inline constexpr double kNoiseDiff = 0.0006;  // V rms per sample
+[[nodiscard]] simcell::SensorParams sensor_params(daq::Aref reference) noexcept;
 
 class SimulatedScanSource final : public daq::ScanSource {
  public:

@@ -9,3 +9,7 @@ cellguard_add_test(daemon_config_test
 cellguard_add_test(config_controller_test
   SOURCES controller_config_test.cpp task_config_test.cpp task_reachability_test.cpp
   LIBS cellguard_config)
+
+cellguard_add_test(daq_wiring_test
+  SOURCES daq_wiring_test.cpp
+  LIBS cellguard_config)

@@ -1,6 +1,7 @@
 // The cycle log: round trip, truncation, foreign files, rotation and write errors.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cerrno>
 #include <cmath>
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "control/cycle.hpp"
+#include "drivers/cyclelog/cycle_record_fill.hpp"
 #include "drivers/cyclelog/log_codes.hpp"
 #include "drivers/cyclelog/log_error.hpp"
 #include "drivers/cyclelog/log_reader.hpp"
@@ -383,6 +385,60 @@ TEST(CycleLog, VersionTwoLogsStillRead) {
   EXPECT_EQ(reader.skipped_samples(), 0u);
 }
 
+// A log written by a version-3 build (no forced_spots_high) still reads, field for field, with the truth
+// and limit_reasons it has and no spot beyond the 32nd counted at d_min.
+TEST(CycleLog, VersionThreeLogsStillRead) {
+  TempDir dir;
+  const std::string path = dir.file("v3-old.cglog");
+  constexpr int kCount = 30;
+  const std::vector<CycleRecord> written = write_old_log<CycleRecordV3>(path, 3, kCount);
+  LogReader reader(path);
+  EXPECT_EQ(reader.header().format_version, 3);
+  for (const CycleRecord& expected : written) {
+    ASSERT_EQ(reader.next(), LogReader::Item::kRecord);
+    EXPECT_EQ(encoding(reader.record()), encoding(expected));
+    EXPECT_FALSE(reader.record().truth.empty());
+    for (const std::int32_t high : reader.record().forced_spots_high) EXPECT_EQ(high, 0);
+  }
+  EXPECT_EQ(reader.next(), LogReader::Item::kEnd);
+  EXPECT_EQ(reader.records_read(), static_cast<std::uint64_t>(kCount));
+}
+
+// Version 4: every spot of a 128-spot table counted at d_min reaches the log, spots 0-31 in forced_spots and
+// the others in forced_spots_high, and reads back as written.
+TEST(CycleLog, VersionFourCarriesForcedSpotsBeyondThe32nd) {
+  TempDir dir;
+  const std::string path = dir.file("v4.cglog");
+  std::vector<std::uint8_t> buffer(64 * 1024);
+  LogWriter writer(buffer);
+  ASSERT_EQ(writer.open(path, testing::synthetic_header(LogSource::kSimulate)), WriteStatus::kOk);
+  const std::vector<std::vector<int>> forced{{}, {5}, {31, 32}, {40, 95, 96, 127}};
+  for (std::size_t k = 0; k < forced.size(); ++k) {
+    CycleRecord record = testing::synthetic_record(static_cast<std::int64_t>(k));
+    control::CycleOutput out;
+    for (const int spot : forced[k]) out.forced_spots.set(spot);
+    fill_outputs(out, record.fate.size(), record);
+    ASSERT_EQ(writer.write(record), WriteStatus::kOk);
+  }
+  ASSERT_EQ(writer.close(), WriteStatus::kOk);
+
+  LogReader reader(path);
+  EXPECT_EQ(reader.header().format_version, kFormatVersion);
+  for (const std::vector<int>& spots : forced) {
+    LogReader::Item item;
+    while ((item = reader.next()) == LogReader::Item::kEvent) {
+    }
+    ASSERT_EQ(item, LogReader::Item::kRecord);
+    const CycleRecord& r = reader.record();
+    for (int spot = 0; spot < 128; ++spot) {
+      const auto word = static_cast<std::uint32_t>(
+          spot < 32 ? r.forced_spots : r.forced_spots_high[static_cast<std::size_t>(spot / 32 - 1)]);
+      const bool set = ((word >> (spot % 32)) & 1u) != 0;
+      EXPECT_EQ(set, std::find(spots.begin(), spots.end(), spot) != spots.end()) << "spot " << spot;
+    }
+  }
+}
+
 // Version 3's new fields read back as written: limit_reasons, the truth per spot, the region separations
 // (+inf with nobody in the cell) and the approach speed (NaN with nobody).
 TEST(CycleLog, VersionThreeCarriesLimitReasonsAndTheSimulatorsTruth) {
@@ -391,7 +447,7 @@ TEST(CycleLog, VersionThreeCarriesLimitReasonsAndTheSimulatorsTruth) {
   constexpr int kCount = 60;
   testing::write_synthetic_log(path, kCount, LogSource::kSimulate);
   LogReader reader(path);
-  EXPECT_EQ(reader.header().format_version, 3);
+  EXPECT_EQ(reader.header().format_version, kFormatVersion);
   std::set<std::uint8_t> codes;
   std::set<std::uint8_t> reasons;
   int nobody = 0;

@@ -305,8 +305,8 @@ TEST_F(CellguarddProcessTest, ChannelsOutOfTheSpotTablesOrderAreRefused) {
   ASSERT_TRUE(r.exit_code.has_value()) << r.message;
   EXPECT_EQ(*r.exit_code, 2) << r.message;
   EXPECT_NE(
-      r.message.find("daemon.daq.channels: position 2 scans channel 2, but spot 2 (position 2 of the spot "
-                     "table) is wired to channel 1"),
+      r.message.find("spot 2 (position 2 of the spot table): daemon.daq.channels: position 2 scans channel 2 "
+                     "of /dev/comedi0, but the spot is wired to channel 1 of /dev/comedi0"),
       std::string::npos)
       << r.message;
 }

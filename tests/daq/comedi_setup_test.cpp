@@ -40,7 +40,7 @@ TEST(DaqComediSetup, CommandIsHardwareTimedAt250HzWithWakeEos) {
 
 TEST(DaqComediSetup, ChannelListFollowsTheConfiguration) {
   DaqConfig config;
-  config.channels = {40, 3, 17};
+  config.channels = {30, 3, 17};
   config.aref = Aref::diff;
   config.period_ns = 2'000'000;
   SourceFixture f(config);
@@ -48,7 +48,7 @@ TEST(DaqComediSetup, ChannelListFollowsTheConfiguration) {
   const AcquisitionCommand& cmd = f.fake->commands.at(0);
   EXPECT_EQ(cmd.scan_begin_arg, 2'000'000U);
   ASSERT_EQ(cmd.chanlist_len, 3U);
-  EXPECT_EQ(cmd.chanlist[0], comedi::cr_pack(40, 10, 2));
+  EXPECT_EQ(cmd.chanlist[0], comedi::cr_pack(30, 10, 2));
   EXPECT_EQ(cmd.chanlist[1], comedi::cr_pack(3, 10, 2));
   EXPECT_EQ(cmd.chanlist[2], comedi::cr_pack(17, 10, 2));
   EXPECT_EQ(comedi::cr_aref(cmd.chanlist[2]), 2U);
@@ -125,10 +125,35 @@ TEST(DaqComediSetup, ReferenceModeTheBoardLacks) {
 
 TEST(DaqComediSetup, ChannelTheBoardDoesNotHave) {
   DaqConfig config;
-  config.channels = {0, 1, 64};
+  config.channels = {0, 1, 20};
   SourceFixture f(config);
+  f.fake->board.n_channels = 16;
   EXPECT_EQ(f.source->open(), DaqError::invalid_config);
-  EXPECT_NE(f.source->error_message().find("channels[2]: channel 64 does not exist"), std::string::npos);
+  EXPECT_NE(f.source->error_message().find("channels[2]: channel 20 does not exist"), std::string::npos)
+      << f.source->error_message();
+}
+
+// A PCI-6071E has 64 single-ended inputs and 32 differential pairs: a channel the wiring lacks is refused
+// before the board is asked.
+TEST(DaqComediSetup, ChannelTheWiringDoesNotHave) {
+  DaqConfig single;
+  single.channels = {0, 1, 64};
+  SourceFixture f(single);
+  EXPECT_EQ(f.source->open(), DaqError::invalid_config);
+  EXPECT_NE(f.source->error_message().find("channels[2]: channel 64 is not an input of this wiring (0..63)"),
+            std::string::npos)
+      << f.source->error_message();
+  DaqConfig diff;
+  diff.aref = Aref::diff;
+  diff.channels = {0, 32};
+  SourceFixture g(diff);
+  EXPECT_EQ(g.source->open(), DaqError::invalid_config);
+  EXPECT_NE(g.source->error_message().find("channels[1]: channel 32 is not an input of this wiring (0..31)"),
+            std::string::npos)
+      << g.source->error_message();
+  diff.channels = {0, 31};
+  SourceFixture h(diff);
+  EXPECT_EQ(h.source->open(), DaqError::ok) << h.source->error_message();
 }
 
 TEST(DaqComediSetup, ChannelCountBounds) {
@@ -137,13 +162,44 @@ TEST(DaqComediSetup, ChannelCountBounds) {
   SourceFixture f0(none);
   EXPECT_EQ(f0.source->open(), DaqError::invalid_config);
   DaqConfig many;
-  many.channels.assign(kMaxChannels + 1, 0);
+  many.channels.assign(kBoardChannels + 1, 0);
   SourceFixture f1(many);
   EXPECT_EQ(f1.source->open(), DaqError::invalid_config);
   DaqConfig all;
-  all.channels.assign(kMaxChannels, 0);
+  all.channels.assign(kBoardChannels, 0);
   SourceFixture f2(all);
   EXPECT_EQ(f2.source->open(), DaqError::ok) << f2.source->error_message();
+  DaqConfig diff = all;
+  diff.aref = Aref::diff;
+  SourceFixture f3(diff);
+  EXPECT_EQ(f3.source->open(), DaqError::invalid_config);
+  EXPECT_NE(f3.source->error_message().find("64 given, 1 to 32 allowed wired differentially"),
+            std::string::npos)
+      << f3.source->error_message();
+  diff.channels.assign(kBoardDiffChannels, 0);
+  SourceFixture f4(diff);
+  EXPECT_EQ(f4.source->open(), DaqError::ok) << f4.source->error_message();
+}
+
+// scan_time_ns spaces the conversions over the time given; a board that spaces them wider than that (its
+// command test raised convert_arg) does not fit and is refused.
+TEST(DaqComediSetup, ScanTimeSpacesTheConversions) {
+  DaqConfig config;
+  config.scan_time_ns = 64'000;  // 20 channels: 3.2 us apart
+  SourceFixture f(config);
+  ASSERT_EQ(f.source->start(), DaqError::ok) << f.source->error_message();
+  EXPECT_EQ(f.fake->commands.at(0).convert_arg, 3'200U);
+
+  SourceFixture slow(config);
+  slow.fake->board.command_test = [](AcquisitionCommand& cmd) {
+    if (cmd.convert_arg >= 4'000) return 0;
+    cmd.convert_arg = 4'000;
+    return 3;
+  };
+  EXPECT_EQ(slow.source->open(), DaqError::command_rejected);
+  EXPECT_NE(slow.source->error_message().find("80000 ns per scan, more than the 64000 ns given"),
+            std::string::npos)
+      << slow.source->error_message();
 }
 
 TEST(DaqComediSetup, SelectsTheSmallestRangeCoveringTheSignal) {

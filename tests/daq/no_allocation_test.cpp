@@ -56,6 +56,29 @@ TEST(DaqNoAllocation, ComediReadScanAfterStart) {
   EXPECT_EQ(valid + invalid, 20'000U);
 }
 
+// The same with a board's 64 single-ended channels in one scan.
+TEST(DaqNoAllocation, ComediReadScanAfterStartWith64Channels) {
+  DaqConfig config;
+  config.channels.clear();
+  for (unsigned c = 0; c < kBoardChannels; ++c) config.channels.push_back(c);
+  SourceFixture f(config);
+  f.fake->stream = true;
+  f.fake->stream_chunk_bytes = 37;
+  f.fake->stream_overrun_every = 500;
+  ASSERT_EQ(f.source->start(), DaqError::ok) << f.source->error_message();
+  Scan scan;
+  std::size_t scans = 0;
+  const AllocationCounter counter;
+  for (int i = 0; i < 20'000; ++i) {
+    if (f.source->read_scan(scan) != DaqError::ok) break;
+    ++scans;
+  }
+  EXPECT_EQ(counter.count(), 0);
+  EXPECT_EQ(scans, 20'000U);
+  EXPECT_EQ(scan.channel_count, 64);
+  EXPECT_GT(f.source->counters().overruns, 0U);
+}
+
 // The generated data arrives intact through the partial reads: sample k of a command is (7k + 3) % 4096.
 TEST(DaqNoAllocation, StreamedDataIsReassembledExactly) {
   DaqConfig config;

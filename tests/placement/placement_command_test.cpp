@@ -89,16 +89,16 @@ TEST(PlacementCommand, KeepExtendsATableForTheSamplesItDoesNotDetect) {
                                    table.string());
   EXPECT_EQ(not_coverage.exit_code, 2) << not_coverage.out;
   const auto too_many =
-      run_program("cellguard", "placement optimise --keep " + kept + " --spots 13 --out " + table.string());
+      run_program("cellguard", "placement optimise --keep " + kept + " --spots 109 --out " + table.string());
   EXPECT_EQ(too_many.exit_code, 2) << too_many.out;
-  EXPECT_NE(too_many.out.find("would exceed 32"), std::string::npos) << too_many.out;
+  EXPECT_NE(too_many.out.find("would exceed 128"), std::string::npos) << too_many.out;
   // Refused before anything is drawn: a task file that the sample generation would fail on is not read.
   const auto too_many_first = run_program(
       "cellguard",
-      "placement optimise --keep " + kept + " --spots 13 --setup " + std::string(CELLGUARD_SOURCE_DIR) +
+      "placement optimise --keep " + kept + " --spots 109 --setup " + std::string(CELLGUARD_SOURCE_DIR) +
           "/config/placement/irb140-close.yaml --tasks /nonexistent/task.yaml --out " + table.string());
   EXPECT_EQ(too_many_first.exit_code, 2) << too_many_first.out;
-  EXPECT_NE(too_many_first.out.find("would exceed 32"), std::string::npos) << too_many_first.out;
+  EXPECT_NE(too_many_first.out.find("would exceed 128"), std::string::npos) << too_many_first.out;
   fs::remove_all(table.parent_path());
 }
 
@@ -129,7 +129,7 @@ TEST(PlacementCommand, TheCloseApproachTableSeesHandsNearTheArmInTheTaskPosesMor
 
 TEST(PlacementCommand, BadInputIsOneLineAndExitCodeTwo) {
   const fs::path table = scratch("bad.yaml");
-  const auto too_many = run_program("cellguard", "placement optimise --spots 40 --out " + table.string());
+  const auto too_many = run_program("cellguard", "placement optimise --spots 129 --out " + table.string());
   EXPECT_EQ(too_many.exit_code, 2) << too_many.out;
   const auto objective =
       run_program("cellguard", "placement optimise --spots 3 --objective best --out " + table.string());

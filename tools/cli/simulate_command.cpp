@@ -13,11 +13,14 @@
 
 #include "daemon/config/cell_config.hpp"
 #include "daemon/config/controller_config.hpp"
+#include "daemon/config/daemon_config.hpp"
+#include "daemon/config/daq_wiring.hpp"
 #include "daemon/runtime/log_header.hpp"
 #include "drivers/cyclelog/cycle_record_fill.hpp"
 #include "drivers/cyclelog/log_error.hpp"
 #include "drivers/cyclelog/log_writer.hpp"
 #include "drivers/simcell/scenario_yaml.hpp"
+#include "drivers/simdaq/simulated_scan_source.hpp"
 #include "tools/cli/arguments.hpp"
 #include "tools/safety/iso15066_oracle.hpp"
 #include "tools/simulation/closed_loop.hpp"
@@ -80,8 +83,12 @@ int run_simulate(const SimulateOptions& options) {
   const double duration = options.duration_s > 0.0 ? options.duration_s : scenario.duration_s;
   if (!(duration > 0.0)) throw UsageError("--duration: the scenario has no duration; give one (> 0 s)");
 
+  // The simulated boards read the spots as daemon.daq wires them, with that wiring's noise.
+  const config::DaqSettings daq = config::load_daemon_config(options.config_path).daq;
+  config::check_spot_wiring(config.cell.spots, daq, options.config_path, false);
   sim::ClosedLoopOptions loop_options;
   loop_options.seed = options.seed;
+  loop_options.sensor = simdaq::sensor_params(static_cast<daq::Aref>(daq.aref));
   sim::ClosedLoop loop(config, scenario, loop_options);
 
   runtime::LogHeaderSources sources;

@@ -23,6 +23,8 @@ std::array<double, 2> clopper_pearson(int detected, int samples, double level) {
 
 namespace {
 
+constexpr int kBoardInputs = 64;  // single-ended inputs of one PCI-6071E
+
 // Exact zeros print as 0, not -0.
 std::string number(double value) {
   char buffer[32];
@@ -45,10 +47,11 @@ std::string spot_table_yaml(const control::RobotModel& robot, const std::vector<
   for (const std::string& line : header) out += line.empty() ? "#\n" : "# " + line + "\n";
   out += "format: cellguard-spots/1\nspots:\n";
   int next_id = 1;
+  // Channels count on across the boards, 64 single-ended inputs each (board = channel / 64).
   int next_channel = 0;
   for (std::size_t i = 0; i < kept && i < spots.size(); ++i) {
     next_id = std::max(next_id, spots[i].id + 1);
-    next_channel = std::max(next_channel, spots[i].channel + 1);
+    next_channel = std::max(next_channel, spots[i].device * kBoardInputs + spots[i].channel + 1);
   }
   for (std::size_t i = 0; i < spots.size(); ++i) {
     const control::Spot& spot = spots[i];
@@ -57,11 +60,13 @@ std::string spot_table_yaml(const control::RobotModel& robot, const std::vector<
     // wherever the new table lies.
     const std::string calibration =
         keep && !spot.calibration.empty() ? std::filesystem::absolute(spot.calibration).string() : "nominal";
+    const int channel = keep ? spot.device * kBoardInputs + spot.channel : next_channel++;
     out += "  - {id: " + std::to_string(keep ? spot.id : next_id++) +
            ", link: " + robot.frame_names[static_cast<std::size_t>(spot.frame)] +
            ", xyz: " + vector_text(spot.frame_to_spot.translation()) +
            ", direction: " + vector_text(spot.frame_to_spot.linear().col(2)) +
-           ", channel: " + std::to_string(keep ? spot.channel : next_channel++) +
+           ", channel: " + std::to_string(channel % kBoardInputs) +
+           (channel >= kBoardInputs ? ", device: " + std::to_string(channel / kBoardInputs) : std::string()) +
            ", calibration: " + calibration + "}\n";
   }
   return out;

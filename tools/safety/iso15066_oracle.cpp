@@ -165,8 +165,11 @@ bool Iso15066Oracle::stop_cause_present(const CycleRecord& r) const noexcept {
   if (!(r.robot_age_s <= params_.robot_stale_s)) return true;    // robot stale (a hold)
   if (r.consecutive_overruns >= std::max(1, params_.max_consecutive_overruns)) return true;  // overruns
   // A spot the controller counted at d_min (format 3 on): fold-back suspicion and covered spots hold such a
-  // count without a reading below d_min.
+  // count without a reading below d_min; spots beyond the 32nd in forced_spots_high (format 4 on).
   if (r.forced_spots != 0) return true;
+  for (const std::int32_t high : r.forced_spots_high) {
+    if (high != 0) return true;
+  }
   const std::size_t spots = r.spot_kind.size();
   for (std::size_t i = 0; i < spots; ++i) {
     const auto kind = static_cast<control::ReadingKind>(r.spot_kind[i]);

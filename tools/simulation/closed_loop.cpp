@@ -13,7 +13,7 @@ ClosedLoop::ClosedLoop(const control::ControllerConfig& config, const simcell::S
     : config_(config),
       q_start_(options.q_start ? *options.q_start : solve_start_pose(config, default_seed()).q),
       period_s_(config.params.period_s),
-      cell_(scenario, config.cell.spots, config.cell.robot, options.seed),
+      cell_(scenario, config.cell.spots, config.cell.robot, options.seed, options.sensor),
       processor_(config::make_spot_processor(config.cell)),
       servo_(
           [&] {

@@ -29,6 +29,8 @@ struct ClosedLoopOptions {
   // Where the robot stands when the run starts; the controller's approach phase takes it to the task's
   // first pose. Empty: on the task's first pose already (solve_start_pose from default_seed()).
   std::optional<control::JointVector> q_start;
+  // The sensor model and the board's noise (simdaq::sensor_params of the configured wiring).
+  simcell::SensorParams sensor{};
 };
 
 // One cycle, as the log records it. Pointers stay valid until the next step().
