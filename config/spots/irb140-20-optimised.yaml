@@ -1,9 +1,9 @@
 # Made by `cellguard placement optimise --spots 20 --objective coverage
 #   --samples 3000 --validation 3000 --seed 1 --out irb140-20-optimised.yaml` (docs/placement.md):
 #   20 of 330 candidate nodes of irb140.yaml, maximum coverage solved exactly (CBC).
-# Detection probability (at least one spot meets the person): optimisation set 94.5 %,
-#   validation set 91.6 % (95 % CI 90.6 % - 92.6 %), gap to the optimum 0.00 %;
-#   the configured table irb140-20.yaml on the same sets: 52.5 % / 52.6 %.
+# Detection probability (at least one spot meets the person): optimisation set 94.3 %,
+#   validation set 91.7 % (95 % CI 90.7 % - 92.7 %), gap to the optimum 0.00 %;
+#   the configured table irb140-22.yaml on the same sets: 54.1 % / 54.7 %.
 # In the closed loop (docs/placement.md, "In the closed loop") it sees people standing next to the robot but
 #   misses hands reaching in at the tables: the simulated cell keeps irb140-22.yaml (irb140-20.yaml and the
 #   mirror images of its wrist spots 18 and 20), the real cell PC irb140-20.yaml.

@@ -20,10 +20,7 @@ TEST(NoAllocation, CounterSeesAllocations) {
   EXPECT_GE(counter.count(), 2);
 }
 
-TEST(NoAllocation, KinematicsWireModelAndDetectionCycle) {
-  const config::CellConfig config =
-      config::load_cell_config(std::string(CELLGUARD_SOURCE_DIR) + "/config/cellguard.yaml");
-  const CellModel& cell = config.cell;
+void expect_no_allocation_in_cycles(const CellModel& cell) {
   KinematicsData data;
   WireSegments segments;
   DetectionResult result;
@@ -56,6 +53,22 @@ TEST(NoAllocation, KinematicsWireModelAndDetectionCycle) {
   }
   EXPECT_EQ(counter.count(), 0);
   EXPECT_TRUE(std::isfinite(sink));
+}
+
+TEST(NoAllocation, KinematicsWireModelAndDetectionCycle) {
+  const config::CellConfig config =
+      config::load_cell_config(std::string(CELLGUARD_SOURCE_DIR) + "/config/cellguard.yaml");
+  expect_no_allocation_in_cycles(config.cell);
+}
+
+// A 64-spot table: the same per-cycle code over twice the spots one board can read differentially.
+TEST(NoAllocation, KinematicsWireModelAndDetectionCycleWith64Spots) {
+  config::CellConfig config =
+      config::load_cell_config(std::string(CELLGUARD_SOURCE_DIR) + "/config/cellguard.yaml");
+  config.cell.spots = config::read_spot_table(
+      std::string(CELLGUARD_SOURCE_DIR) + "/config/spots/irb140-64-plan.yaml", config.cell.robot);
+  ASSERT_EQ(config.cell.spots.spots.size(), 64u);
+  expect_no_allocation_in_cycles(config.cell);
 }
 
 }  // namespace

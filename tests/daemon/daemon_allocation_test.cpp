@@ -31,10 +31,11 @@ TEST(DaemonAllocationTest, CounterSeesAThreadByItsName) {
   EXPECT_EQ(ThreadAllocationCounter::count("unwatched"), -1);
 }
 
-TEST(DaemonAllocationTest, RealTimeThreadsDoNotAllocateInSteadyOperation) {
+// Runs the daemon on `config_path` with the simulated IRC5 and counts the real-time threads' allocations.
+void expect_no_allocation_in_steady_operation(const std::string& config_path) {
   TempDir dir;
   runtime::DaemonOptions o;
-  o.config_path = kConfig;
+  o.config_path = config_path;
   o.socket_path = dir.file("cg.sock");
   o.log_path = dir.file("run.log");
   o.bind_any_port = true;
@@ -83,6 +84,22 @@ TEST(DaemonAllocationTest, RealTimeThreadsDoNotAllocateInSteadyOperation) {
   EXPECT_EQ(ThreadAllocationCounter::count("cg-sensor"), 0) << summary;
   EXPECT_EQ(ThreadAllocationCounter::count("cg-link"), 0) << summary;
   EXPECT_EQ(ThreadAllocationCounter::count("cg-control"), 0) << summary;
+}
+
+TEST(DaemonAllocationTest, RealTimeThreadsDoNotAllocateInSteadyOperation) {
+  expect_no_allocation_in_steady_operation(kConfig);
+}
+
+// The same with a 64-spot table (one board read single-ended): every per-spot array is sized at compile
+// time, so the larger table changes the work per cycle, not the allocations.
+TEST(DaemonAllocationTest, RealTimeThreadsDoNotAllocateWith64Spots) {
+  TempDir dir;
+  std::string text = absolute_config_text();
+  ASSERT_TRUE(replace_once(text, source_path("config/spots/irb140-22.yaml"),
+                           source_path("config/spots/irb140-64-plan.yaml")));
+  const std::string config = dir.file("cellguard-64.yaml");
+  write_text(config, text);
+  expect_no_allocation_in_steady_operation(config);
 }
 
 }  // namespace

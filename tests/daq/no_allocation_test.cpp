@@ -29,13 +29,18 @@ TEST(DaqNoAllocation, CounterSeesHeapAllocations) {
   v[0] = 1;
 }
 
-// 20 000 scans in 37-byte reads (a read ends inside a scan, and inside a sample, most of the time), with an
-// EPIPE overrun and re-arm every 500 reads.
-TEST(DaqNoAllocation, ComediReadScanAfterStart) {
-  SourceFixture f;
+// An endless stream in 37-byte reads (a read ends inside a scan, and inside a sample, most of the time),
+// with an EPIPE overrun and re-arm every 500 reads.
+void stream_in_pieces(SourceFixture& f) {
   f.fake->stream = true;
   f.fake->stream_chunk_bytes = 37;
   f.fake->stream_overrun_every = 500;
+}
+
+// 20 000 scans of the streamed data.
+TEST(DaqNoAllocation, ComediReadScanAfterStart) {
+  SourceFixture f;
+  stream_in_pieces(f);
   ASSERT_EQ(f.source->start(), DaqError::ok) << f.source->error_message();
   Scan scan;
   std::size_t valid = 0;
@@ -62,9 +67,7 @@ TEST(DaqNoAllocation, ComediReadScanAfterStartWith64Channels) {
   config.channels.clear();
   for (unsigned c = 0; c < kBoardChannels; ++c) config.channels.push_back(c);
   SourceFixture f(config);
-  f.fake->stream = true;
-  f.fake->stream_chunk_bytes = 37;
-  f.fake->stream_overrun_every = 500;
+  stream_in_pieces(f);
   ASSERT_EQ(f.source->start(), DaqError::ok) << f.source->error_message();
   Scan scan;
   std::size_t scans = 0;

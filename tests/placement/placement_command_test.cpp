@@ -127,6 +127,42 @@ TEST(PlacementCommand, TheCloseApproachTableSeesHandsNearTheArmInTheTaskPosesMor
   EXPECT_NE(plain.out.find("person.close_reach is 0"), std::string::npos) << plain.out;
 }
 
+// `plan` on small sets: the table it writes is the smallest prefix size it reports as reaching the target,
+// its report's curves cover the far and the close set up to --max-spots, and an unreachable target gives
+// the --max-spots table with reached false.
+TEST(PlacementCommand, PlanWritesTheSmallestTableForTheTargetAndTheCurves) {
+  const fs::path table = scratch("plan.yaml");
+  const fs::path report = scratch("plan.json");
+  const std::string sets = " --samples 200 --validation 200 --seed 5 --max-spots 12 --out " + table.string() +
+                           " --report " + report.string();
+  const auto run = run_program("cellguard", "placement plan --target 0.5" + sets);
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  nlohmann::json r = read_json(report);
+  ASSERT_TRUE(r["reached"].get<bool>()) << r.dump(2);
+  const int spots = r["spots"].get<int>();
+  EXPECT_GE(r["far"]["ci95"][0].get<double>(), 0.5);
+  ASSERT_EQ(r["curve"]["far"].size(), 12u);
+  ASSERT_EQ(r["curve"]["close"].size(), 12u);
+  // No greedy prefix below the answer reaches the target (the exact search may only go lower).
+  for (int k = 1; k < spots; ++k) EXPECT_LT(r["curve"]["far"][k - 1]["lower95"].get<double>(), 0.5) << k;
+  std::ifstream in(table);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("{id: " + std::to_string(spots) + ", "), std::string::npos) << text;
+  EXPECT_EQ(text.find("{id: " + std::to_string(spots + 1) + ", "), std::string::npos) << text;
+  const auto evaluated = run_program("cellguard", "placement evaluate " + table.string() +
+                                                      " --samples 200 --validation 200 --seed 5 --json");
+  ASSERT_EQ(evaluated.exit_code, 0) << evaluated.out;
+  EXPECT_EQ(nlohmann::json::parse(evaluated.out)["detection_validation"], r["far"]["detection_validation"]);
+
+  const auto unreachable = run_program("cellguard", "placement plan --target 0.999" + sets);
+  ASSERT_EQ(unreachable.exit_code, 0) << unreachable.out;
+  r = read_json(report);
+  EXPECT_FALSE(r["reached"].get<bool>());
+  EXPECT_EQ(r["spots"].get<int>(), 12);
+  EXPECT_NE(unreachable.out.find("NOT reached"), std::string::npos) << unreachable.out;
+  fs::remove_all(table.parent_path());
+}
+
 TEST(PlacementCommand, BadInputIsOneLineAndExitCodeTwo) {
   const fs::path table = scratch("bad.yaml");
   const auto too_many = run_program("cellguard", "placement optimise --spots 129 --out " + table.string());
@@ -136,6 +172,11 @@ TEST(PlacementCommand, BadInputIsOneLineAndExitCodeTwo) {
   EXPECT_EQ(objective.exit_code, 2) << objective.out;
   const auto missing = run_program("cellguard", "placement evaluate /nonexistent/table.yaml");
   EXPECT_EQ(missing.exit_code, 2) << missing.out;
+  for (const char* plan : {"--target 1.5", "--target 0.9 --max-spots 129", "--target 0.9 --target-set all"}) {
+    const auto bad =
+        run_program("cellguard", std::string("placement plan ") + plan + " --out " + table.string());
+    EXPECT_EQ(bad.exit_code, 2) << plan << ": " << bad.out;
+  }
   fs::remove_all(table.parent_path());
 }
 

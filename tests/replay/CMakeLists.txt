@@ -1,3 +1,7 @@
 cellguard_add_test(golden_logs_test SOURCES golden_logs_test.cpp LIBS cellguard_cyclelog)
 add_dependencies(golden_logs_test cellguard)
 target_include_directories(golden_logs_test PRIVATE ${CMAKE_SOURCE_DIR})
+
+cellguard_add_test(many_spots_test SOURCES many_spots_test.cpp LIBS cellguard_cyclelog)
+add_dependencies(many_spots_test cellguard)
+target_include_directories(many_spots_test PRIVATE ${CMAKE_SOURCE_DIR})

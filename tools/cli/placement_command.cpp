@@ -20,6 +20,7 @@
 #include "tools/placement/candidate_nodes.hpp"
 #include "tools/placement/detection_matrix.hpp"
 #include "tools/placement/placement_setup.hpp"
+#include "tools/placement/plan.hpp"
 #include "tools/placement/report.hpp"
 #include "tools/placement/samples.hpp"
 #include "tools/placement/selection.hpp"
@@ -60,6 +61,18 @@ struct OptimiseOptions {
   std::string report_path;
   std::string curve_path;
   std::string keep_path;  // a table to extend: its spots stay, --spots more are chosen
+};
+
+struct PlanOptions {
+  CommonOptions common;
+  double target = 0.9;
+  std::string target_set = "far";
+  int max_spots = 64;
+  std::string close_setup_path;  // empty: placement/irb140-close.yaml beside the configuration
+  double time_limit_s = 60.0;
+  std::string out_path;
+  std::string report_path;
+  std::string curve_path;
 };
 
 struct EvaluateOptions {
@@ -219,18 +232,21 @@ std::string fixed(double value, int decimals) {
 
 // Detection on `matrix` of every prefix of `order`.
 std::vector<double> prefix_detection(const DetectionMatrix& matrix, const std::vector<int>& order) {
-  std::vector<std::uint64_t> covered(static_cast<std::size_t>(matrix.words()), 0);
   std::vector<double> curve;
-  int count = 0;
-  for (const int node : order) {
-    const auto row = matrix.row(node);
-    for (std::size_t w = 0; w < covered.size(); ++w) {
-      count += std::popcount(row[w] & ~covered[w]);
-      covered[w] |= row[w];
-    }
+  for (const int count : placement::prefix_detected(matrix, order, static_cast<int>(order.size()))) {
     curve.push_back(static_cast<double>(count) / matrix.samples());
   }
   return curve;
+}
+
+void run_gnuplot(const std::string& text, const std::string& png_path, const std::string& csv_path) {
+  FILE* pipe = ::popen("gnuplot 2>&1", "w");
+  if (pipe == nullptr) refuse("--curve needs gnuplot (Debian package gnuplot-nox)", kExitFailure);
+  std::fwrite(text.data(), 1, text.size(), pipe);
+  const int status = ::pclose(pipe);
+  if (status != 0)
+    refuse("gnuplot failed drawing " + png_path + " (is gnuplot-nox installed?)", kExitFailure);
+  std::cerr << "placement: curve " << png_path << " (data " << csv_path << ")\n";
 }
 
 // The paper's Fig. 9: detection against the number of spots, greedy coverage and the paper's cost, on the
@@ -262,14 +278,7 @@ void write_curve(const std::string& png_path, const DetectionMatrix& optimisatio
          << kPaperSpots << ',' << kPaperDetection << "\ne\n"
          << reference_spots << ',' << reference.fraction() << "\ne\n"
          << spots << ',' << chosen.fraction() << "\ne\n";
-  const std::string text = script.str();
-  FILE* pipe = ::popen("gnuplot 2>&1", "w");
-  if (pipe == nullptr) refuse("--curve needs gnuplot (Debian package gnuplot-nox)", kExitFailure);
-  std::fwrite(text.data(), 1, text.size(), pipe);
-  const int status = ::pclose(pipe);
-  if (status != 0)
-    refuse("gnuplot failed drawing " + png_path + " (is gnuplot-nox installed?)", kExitFailure);
-  std::cerr << "placement: curve " << png_path << " (data " << csv_path << ")\n";
+  run_gnuplot(script.str(), png_path, csv_path);
 }
 
 void run_optimise(const OptimiseOptions& options) {
@@ -486,6 +495,228 @@ void run_optimise(const OptimiseOptions& options) {
             << " s\n";
 }
 
+nlohmann::json plan_figure_json(const placement::PlanFigure& f) {
+  return {{"spots", f.spots},
+          {"detected", f.detected},
+          {"samples", f.samples},
+          {"detection", f.fraction},
+          {"lower95", f.lower95}};
+}
+
+// Detection against the number of spots (the greedy order's prefixes) on the far and the close validation
+// sets, with the target and the planned table; the data beside the PNG as CSV.
+void write_plan_curve(const std::string& png_path, const std::vector<placement::PlanFigure>& far,
+                      const std::vector<placement::PlanFigure>& close, double target,
+                      const placement::PlanFigure& chosen) {
+  const std::string csv_path = fs::path(png_path).replace_extension(".csv").string();
+  {
+    std::ofstream csv(csv_path);
+    if (!csv) refuse(csv_path + ": cannot be written");
+    csv << "spots,far_detection,far_lower95,close_detection,close_lower95\n";
+    for (std::size_t k = 0; k < far.size(); ++k) {
+      csv << far[k].spots << ',' << fixed(far[k].fraction, 5) << ',' << fixed(far[k].lower95, 5) << ','
+          << (k < close.size() ? fixed(close[k].fraction, 5) : "") << ','
+          << (k < close.size() ? fixed(close[k].lower95, 5) : "") << '\n';
+    }
+  }
+  std::ostringstream script;
+  script << "set terminal pngcairo size 1000,650\nset output '" << png_path << "'\n"
+         << "set datafile separator ','\nset key bottom right\nset grid\n"
+         << "set xlabel 'number of spots (greedy order of maximum coverage)'\n"
+         << "set ylabel 'detection probability (validation set)'\n"
+         << "set yrange [0:1]\nset xrange [1:" << std::max<std::size_t>(far.size(), 2) << "]\n"
+         << "plot '" << csv_path << "' using 1:2 with lines lw 2 title 'far set', "
+         << "'' using 1:3 with lines dt 2 title 'far set, lower 95 % bound', "
+         << "'' using 1:4 with lines lw 2 title 'close set', "
+         << "'' using 1:5 with lines dt 2 title 'close set, lower 95 % bound', " << target
+         << " with lines lw 1 title 'target', "
+         << "'-' with points pt 9 ps 1.8 title 'planned table (on the target set)'\n"
+         << chosen.spots << ',' << chosen.fraction << "\ne\n";
+  run_gnuplot(script.str(), png_path, csv_path);
+}
+
+void run_plan(const PlanOptions& options) {
+  const auto began = Clock::now();
+  if (!(options.target > 0.0 && options.target < 1.0)) refuse("--target must lie in (0, 1)");
+  if (options.max_spots < 1 || options.max_spots > control::kMaxSpots) {
+    refuse("--max-spots must lie in 1.." + std::to_string(control::kMaxSpots) + " (the spot table's limit)");
+  }
+  if (!fs::exists(fs::absolute(options.out_path).parent_path()))
+    refuse(options.out_path + ": no such folder");
+  if (options.target_set != "far" && options.target_set != "close" && options.target_set != "both")
+    refuse("--target-set must be far, close or both");
+  // The far set (--setup) and the close set (--close-setup, its robot in the tasks' poses with --tasks).
+  CommonOptions far_options = options.common;
+  far_options.task_scenarios.clear();
+  const Problem far = load_problem(far_options);
+  CommonOptions close_options = options.common;
+  close_options.setup_path =
+      options.close_setup_path.empty()
+          ? (fs::path(options.common.config_path).parent_path() / "placement" / "irb140-close.yaml").string()
+          : options.close_setup_path;
+  if (!fs::exists(close_options.setup_path))
+    refuse(close_options.setup_path + ": no such placement set-up (see --close-setup)");
+  const Problem close = load_problem(close_options);
+  // The nodes of the target set's set-up (both: of both), chosen on its optimisation set (both: the two
+  // side by side) and judged on its validation set. A close approach is detected only near the robot's
+  // surface (Sample::close), so the close set's detection settings serve both kinds of sample.
+  const bool far_nodes = options.target_set != "close";
+  const bool close_nodes = options.target_set != "far";
+  const auto& robot = far.cell.cell.robot;
+  const double range_m = far.cell.cell.detection.max_range;
+  std::vector<placement::CandidateNode> nodes;
+  if (far_nodes) nodes = placement::generate_candidate_nodes(robot, far.setup, range_m);
+  if (close_nodes) {
+    for (const placement::CandidateNode& node :
+         placement::generate_candidate_nodes(robot, close.setup, range_m))
+      nodes.push_back(node);
+  }
+  const std::vector<control::Spot> node_spots = placement::node_spots(nodes);
+  const auto samples_of = [&](const std::vector<Sample>& far_samples,
+                              const std::vector<Sample>& close_samples) {
+    std::vector<Sample> samples;
+    if (far_nodes) samples = far_samples;
+    if (close_nodes) samples.insert(samples.end(), close_samples.begin(), close_samples.end());
+    return samples;
+  };
+  const std::vector<Sample> target_optimisation = samples_of(far.optimisation, close.optimisation);
+  const std::vector<Sample> target_validation = samples_of(far.validation, close.validation);
+  std::cerr << "placement: " << nodes.size() << " candidate nodes, " << target_optimisation.size() << " + "
+            << target_validation.size() << " samples (" << options.target_set << " set)\n";
+  const DetectionMatrix optimisation =
+      detection(close, node_spots, target_optimisation, options.common.threads, "optimisation matrix");
+  const DetectionMatrix validation =
+      detection(close, node_spots, target_validation, options.common.threads, "validation matrix");
+  const DetectionMatrix far_validation =
+      detection(far, node_spots, far.validation, options.common.threads, "far validation matrix");
+  const DetectionMatrix close_validation =
+      detection(close, node_spots, close.validation, options.common.threads, "close validation matrix");
+
+  const placement::PlanResult plan =
+      placement::plan_smallest(optimisation, validation, options.target, options.max_spots,
+                               {options.time_limit_s, options.common.threads});
+  // The far and the close set's curves, for the same greedy order.
+  const std::vector<int> order = placement::greedy_order(optimisation);
+  const auto curve_on = [&](const DetectionMatrix& matrix) {
+    std::vector<placement::PlanFigure> curve;
+    const std::vector<int> counts =
+        placement::prefix_detected(matrix, order, static_cast<int>(plan.greedy.size()));
+    for (std::size_t k = 0; k < counts.size(); ++k) {
+      curve.push_back(placement::make_figure(static_cast<int>(k + 1), counts[k], matrix.samples()));
+    }
+    return curve;
+  };
+  const std::vector<placement::PlanFigure> far_curve_figures = curve_on(far_validation);
+  const std::vector<placement::PlanFigure> close_curve_figures = curve_on(close_validation);
+
+  std::vector<control::Spot> chosen;
+  for (const int n : plan.selection.nodes) chosen.push_back(node_spots[static_cast<std::size_t>(n)]);
+  std::ostringstream command;
+  command << "cellguard placement plan --target " << options.target << " --max-spots " << options.max_spots
+          << " --samples " << options.common.samples << " --validation " << options.common.validation
+          << " --seed " << options.common.seed;
+  if (options.target_set != "far") command << " --target-set " << options.target_set;
+  if (!options.common.setup_path.empty())
+    command << " --setup " << fs::path(options.common.setup_path).filename().string();
+  if (!options.close_setup_path.empty())
+    command << " --close-setup " << fs::path(options.close_setup_path).filename().string();
+  if (!options.common.task_scenarios.empty()) {
+    command << " --tasks";
+    for (const std::string& scenario : options.common.task_scenarios)
+      command << ' ' << fs::path(scenario).filename().string();
+  }
+  std::vector<std::string> header{
+      "Made by `" + command.str() + "`",
+      "  (docs/placement.md, \"Planning\"):",
+      "  " + std::to_string(chosen.size()) + " of " + std::to_string(nodes.size()) + " candidate nodes of " +
+          (far_nodes ? fs::path(far.setup_path).filename().string() : std::string()) +
+          (far_nodes && close_nodes ? " and " : "") +
+          (close_nodes ? fs::path(close.setup_path).filename().string() : std::string()) + ", the " +
+          (plan.reached ? "smallest table found that reaches the target"
+                        : "best table, short of the target") +
+          ".",
+  };
+  {
+    std::ofstream out(options.out_path);
+    if (!out) refuse(options.out_path + ": cannot be written");
+    out << placement::spot_table_yaml(robot, chosen, header);
+  }
+  // The figures of the table as written (positions rounded to 0.1 mm).
+  const control::SpotTable written = config::read_spot_table(options.out_path, robot);
+  const TableFigures far_figures = table_figures(far, written.spots, far.validation, options.common.threads);
+  const TableFigures close_figures =
+      table_figures(close, written.spots, close.validation, options.common.threads);
+  const auto far_ci = far_figures.ci95();
+  const auto close_ci = close_figures.ci95();
+  const TableFigures target_figures =
+      table_figures(close, written.spots, target_validation, options.common.threads);
+  const auto target_ci = target_figures.ci95();
+  const bool reached = target_ci[0] >= options.target;
+  header.push_back("Detection on the validation set: far " + percent(far_figures.fraction()) + " (95 % CI " +
+                   percent(far_ci[0]) + " - " + percent(far_ci[1]) + "), close " +
+                   percent(close_figures.fraction()) + " (" + percent(close_ci[0]) + " - " +
+                   percent(close_ci[1]) + ");");
+  header.push_back("  on the target set (" + options.target_set + ") " + percent(target_figures.fraction()) +
+                   " (" + percent(target_ci[0]) + " - " + percent(target_ci[1]) + "): the target " +
+                   percent(options.target, 2) + " (lower bound) " + (reached ? "reached" : "not reached") +
+                   ".");
+  {
+    std::ofstream out(options.out_path);
+    out << placement::spot_table_yaml(robot, chosen, header);
+  }
+
+  nlohmann::json report;
+  report["target"] = options.target;
+  report["target_set"] = options.target_set;
+  report["max_spots"] = options.max_spots;
+  report["reached"] = reached;
+  report["spots"] = chosen.size();
+  report["table"] = options.out_path;
+  report["chosen_nodes"] = plan.selection.nodes;
+  report["far"] = {{"detection_validation", far_figures.fraction()},
+                   {"ci95", {far_ci[0], far_ci[1]}},
+                   {"setup", far.setup_path}};
+  report["close"] = {{"detection_validation", close_figures.fraction()},
+                     {"ci95", {close_ci[0], close_ci[1]}},
+                     {"setup", close.setup_path}};
+  nlohmann::json far_curve = nlohmann::json::array();
+  for (const placement::PlanFigure& f : far_curve_figures) far_curve.push_back(plan_figure_json(f));
+  nlohmann::json close_json = nlohmann::json::array();
+  for (const placement::PlanFigure& f : close_curve_figures) close_json.push_back(plan_figure_json(f));
+  nlohmann::json refined = nlohmann::json::array();
+  for (const placement::PlanFigure& f : plan.refined) refined.push_back(plan_figure_json(f));
+  report["curve"] = {{"order", "greedy maximum coverage on the optimisation set"},
+                     {"far", far_curve},
+                     {"close", close_json}};
+  report["refined"] = refined;
+  report["nodes"] = nodes.size();
+  report["target_detection_validation"] = target_figures.fraction();
+  report["target_ci95"] = {target_ci[0], target_ci[1]};
+  report["samples"] = static_cast<int>(target_optimisation.size());
+  report["validation"] = static_cast<int>(target_validation.size());
+  report["seed"] = options.common.seed;
+  if (!options.curve_path.empty()) {
+    write_plan_curve(options.curve_path, far_curve_figures, close_curve_figures, options.target,
+                     placement::figure_of(validation, plan.selection.nodes));
+    report["curve"]["png"] = options.curve_path;
+  }
+  report["time_s"] = seconds_since(began);
+  if (!options.report_path.empty()) {
+    std::ofstream out(options.report_path);
+    if (!out) refuse(options.report_path + ": cannot be written");
+    out << report.dump(2) << '\n';
+  }
+  std::cout << "placement plan: " << chosen.size() << " spots -> " << options.out_path
+            << "\n  validation: far " << percent(far_figures.fraction()) << " (95 % CI " << percent(far_ci[0])
+            << " - " << percent(far_ci[1]) << "), close " << percent(close_figures.fraction()) << " ("
+            << percent(close_ci[0]) << " - " << percent(close_ci[1]) << ")\n  target "
+            << percent(options.target, 2) << " (lower bound): "
+            << (reached ? "reached"
+                        : "NOT reached; this is the best table of at most " +
+                              std::to_string(options.max_spots) + " spots")
+            << "; " << fixed(report["time_s"].get<double>(), 1) << " s\n";
+}
+
 void run_evaluate(const EvaluateOptions& options) {
   const auto began = Clock::now();
   if (!fs::exists(options.table_path)) refuse(options.table_path + ": no such spot table");
@@ -569,6 +800,30 @@ void add_placement_command(CLI::App& app) {
                                "PNG of detection against the number of spots (and a CSV beside it)");
   add_common_options(optimise_command, optimise->common);
   optimise_command->callback([optimise] { run_optimise(*optimise); });
+
+  auto plan = std::make_shared<PlanOptions>();
+  CLI::App* plan_command = placement->add_subcommand(
+      "plan", "the smallest table whose detection on the validation set reaches a target (lower 95 % bound)");
+  plan_command->add_option("--target", plan->target, "detection probability to reach, lower 95 % bound")
+      ->required();
+  plan_command
+      ->add_option("--target-set", plan->target_set,
+                   "the set the nodes come from and the target is judged on: far (--setup) or close "
+                   "(--close-setup)")
+      ->capture_default_str();
+  plan_command->add_option("--max-spots", plan->max_spots, "at most this many spots")->capture_default_str();
+  plan_command->add_option("--out", plan->out_path, "spot table to write (cellguard-spots/1)")->required();
+  plan_command->add_option("--report", plan->report_path,
+                           "report to write (JSON): the table's figures and the curve of detection against "
+                           "the number of spots, far and close sets");
+  plan_command->add_option("--curve", plan->curve_path, "PNG of the curve (and a CSV beside it; gnuplot)");
+  plan_command->add_option(
+      "--close-setup", plan->close_setup_path,
+      "placement set-up of the close set (default: placement/irb140-close.yaml beside the configuration)");
+  plan_command->add_option("--time-limit", plan->time_limit_s, "s for each integer program")
+      ->capture_default_str();
+  add_common_options(plan_command, plan->common);
+  plan_command->callback([plan] { run_plan(*plan); });
 
   auto evaluate = std::make_shared<EvaluateOptions>();
   CLI::App* evaluate_command = placement->add_subcommand(

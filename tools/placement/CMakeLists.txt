@@ -8,6 +8,7 @@ if(NOT TARGET cellguard_placement)
     ${CMAKE_SOURCE_DIR}/tools/placement/coverage_ilp.cpp
     ${CMAKE_SOURCE_DIR}/tools/placement/detection_matrix.cpp
     ${CMAKE_SOURCE_DIR}/tools/placement/placement_setup.cpp
+    ${CMAKE_SOURCE_DIR}/tools/placement/plan.cpp
     ${CMAKE_SOURCE_DIR}/tools/placement/report.cpp
     ${CMAKE_SOURCE_DIR}/tools/placement/samples.cpp
     ${CMAKE_SOURCE_DIR}/tools/placement/selection.cpp)

@@ -1,0 +1,71 @@
+# Made by `cellguard placement plan --target 0.9999 --max-spots 64 --samples 3000 --validation 3000 --seed 27 --target-set both --tasks fast-approach.yaml fixed-pose.yaml hand-in-fixture.yaml linear-path.yaml pick-and-place.yaml two-workers.yaml walk-by.yaml`
+#   (docs/placement.md, "Planning"):
+#   64 of 596 candidate nodes of irb140.yaml and irb140-close.yaml, the best table, short of the target.
+# Detection on the validation set: far 99.3 % (95 % CI 98.9 % - 99.6 %), close 97.7 % (97.1 % - 98.2 %);
+#   on the target set (both) 98.5 % (98.2 % - 98.8 %): the target 99.99 % (lower bound) not reached.
+format: cellguard-spots/1
+spots:
+  - {id: 1, link: link_1, xyz: [0.02, 0.125, 0.105], direction: [0, 1, 0], channel: 0, calibration: nominal}
+  - {id: 2, link: link_1, xyz: [-0.0111, 0.1211, 0.105], direction: [-0.2487, 0.9686, 0], channel: 1, calibration: nominal}
+  - {id: 3, link: link_1, xyz: [0.0043, -0.124, 0.105], direction: [-0.1253, -0.9921, 0], channel: 2, calibration: nominal}
+  - {id: 4, link: link_1, xyz: [0.0357, -0.124, 0.105], direction: [0.1253, -0.9921, 0], channel: 3, calibration: nominal}
+  - {id: 5, link: link_1, xyz: [0.066, -0.1162, 0.105], direction: [0.3681, -0.9298, 0], channel: 4, calibration: nominal}
+  - {id: 6, link: link_1, xyz: [0.0935, -0.1011, 0.105], direction: [0.5878, -0.809, 0], channel: 5, calibration: nominal}
+  - {id: 7, link: link_1, xyz: [0.0802, 0.1095, 0.105], direction: [0.4818, 0.8763, 0], channel: 6, calibration: nominal}
+  - {id: 8, link: link_1, xyz: [0.0511, 0.1211, 0.105], direction: [0.2487, 0.9686, 0], channel: 7, calibration: nominal}
+  - {id: 9, link: link_1, xyz: [-0.0402, 0.1095, 0.135], direction: [-0.4818, 0.8763, 0], channel: 8, calibration: nominal}
+  - {id: 10, link: link_1, xyz: [-0.0656, 0.0911, 0.135], direction: [-0.6845, 0.729, 0], channel: 9, calibration: nominal}
+  - {id: 11, link: link_1, xyz: [-0.1048, 0.0078, 0.135], direction: [-0.998, 0.0628, 0], channel: 10, calibration: nominal}
+  - {id: 12, link: link_1, xyz: [-0.1028, -0.0234, 0.135], direction: [-0.9823, -0.1874, 0], channel: 11, calibration: nominal}
+  - {id: 13, link: link_1, xyz: [-0.0931, -0.0532, 0.135], direction: [-0.9048, -0.4258, 0], channel: 12, calibration: nominal}
+  - {id: 14, link: link_1, xyz: [-0.0763, -0.0797, 0.135], direction: [-0.7705, -0.6374, 0], channel: 13, calibration: nominal}
+  - {id: 15, link: link_1, xyz: [-0.0535, -0.1011, 0.135], direction: [-0.5878, -0.809, 0], channel: 14, calibration: nominal}
+  - {id: 16, link: link_1, xyz: [-0.026, -0.1162, 0.135], direction: [-0.3681, -0.9298, 0], channel: 15, calibration: nominal}
+  - {id: 17, link: link_1, xyz: [-0.0989, 0.0386, 0.165], direction: [-0.9511, 0.309, 0], channel: 16, calibration: nominal}
+  - {id: 18, link: link_1, xyz: [0.1331, -0.0532, 0.165], direction: [0.9048, -0.4258, 0], channel: 17, calibration: nominal}
+  - {id: 19, link: link_1, xyz: [0.1428, -0.0234, 0.165], direction: [0.9823, -0.1874, 0], channel: 18, calibration: nominal}
+  - {id: 20, link: link_1, xyz: [0.1255, 0.067, 0.165], direction: [0.8443, 0.5358, 0], channel: 19, calibration: nominal}
+  - {id: 21, link: link_1, xyz: [0.1448, 0.0078, 0.195], direction: [0.998, 0.0628, 0], channel: 20, calibration: nominal}
+  - {id: 22, link: link_1, xyz: [0.1389, 0.0386, 0.195], direction: [0.9511, 0.309, 0], channel: 21, calibration: nominal}
+  - {id: 23, link: link_1, xyz: [-0.0855, 0.067, 0.225], direction: [-0.8443, 0.5358, 0], channel: 22, calibration: nominal}
+  - {id: 24, link: link_1, xyz: [0.1163, -0.0797, 0.225], direction: [0.7705, -0.6374, 0], channel: 23, calibration: nominal}
+  - {id: 25, link: link_1, xyz: [0.1056, 0.0911, 0.225], direction: [0.6845, 0.729, 0], channel: 24, calibration: nominal}
+  - {id: 26, link: link_3, xyz: [-0.074, -0.05, 0.0688], direction: [0, -0.5878, 0.809], channel: 25, calibration: nominal}
+  - {id: 27, link: link_3, xyz: [-0.074, -0.05, 0.0688], direction: [0.6442, -0.4496, 0.6188], channel: 26, calibration: nominal}
+  - {id: 28, link: link_3, xyz: [-0.074, 0.0808, 0.0263], direction: [0.6442, 0.7274, 0.2363], channel: 27, calibration: nominal}
+  - {id: 29, link: link_3, xyz: [-0.074, 0.05, 0.0688], direction: [0, 0.5878, 0.809], channel: 28, calibration: nominal}
+  - {id: 30, link: link_3, xyz: [0.03, -0.0808, 0.0263], direction: [0, -0.9511, 0.309], channel: 29, calibration: nominal}
+  - {id: 31, link: link_3, xyz: [0.03, 0.05, 0.0688], direction: [0.6442, 0.4496, 0.6188], channel: 30, calibration: nominal}
+  - {id: 32, link: link_3, xyz: [0.082, -0.05, 0.0688], direction: [0.6442, -0.4496, 0.6188], channel: 31, calibration: nominal}
+  - {id: 33, link: link_3, xyz: [0.082, -0.0808, 0.0263], direction: [0.6442, -0.7274, 0.2363], channel: 32, calibration: nominal}
+  - {id: 34, link: link_3, xyz: [0.134, 0.0808, 0.0263], direction: [0.6442, 0.7274, 0.2363], channel: 33, calibration: nominal}
+  - {id: 35, link: link_3, xyz: [-0.1736, -0.025, 0.0344], direction: [-0.866, -0.2939, 0.4045], channel: 34, calibration: nominal}
+  - {id: 36, link: link_3, xyz: [-0.1736, 0.025, 0.0344], direction: [-0.866, 0.2939, 0.4045], channel: 35, calibration: nominal}
+  - {id: 37, link: link_3, xyz: [-0.1425, -0.0725, -0.0128], direction: [-0.5, -0.8529, -0.1504], channel: 36, calibration: nominal}
+  - {id: 38, link: link_3, xyz: [-0.1425, -0.0638, 0.0368], direction: [-0.5, -0.75, 0.433], channel: 37, calibration: nominal}
+  - {id: 39, link: link_3, xyz: [-0.1425, 0.0637, 0.0368], direction: [-0.5, 0.75, 0.433], channel: 38, calibration: nominal}
+  - {id: 40, link: link_4, xyz: [-0.135, -0.0469, 0.0374], direction: [0.6442, -0.598, 0.4769], channel: 39, calibration: nominal}
+  - {id: 41, link: link_4, xyz: [-0.085, 0, 0.06], direction: [0, 0, 1], channel: 40, calibration: nominal}
+  - {id: 42, link: link_4, xyz: [-0.085, -0.0469, 0.0374], direction: [0, -0.7818, 0.6235], channel: 41, calibration: nominal}
+  - {id: 43, link: link_4, xyz: [-0.085, 0.0469, 0.0374], direction: [0, 0.7818, 0.6235], channel: 42, calibration: nominal}
+  - {id: 44, link: link_4, xyz: [-0.035, 0.0469, 0.0374], direction: [0, 0.7818, 0.6235], channel: 43, calibration: nominal}
+  - {id: 45, link: link_5, xyz: [-0.0265, 0.0243, 0.0542], direction: [-0.4076, 0.3734, 0.8333], channel: 44, calibration: nominal}
+  - {id: 46, link: link_5, xyz: [0.0039, -0.0448, 0.0469], direction: [0.0605, -0.689, 0.7222], channel: 45, calibration: nominal}
+  - {id: 47, link: link_5, xyz: [0.0313, 0.0408, 0.0397], direction: [0.4816, 0.6282, 0.6111], channel: 46, calibration: nominal}
+  - {id: 48, link: link_5, xyz: [-0.0162, 0.0603, 0.0181], direction: [-0.2494, 0.9277, 0.2778], channel: 47, calibration: nominal}
+  - {id: 49, link: link_6, xyz: [-0.01, 0, 0.045], direction: [0, 0, 1], channel: 48, calibration: nominal}
+  - {id: 50, link: link_6, xyz: [-0.01, 0, 0.045], direction: [0.6442, 0, 0.7648], channel: 49, calibration: nominal}
+  - {id: 51, link: link_4, xyz: [-0.15, -0.0591, 0.0104], direction: [0.6442, -0.7532, 0.1328], channel: 50, calibration: nominal}
+  - {id: 52, link: link_4, xyz: [-0.15, -0.0205, -0.0564], direction: [0, -0.342, -0.9397], channel: 51, calibration: nominal}
+  - {id: 53, link: link_4, xyz: [-0.11, 0.0386, 0.046], direction: [0.6442, 0.4916, 0.5859], channel: 52, calibration: nominal}
+  - {id: 54, link: link_4, xyz: [-0.07, 0, 0.06], direction: [0.6442, 0, 0.7648], channel: 53, calibration: nominal}
+  - {id: 55, link: link_4, xyz: [-0.07, -0.0386, 0.046], direction: [0.6442, -0.4916, 0.5859], channel: 54, calibration: nominal}
+  - {id: 56, link: link_4, xyz: [-0.07, 0.0591, 0.0104], direction: [0, 0.9848, 0.1736], channel: 55, calibration: nominal}
+  - {id: 57, link: link_4, xyz: [-0.07, 0.0591, 0.0104], direction: [0.6442, 0.7532, 0.1328], channel: 56, calibration: nominal}
+  - {id: 58, link: link_5, xyz: [-0.0164, 0.015, 0.0611], direction: [-0.2516, 0.2305, 0.94], channel: 57, calibration: nominal}
+  - {id: 59, link: link_5, xyz: [0.0025, -0.0282, 0.0585], direction: [0.0381, -0.4342, 0.9], channel: 58, calibration: nominal}
+  - {id: 60, link: link_5, xyz: [0.0202, 0.0263, 0.0559], direction: [0.3105, 0.405, 0.86], channel: 59, calibration: nominal}
+  - {id: 61, link: link_5, xyz: [0.0343, -0.0218, 0.0507], direction: [0.528, -0.3359, 0.78], channel: 60, calibration: nominal}
+  - {id: 62, link: link_5, xyz: [-0.0113, 0.0422, 0.0481], direction: [-0.1746, 0.6495, 0.74], channel: 61, calibration: nominal}
+  - {id: 63, link: link_5, xyz: [-0.0214, -0.0412, 0.0455], direction: [-0.3292, -0.6338, 0.7], channel: 62, calibration: nominal}
+  - {id: 64, link: link_5, xyz: [-0.0077, -0.0596, 0.0247], direction: [-0.1189, -0.9173, 0.38], channel: 63, calibration: nominal}
