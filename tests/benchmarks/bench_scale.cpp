@@ -7,7 +7,8 @@
 // start pose and moving. A table of N spots takes the first N of the configured table; above its size, the
 // extra spots are copies of the table's spots turned by 0.5 rad about their mounting's x axis, so that they
 // look elsewhere. Detecting spots read 0.30-0.40 m, the others nothing in range. The log bytes are those of
-// cyclelog::LogWriter writing the records that cyclelog::fill_record makes of these cycles.
+// cyclelog::LogWriter writing the records that cyclelog::fill_record makes of these cycles. The scale part
+// also times the shipped tables of config/spots/ (22, 32, 48 and 64 spots) with every spot detecting.
 //
 //   bench_scale --cycles 100000 --scale-cycles 20000 [--part step|scale|all]
 //
@@ -33,6 +34,7 @@
 #include <vector>
 
 #include "control/safety_controller.hpp"
+#include "daemon/config/cell_config.hpp"
 #include "daemon/config/controller_config.hpp"
 #include "daemon/rt/realtime_setup.hpp"
 #include "drivers/cyclelog/cycle_record_fill.hpp"
@@ -48,7 +50,11 @@ const std::string kSource = CELLGUARD_SOURCE_DIR;
 const std::string kConfig = kSource + "/config/cellguard.yaml";
 const std::string kScenario = kSource + "/config/scenarios/pick-and-place.yaml";
 constexpr double kPeriodS = 0.004;
-constexpr std::array<int, 5> kTableSizes{10, 20, 32, 40, 64};  // 32: control::kMaxSpots
+// 22: the simulated cell's table; 32: one board wired differentially; 64: one board single-ended; 128: two
+// boards (control::kMaxSpots).
+constexpr std::array<int, 8> kTableSizes{10, 20, 22, 32, 40, 48, 64, 128};
+constexpr std::array<const char*, 4> kShippedTables{"irb140-22.yaml", "irb140-32-plan.yaml",
+                                                    "irb140-48-plan.yaml", "irb140-64-plan.yaml"};
 constexpr int kLogRecords = 2000;
 constexpr int kControlPriority = 75;  // daemon.threads.control.priority of config/cellguard.yaml
 
@@ -66,7 +72,8 @@ control::ControllerConfig config_with_spots(const control::ControllerConfig& bas
     control::Spot spot = table[static_cast<std::size_t>(i) % table.size()];
     if (i >= static_cast<int>(table.size())) {
       spot.id = 1000 + i;
-      spot.channel = i;
+      spot.channel = i % 64;
+      spot.device = i / 64;
       spot.frame_to_spot =
           spot.frame_to_spot * control::Transform(Eigen::AngleAxisd(0.5, control::Vector3::UnitX()));
     }
@@ -228,7 +235,8 @@ int main(int argc, char** argv) {
            {"cpu", cpu},
            {"setup_issues", setup.message()},
            {"step", Json::array()},
-           {"scale", Json::array()}};
+           {"scale", Json::array()},
+           {"tables", Json::array()}};
 
   // The figures the period has to absorb: the 20-spot table with 0, 5 and 20 spots detecting.
   const control::ControllerConfig table20 = config_with_spots(base, 20);
@@ -259,6 +267,22 @@ int main(int argc, char** argv) {
       row["log_bytes_per_record"] = log_bytes_per_record(c, result, dir);
       out["scale"].push_back(row);
     }
+  }
+  // The shipped tables of config/spots/, every spot detecting: where real mountings put the beams.
+  for (const char* name : kShippedTables) {
+    if (part == "step") break;
+    control::ControllerConfig table = base;
+    table.cell.spots = config::read_spot_table(kSource + "/config/spots/" + name, base.cell.robot);
+    const int spots = static_cast<int>(table.cell.spots.spots.size());
+    const Case c = make_case(table, q0, spots);
+    control::CycleOutput result;
+    Json row = time_steps(c, scale_cycles, result);
+    row["spots"] = spots;
+    row["detecting"] = spots;
+    row["table"] = name;
+    row["supported"] = true;
+    row["log_bytes_per_record"] = log_bytes_per_record(c, result, dir);
+    out["tables"].push_back(row);
   }
   std::error_code ignored;
   std::filesystem::remove_all(dir, ignored);
