@@ -808,15 +808,16 @@ void add_placement_command(CLI::App& app) {
       ->required();
   plan_command
       ->add_option("--target-set", plan->target_set,
-                   "the set the nodes come from and the target is judged on: far (--setup) or close "
-                   "(--close-setup)")
+                   "the set the nodes come from and the target is judged on: far (--setup), close "
+                   "(--close-setup) or both (their nodes, and their samples side by side)")
       ->capture_default_str();
   plan_command->add_option("--max-spots", plan->max_spots, "at most this many spots")->capture_default_str();
   plan_command->add_option("--out", plan->out_path, "spot table to write (cellguard-spots/1)")->required();
   plan_command->add_option("--report", plan->report_path,
                            "report to write (JSON): the table's figures and the curve of detection against "
                            "the number of spots, far and close sets");
-  plan_command->add_option("--curve", plan->curve_path, "PNG of the curve (and a CSV beside it; gnuplot)");
+  plan_command->add_option("--curve", plan->curve_path,
+                           "PNG of the far and close curves (and a CSV beside it; gnuplot)");
   plan_command->add_option(
       "--close-setup", plan->close_setup_path,
       "placement set-up of the close set (default: placement/irb140-close.yaml beside the configuration)");
