@@ -94,7 +94,7 @@ void BM_ControllerStep(benchmark::State& state) {
   int detected = 0;
   for (auto _ : state) {
     const auto start = std::chrono::steady_clock::now();
-    control::ControllerState s = c.state;  // the same cycle every time (a copy of ~1 kB)
+    control::ControllerState s = c.state;  // the same cycle every time (a copy of about 40 kB, timed too)
     controller.step(c.config, c.input, s, out);
     benchmark::DoNotOptimize(out);
     const auto stop = std::chrono::steady_clock::now();
