@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <cstring>
 #include <limits>
+#include <type_traits>
 
 #include "control/cycle.hpp"
 #include "drivers/cyclelog/log_error.hpp"
@@ -27,6 +28,7 @@ LogReader::LogReader(const std::string& path)
       record_v1_(std::make_unique<CycleRecordV1>()),
       record_v2_(std::make_unique<CycleRecordV2>()),
       record_v3_(std::make_unique<CycleRecordV3>()),
+      record_v4_(std::make_unique<CycleRecordV4>()),
       header_(std::make_unique<LogHeader>()) {
   header_sample_ = decoder_.add<LogHeader>();
   record_sample_ = decoder_.add<CycleRecord>();
@@ -35,6 +37,7 @@ LogReader::LogReader(const std::string& path)
   record_v1_sample_ = decoder_v1_.add<CycleRecordV1>();
   record_v2_sample_ = decoder_v2_.add<CycleRecordV2>();
   record_v3_sample_ = decoder_v3_.add<CycleRecordV3>();
+  record_v4_sample_ = decoder_v4_.add<CycleRecordV4>();
 
   struct stat info {};
   if (::stat(path.c_str(), &info) != 0) fail(std::string("cannot be read: ") + std::strerror(errno));
@@ -156,6 +159,7 @@ void LogReader::read_header() {
     (void)decoder_v1_.process(packet, rx_old);  // the older layouts' decoders see the same VERSION and
     (void)decoder_v2_.process(packet, rx_old);  // SAMPLE_DEFs
     (void)decoder_v3_.process(packet, rx_old);
+    (void)decoder_v4_.process(packet, rx_old);
     if (first) {
       if (e != labcomm::Error::ok || rx.kind != labcomm::PacketKind::version) {
         fail("not a cellguard log (it does not start with a LabComm2014 VERSION)");
@@ -218,6 +222,7 @@ bool LogReader::take_old_record(labcomm::Decoder& decoder, const labcomm::Packet
     record_.sep_region.fill(std::numeric_limits<double>::quiet_NaN());
     record_.approach_speed_mps = std::numeric_limits<double>::quiet_NaN();
   }
+  if (version < 5) record_.forced_spots_high.fill(0);  // no spot beyond the 32nd was counted at d_min
   ++records_read_;
   return true;
 }
@@ -242,7 +247,8 @@ LogReader::Item LogReader::next() {
     const bool v1 = take_old_record(decoder_v1_, packet, record_v1_sample_, *record_v1_, 1, at);
     const bool v2 = take_old_record(decoder_v2_, packet, record_v2_sample_, *record_v2_, 2, at);
     const bool v3 = take_old_record(decoder_v3_, packet, record_v3_sample_, *record_v3_, 3, at);
-    if (e != labcomm::Error::ok && (v1 || v2 || v3)) return Item::kRecord;
+    const bool v4 = take_old_record(decoder_v4_, packet, record_v4_sample_, *record_v4_, 4, at);
+    if (e != labcomm::Error::ok && (v1 || v2 || v3 || v4)) return Item::kRecord;
     if (e == labcomm::Error::unregistered_sample) {
       ++skipped_;
       continue;

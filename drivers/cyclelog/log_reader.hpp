@@ -82,7 +82,7 @@ class LogReader {
   labcomm::IncomingSample<LogEvent> event_sample_;
   labcomm::IncomingSample<ConfigSnapshot> snapshot_sample_;
   std::map<std::int64_t, std::unique_ptr<ConfigSnapshot>> snapshots_;
-  // Records of format versions 1 to 3 (other cycle_record signatures), each through a decoder of its own.
+  // Records of format versions 1 to 4 (other cycle_record signatures), each through a decoder of its own.
   labcomm::Decoder decoder_v1_;
   labcomm::IncomingSample<CycleRecordV1> record_v1_sample_;
   std::unique_ptr<CycleRecordV1> record_v1_;
@@ -92,6 +92,9 @@ class LogReader {
   labcomm::Decoder decoder_v3_;
   labcomm::IncomingSample<CycleRecordV3> record_v3_sample_;
   std::unique_ptr<CycleRecordV3> record_v3_;
+  labcomm::Decoder decoder_v4_;
+  labcomm::IncomingSample<CycleRecordV4> record_v4_sample_;
+  std::unique_ptr<CycleRecordV4> record_v4_;
   std::map<std::uint32_t, std::string> defined_names_;  // the file's sample ids
   std::uint32_t foreign_header_id_ = 0;                 // a log_header defined with another layout (0: none)
 

@@ -1,6 +1,7 @@
 // The cycle log: round trip, truncation, foreign files, rotation and write errors.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cerrno>
 #include <cmath>
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "control/cycle.hpp"
+#include "drivers/cyclelog/cycle_record_fill.hpp"
 #include "drivers/cyclelog/log_codes.hpp"
 #include "drivers/cyclelog/log_error.hpp"
 #include "drivers/cyclelog/log_reader.hpp"
@@ -396,9 +398,63 @@ TEST(CycleLog, VersionThreeLogsStillRead) {
     EXPECT_TRUE(r.link_q_ref.empty());
     EXPECT_TRUE(r.link_qd_ref.empty());
     EXPECT_EQ(encoding(r), encoding(as_version_three(expected)));
+    for (const std::int32_t high : r.forced_spots_high) EXPECT_EQ(high, 0);
   }
   EXPECT_EQ(reader.next(), LogReader::Item::kEnd);
   EXPECT_EQ(reader.skipped_samples(), 0u);
+}
+
+// A log written by a version-4 build (no forced_spots_high) still reads, field for field, with no spot
+// beyond the 32nd counted at d_min.
+TEST(CycleLog, VersionFourLogsStillRead) {
+  TempDir dir;
+  const std::string path = dir.file("v4-old.cglog");
+  constexpr int kCount = 30;
+  const std::vector<CycleRecord> written = write_old_log<CycleRecordV4>(path, 4, kCount);
+  LogReader reader(path);
+  EXPECT_EQ(reader.header().format_version, 4);
+  for (const CycleRecord& expected : written) {
+    ASSERT_EQ(reader.next(), LogReader::Item::kRecord);
+    EXPECT_EQ(encoding(reader.record()), encoding(expected));
+    for (const std::int32_t high : reader.record().forced_spots_high) EXPECT_EQ(high, 0);
+  }
+  EXPECT_EQ(reader.next(), LogReader::Item::kEnd);
+  EXPECT_EQ(reader.records_read(), static_cast<std::uint64_t>(kCount));
+}
+
+// Version 5: every spot of a 128-spot table counted at d_min reaches the log, spots 0-31 in forced_spots and
+// the others in forced_spots_high, and reads back as written.
+TEST(CycleLog, VersionFiveCarriesForcedSpotsBeyondThe32nd) {
+  TempDir dir;
+  const std::string path = dir.file("v5.cglog");
+  std::vector<std::uint8_t> buffer(64 * 1024);
+  LogWriter writer(buffer);
+  ASSERT_EQ(writer.open(path, testing::synthetic_header(LogSource::kSimulate)), WriteStatus::kOk);
+  const std::vector<std::vector<int>> forced{{}, {5}, {31, 32}, {40, 95, 96, 127}};
+  for (std::size_t k = 0; k < forced.size(); ++k) {
+    CycleRecord record = testing::synthetic_record(static_cast<std::int64_t>(k));
+    control::CycleOutput out;
+    for (const int spot : forced[k]) out.forced_spots.set(spot);
+    fill_outputs(out, record.fate.size(), record);
+    ASSERT_EQ(writer.write(record), WriteStatus::kOk);
+  }
+  ASSERT_EQ(writer.close(), WriteStatus::kOk);
+
+  LogReader reader(path);
+  EXPECT_EQ(reader.header().format_version, kFormatVersion);
+  for (const std::vector<int>& spots : forced) {
+    LogReader::Item item;
+    while ((item = reader.next()) == LogReader::Item::kEvent) {
+    }
+    ASSERT_EQ(item, LogReader::Item::kRecord);
+    const CycleRecord& r = reader.record();
+    for (int spot = 0; spot < 128; ++spot) {
+      const auto word = static_cast<std::uint32_t>(
+          spot < 32 ? r.forced_spots : r.forced_spots_high[static_cast<std::size_t>(spot / 32 - 1)]);
+      const bool set = ((word >> (spot % 32)) & 1u) != 0;
+      EXPECT_EQ(set, std::find(spots.begin(), spots.end(), spot) != spots.end()) << "spot " << spot;
+    }
+  }
 }
 
 // The fields of versions 3 and 4 read back as written: limit_reasons, the truth per spot, the region

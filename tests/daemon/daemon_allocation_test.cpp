@@ -87,9 +87,11 @@ class ViewClient {
   std::thread reader_;
 };
 
-void check_steady_operation(bool view) {
+// Runs the daemon on `config_path` with the simulated IRC5 (and four view clients when `view`) and counts
+// the real-time threads' allocations.
+void check_steady_operation(const std::string& config_path, bool view) {
   TempDir dir;
-  runtime::DaemonOptions o = daemon_options(dir);
+  runtime::DaemonOptions o = daemon_options(dir, config_path);
   o.view = view;
   DaemonThread d(o);
   ASSERT_TRUE(d.wait_ready());
@@ -158,12 +160,26 @@ void check_steady_operation(bool view) {
   EXPECT_EQ(ThreadAllocationCounter::count("cg-control"), 0) << summary;
 }
 
-TEST(DaemonAllocationTest, RealTimeThreadsDoNotAllocateInSteadyOperation) { check_steady_operation(false); }
+TEST(DaemonAllocationTest, RealTimeThreadsDoNotAllocateInSteadyOperation) {
+  check_steady_operation(kConfig, false);
+}
 
 // The view reads the same hand-offs as the status, from its own thread: nothing changes for the
 // real-time threads while it serves four clients at 25 Hz.
 TEST(DaemonAllocationTest, RealTimeThreadsDoNotAllocateWhileTheViewServesFourClients) {
-  check_steady_operation(true);
+  check_steady_operation(kConfig, true);
+}
+
+// The same with a 64-spot table (one board read single-ended): every per-spot array is sized at compile
+// time, so the larger table changes the work per cycle, not the allocations.
+TEST(DaemonAllocationTest, RealTimeThreadsDoNotAllocateWith64Spots) {
+  TempDir dir;
+  std::string text = absolute_config_text();
+  ASSERT_TRUE(replace_once(text, source_path("config/spots/irb140-22.yaml"),
+                           source_path("config/spots/irb140-64-plan.yaml")));
+  const std::string config = dir.file("cellguard-64.yaml");
+  write_text(config, text);
+  check_steady_operation(config, false);
 }
 
 }  // namespace

@@ -29,13 +29,18 @@ TEST(DaqNoAllocation, CounterSeesHeapAllocations) {
   v[0] = 1;
 }
 
-// 20 000 scans in 37-byte reads (a read ends inside a scan, and inside a sample, most of the time), with an
-// EPIPE overrun and re-arm every 500 reads.
-TEST(DaqNoAllocation, ComediReadScanAfterStart) {
-  SourceFixture f;
+// An endless stream in 37-byte reads (a read ends inside a scan, and inside a sample, most of the time),
+// with an EPIPE overrun and re-arm every 500 reads.
+void stream_in_pieces(SourceFixture& f) {
   f.fake->stream = true;
   f.fake->stream_chunk_bytes = 37;
   f.fake->stream_overrun_every = 500;
+}
+
+// 20 000 scans of the streamed data.
+TEST(DaqNoAllocation, ComediReadScanAfterStart) {
+  SourceFixture f;
+  stream_in_pieces(f);
   ASSERT_EQ(f.source->start(), DaqError::ok) << f.source->error_message();
   Scan scan;
   std::size_t valid = 0;
@@ -54,6 +59,27 @@ TEST(DaqNoAllocation, ComediReadScanAfterStart) {
   EXPECT_EQ(invalid, f.source->counters().overruns);
   EXPECT_GT(f.source->counters().partial_reads, 1000U);
   EXPECT_EQ(valid + invalid, 20'000U);
+}
+
+// The same with a board's 64 single-ended channels in one scan.
+TEST(DaqNoAllocation, ComediReadScanAfterStartWith64Channels) {
+  DaqConfig config;
+  config.channels.clear();
+  for (unsigned c = 0; c < kBoardChannels; ++c) config.channels.push_back(c);
+  SourceFixture f(config);
+  stream_in_pieces(f);
+  ASSERT_EQ(f.source->start(), DaqError::ok) << f.source->error_message();
+  Scan scan;
+  std::size_t scans = 0;
+  const AllocationCounter counter;
+  for (int i = 0; i < 20'000; ++i) {
+    if (f.source->read_scan(scan) != DaqError::ok) break;
+    ++scans;
+  }
+  EXPECT_EQ(counter.count(), 0);
+  EXPECT_EQ(scans, 20'000U);
+  EXPECT_EQ(scan.channel_count, 64);
+  EXPECT_GT(f.source->counters().overruns, 0U);
 }
 
 // The generated data arrives intact through the partial reads: sample k of a command is (7k + 3) % 4096.
