@@ -535,10 +535,10 @@ TEST(LinkLoop, ShutdownAnswersTheNextStateWithAHoldBeforeTheBye) {
   rig.start_commanding(controller);
   for (int i = 0; i < 5; ++i) rig.cycle(controller);
   std::atomic<bool> stop{true};  // run() only shuts down
-  std::thread link([&] { rig.loop.run(stop); });
-  const std::int64_t t = now_ns() + 1'000'000;
-  sleep_until(t);
+  // The next state is on its way when the shutdown starts (already in the socket: a state sent after a
+  // sleep could come later than the one period the shutdown waits, on a loaded host).
   controller.state(rig.address());
+  std::thread link([&] { rig.loop.run(stop); });
   link.join();
   controller.read_until(now_ns() + 5'000'000);
   ASSERT_FALSE(controller.sessions.empty());
