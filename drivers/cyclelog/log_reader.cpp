@@ -6,7 +6,7 @@
 #include <cerrno>
 #include <cstring>
 #include <limits>
-#include <type_traits>
+#include <tuple>
 
 #include "control/cycle.hpp"
 #include "drivers/cyclelog/log_error.hpp"
@@ -23,21 +23,11 @@ std::string quoted(std::string_view text) { return "'" + std::string(text.substr
 
 }  // namespace
 
-LogReader::LogReader(const std::string& path)
-    : path_(path),
-      record_v1_(std::make_unique<CycleRecordV1>()),
-      record_v2_(std::make_unique<CycleRecordV2>()),
-      record_v3_(std::make_unique<CycleRecordV3>()),
-      record_v4_(std::make_unique<CycleRecordV4>()),
-      header_(std::make_unique<LogHeader>()) {
+LogReader::LogReader(const std::string& path) : path_(path), header_(std::make_unique<LogHeader>()) {
   header_sample_ = decoder_.add<LogHeader>();
   record_sample_ = decoder_.add<CycleRecord>();
   event_sample_ = decoder_.add<LogEvent>();
   snapshot_sample_ = decoder_.add<ConfigSnapshot>();
-  record_v1_sample_ = decoder_v1_.add<CycleRecordV1>();
-  record_v2_sample_ = decoder_v2_.add<CycleRecordV2>();
-  record_v3_sample_ = decoder_v3_.add<CycleRecordV3>();
-  record_v4_sample_ = decoder_v4_.add<CycleRecordV4>();
 
   struct stat info {};
   if (::stat(path.c_str(), &info) != 0) fail(std::string("cannot be read: ") + std::strerror(errno));
@@ -155,11 +145,13 @@ void LogReader::read_header() {
     if (framing == Framing::kBroken) fail("not a cellguard log (not a LabComm2014 stream)");
 
     const labcomm::Error e = decoder_.process(packet, rx);
-    labcomm::Received rx_old;
-    (void)decoder_v1_.process(packet, rx_old);  // the older layouts' decoders see the same VERSION and
-    (void)decoder_v2_.process(packet, rx_old);  // SAMPLE_DEFs
-    (void)decoder_v3_.process(packet, rx_old);
-    (void)decoder_v4_.process(packet, rx_old);
+    // The older layouts' decoders see the same VERSION and SAMPLE_DEFs.
+    std::apply(
+        [&](auto&... layout) {
+          labcomm::Received rx_old;
+          ((void)layout.decoder.process(packet, rx_old), ...);
+        },
+        old_layouts_);
     if (first) {
       if (e != labcomm::Error::ok || rx.kind != labcomm::PacketKind::version) {
         fail("not a cellguard log (it does not start with a LabComm2014 VERSION)");
@@ -197,22 +189,21 @@ void LogReader::read_header() {
   }
 }
 
-template <class OldRecord>
-bool LogReader::take_old_record(labcomm::Decoder& decoder, const labcomm::Packet& packet,
-                                const labcomm::IncomingSample<OldRecord>& sample, OldRecord& decoded,
-                                int version, std::uint64_t at) {
+template <std::int32_t Version>
+bool LogReader::take_old_record(OldLayout<Version>& layout, const labcomm::Packet& packet, std::uint64_t at) {
   labcomm::Received rx;
-  if (decoder.process(packet, rx) != labcomm::Error::ok || rx.kind != labcomm::PacketKind::sample ||
-      !rx.is(sample)) {
+  if (layout.decoder.process(packet, rx) != labcomm::Error::ok || rx.kind != labcomm::PacketKind::sample ||
+      !rx.is(layout.sample)) {
     return false;
   }
-  const labcomm::Error d = decoder.decode(rx, sample, decoded);
+  const labcomm::Error d = layout.decoder.decode(rx, layout.sample, *layout.decoded);
   if (d != labcomm::Error::ok) {
     fail("damaged sample at byte " + std::to_string(at) + ": " + std::string(labcomm::message(d)));
   }
   // The fields of later versions are never decoded into `decoded`: they keep their defaults (version 4's
   // config_version 0, no controller reset, no link reference).
-  record_ = decoded.record;
+  record_ = layout.decoded->record;
+  constexpr int version = Version;
   if (version < 2) record_.spot_sigma_m.resize(0);
   if (version < 3) {
     // Before version 3 the only reason for `limited` was the reference limiter's bounds, and the
@@ -243,12 +234,10 @@ LogReader::Item LogReader::next() {
     const std::uint64_t at = consumed_ - packet.size;
     const labcomm::Error e = decoder_.process(packet, rx);
     // A record of an older version: this build's decoder refused its SAMPLE_DEF (another signature), the
-    // decoder of that version takes it. Every decoder sees every packet (VERSION and SAMPLE_DEFs).
-    const bool v1 = take_old_record(decoder_v1_, packet, record_v1_sample_, *record_v1_, 1, at);
-    const bool v2 = take_old_record(decoder_v2_, packet, record_v2_sample_, *record_v2_, 2, at);
-    const bool v3 = take_old_record(decoder_v3_, packet, record_v3_sample_, *record_v3_, 3, at);
-    const bool v4 = take_old_record(decoder_v4_, packet, record_v4_sample_, *record_v4_, 4, at);
-    if (e != labcomm::Error::ok && (v1 || v2 || v3 || v4)) return Item::kRecord;
+    // decoder of that version takes it. Every decoder sees every packet, so `|`, not `||`.
+    const bool old = std::apply([&](auto&... layout) { return (take_old_record(layout, packet, at) | ...); },
+                                old_layouts_);
+    if (e != labcomm::Error::ok && old) return Item::kRecord;
     if (e == labcomm::Error::unregistered_sample) {
       ++skipped_;
       continue;

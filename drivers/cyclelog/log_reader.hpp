@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "drivers/cyclelog/compressed_blocks.hpp"
@@ -61,12 +62,20 @@ class LogReader {
   void read_header();
   void check_header_version(const labcomm::Packet& packet) const;
   void check_version(std::int32_t version, const std::string& where) const;
-  // An older version's record (`version`), decoded into record_ with the fields that version lacks set as
-  // absent. False when the packet is not such a record.
-  template <class OldRecord>
-  bool take_old_record(labcomm::Decoder& decoder, const labcomm::Packet& packet,
-                       const labcomm::IncomingSample<OldRecord>& sample, OldRecord& decoded, int version,
-                       std::uint64_t at);
+  // A record layout of an older format version, read through a decoder of its own (its SAMPLE_DEF has
+  // another signature than this build's cycle_record).
+  template <std::int32_t Version>
+  struct OldLayout {
+    labcomm::Decoder decoder;
+    labcomm::IncomingSample<CycleRecordOfVersion<Version>> sample =
+        decoder.add<CycleRecordOfVersion<Version>>();
+    std::unique_ptr<CycleRecordOfVersion<Version>> decoded =
+        std::make_unique<CycleRecordOfVersion<Version>>();
+  };
+  // The packet through `layout`'s decoder (every decoder sees every packet: VERSION and SAMPLE_DEFs); when
+  // it is that version's record, decoded into record_ with the fields the version lacks set as absent.
+  template <std::int32_t Version>
+  bool take_old_record(OldLayout<Version>& layout, const labcomm::Packet& packet, std::uint64_t at);
 
   std::string path_;
   std::FILE* file_ = nullptr;
@@ -82,19 +91,8 @@ class LogReader {
   labcomm::IncomingSample<LogEvent> event_sample_;
   labcomm::IncomingSample<ConfigSnapshot> snapshot_sample_;
   std::map<std::int64_t, std::unique_ptr<ConfigSnapshot>> snapshots_;
-  // Records of format versions 1 to 4 (other cycle_record signatures), each through a decoder of its own.
-  labcomm::Decoder decoder_v1_;
-  labcomm::IncomingSample<CycleRecordV1> record_v1_sample_;
-  std::unique_ptr<CycleRecordV1> record_v1_;
-  labcomm::Decoder decoder_v2_;
-  labcomm::IncomingSample<CycleRecordV2> record_v2_sample_;
-  std::unique_ptr<CycleRecordV2> record_v2_;
-  labcomm::Decoder decoder_v3_;
-  labcomm::IncomingSample<CycleRecordV3> record_v3_sample_;
-  std::unique_ptr<CycleRecordV3> record_v3_;
-  labcomm::Decoder decoder_v4_;
-  labcomm::IncomingSample<CycleRecordV4> record_v4_sample_;
-  std::unique_ptr<CycleRecordV4> record_v4_;
+  // Records of format versions 1 to 4.
+  std::tuple<OldLayout<1>, OldLayout<2>, OldLayout<3>, OldLayout<4>> old_layouts_;
   std::map<std::uint32_t, std::string> defined_names_;  // the file's sample ids
   std::uint32_t foreign_header_id_ = 0;                 // a log_header defined with another layout (0: none)
 

@@ -270,52 +270,25 @@ struct CycleRecord {
 static_assert(std::is_trivially_copyable_v<CycleRecord>, "records are copied through a lock-free ring");
 static_assert(kMaxSpots <= 32 * 4, "forced_spots and forced_spots_high hold 128 bits");
 
-// A cycle_record as format version 1 wrote it, read into a current CycleRecord (spot_sigma_m stays empty).
-struct CycleRecordV1 {
+// A cycle_record as format version `Version` wrote it, read into a current CycleRecord; the fields that
+// version lacks keep their defaults (LogReader marks them absent). What each version lacks:
+// docs/log-format.md, "Versioning rule".
+template <std::int32_t Version>
+struct CycleRecordOfVersion {
+  static_assert(Version >= kOldestReadVersion && Version < kFormatVersion, "an older version");
   static constexpr std::string_view labcomm_name = "cycle_record";
   CycleRecord record;
 
   template <class Visitor, class Self>
   static constexpr void labcomm_fields(Visitor& visit, Self& self) {
-    CycleRecord::fields_of_version<1>(visit, self.record);
+    CycleRecord::fields_of_version<Version>(visit, self.record);
   }
 };
 
-// A cycle_record as format version 2 wrote it (no limit_reasons, no simulator truth), read into a current
-// CycleRecord.
-struct CycleRecordV2 {
-  static constexpr std::string_view labcomm_name = "cycle_record";
-  CycleRecord record;
-
-  template <class Visitor, class Self>
-  static constexpr void labcomm_fields(Visitor& visit, Self& self) {
-    CycleRecord::fields_of_version<2>(visit, self.record);
-  }
-};
-
-// A cycle_record as format version 3 wrote it (nothing of what the control thread did outside the step),
-// read into a current CycleRecord.
-struct CycleRecordV3 {
-  static constexpr std::string_view labcomm_name = "cycle_record";
-  CycleRecord record;
-
-  template <class Visitor, class Self>
-  static constexpr void labcomm_fields(Visitor& visit, Self& self) {
-    CycleRecord::fields_of_version<3>(visit, self.record);
-  }
-};
-
-// A cycle_record as format version 4 wrote it (no forced_spots_high: spots beyond 32 not marked forced),
-// read into a current CycleRecord.
-struct CycleRecordV4 {
-  static constexpr std::string_view labcomm_name = "cycle_record";
-  CycleRecord record;
-
-  template <class Visitor, class Self>
-  static constexpr void labcomm_fields(Visitor& visit, Self& self) {
-    CycleRecord::fields_of_version<4>(visit, self.record);
-  }
-};
+using CycleRecordV1 = CycleRecordOfVersion<1>;  // no spot_sigma_m
+using CycleRecordV2 = CycleRecordOfVersion<2>;  // no limit_reasons, no simulator truth
+using CycleRecordV3 = CycleRecordOfVersion<3>;  // nothing of what the control thread did outside the step
+using CycleRecordV4 = CycleRecordOfVersion<4>;  // no forced_spots_high
 
 // log cycle_record.truth: what a simulated spot's beam hits first (codes are part of the format).
 enum class TruthHit : std::uint8_t {
