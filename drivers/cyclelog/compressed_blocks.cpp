@@ -57,7 +57,8 @@ struct BlockCompressor::Context {
   ~Context() { ZSTD_freeCCtx(cctx); }
 };
 
-BlockCompressor::BlockCompressor(std::size_t max_input_bytes, std::uint32_t record_id, int level)
+BlockCompressor::BlockCompressor(std::size_t max_input_bytes, std::uint32_t record_id,
+                                 std::size_t min_record_bytes, int level)
     : record_id_(record_id), context_(std::make_unique<Context>()) {
   context_->cctx = ZSTD_createCCtx();
   if (context_->cctx == nullptr) throw LogError("cyclelog: cannot create a zstd compression context");
@@ -68,9 +69,12 @@ BlockCompressor::BlockCompressor(std::size_t max_input_bytes, std::uint32_t reco
   (void)ZSTD_CCtx_setParameter(context_->cctx, ZSTD_c_compressionLevel, level);
   (void)ZSTD_CCtx_setParameter(context_->cctx, ZSTD_c_checksumFlag, 1);
   table_.resize(max_input_bytes);
-  // Every packet may end up in a block of its own in the worst case (alternating kinds).
-  const std::size_t max_blocks = max_input_bytes / 2 + 1;
-  out_.resize(ZSTD_compressBound(max_input_bytes) + max_blocks * (kBlockHeaderBytes + 32));
+  // Every records block holds a record at least and no two bytes blocks are adjacent, so an input makes at
+  // most two blocks per record it can hold, and one more. zstd's bound of a block is its size, 1/256 of it
+  // and at most ZSTD_compressBound(0) besides.
+  const std::size_t max_blocks = 2 * (max_input_bytes / std::max<std::size_t>(min_record_bytes, 1)) + 1;
+  out_.resize(max_input_bytes + max_input_bytes / 256 +
+              max_blocks * (kBlockHeaderBytes + ZSTD_compressBound(0)));
   // The first compression sizes zstd's work space; doing it here keeps compress() free of allocation.
   std::vector<std::uint8_t> warm(max_input_bytes, 0);
   (void)ZSTD_compress2(context_->cctx, out_.data(), out_.size(), warm.data(), warm.size());
@@ -95,7 +99,7 @@ bool BlockCompressor::add_block(BlockKind kind, std::span<const std::uint8_t> by
   header[1] = header[2] = header[3] = 0;
   put_be32(header + 4, static_cast<std::uint32_t>(bytes.size()));
   put_be32(header + 8, static_cast<std::uint32_t>(stored));
-  put_be32(header + 12, rows);
+  put_be32(header + 12, kind == BlockKind::kRecords ? rows : 0);
   out_used_ += kBlockHeaderBytes + stored;
   return true;
 }

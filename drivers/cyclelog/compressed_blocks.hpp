@@ -32,8 +32,10 @@ enum class BlockKind : std::uint8_t { kBytes = 0, kRecords = 1 };
 // The writer's side. Sized once for inputs of up to `max_input_bytes`; compress() allocates nothing.
 class BlockCompressor {
  public:
-  // `record_id`: the LabComm id of cycle_record in the stream; `level`: zstd's compression level.
-  BlockCompressor(std::size_t max_input_bytes, std::uint32_t record_id, int level);
+  // `record_id`: the LabComm id of cycle_record in the stream, `min_record_bytes` its shortest packet (which
+  // bounds the number of blocks an input can make); `level`: zstd's compression level.
+  BlockCompressor(std::size_t max_input_bytes, std::uint32_t record_id, std::size_t min_record_bytes,
+                  int level);
   ~BlockCompressor();
   BlockCompressor(const BlockCompressor&) = delete;
   BlockCompressor& operator=(const BlockCompressor&) = delete;

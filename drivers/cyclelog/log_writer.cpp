@@ -79,8 +79,10 @@ WriteStatus LogWriter::open(const std::string& path, const LogHeader& header) {
   if (!r.ok()) throw LogError(path + ": cannot encode the log header");
 
   if (options_.compression_level > 0) {
-    compressor_ = std::make_unique<BlockCompressor>(std::max(buffer_.size(), header_bytes_.size()),
-                                                    record_sample_.id, options_.compression_level);
+    const auto shortest = std::make_unique<CycleRecord>();  // no spots: the shortest record
+    compressor_ = std::make_unique<BlockCompressor>(
+        std::max(buffer_.size(), header_bytes_.size()), record_sample_.id,
+        packet_size(record_sample_.id, *shortest), options_.compression_level);
   }
 
   rotated_paths_.clear();
