@@ -185,7 +185,8 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
                             CycleOutput& output) noexcept {
   output = CycleOutput{};
   if (!start_bumpless(input, state, output)) return;
-  const bool readings_usable = sense(config, input, state, output);
+  const bool joints_finite = input.q.allFinite() && input.qd.allFinite();
+  const bool readings_usable = sense(config, input, joints_finite, state, output);
   const ReferenceLimits limits =
       make_reference_limits(config.cell.robot, config.params.velocity_scale, config.params.position_margin,
                             config.params.max_acceleration);
@@ -197,7 +198,7 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
   const TaskPose commanded = tcp_pose(commanded_);
   output.x_pos = commanded.position;
 
-  if (answered_by_override(config, input, limits, state, output)) return;
+  if (answered_by_override(config, input, joints_finite, limits, state, output)) return;
   const ChosenReference chosen = choose_reference(config, input, commanded, release, state, output);
   form_command(config, input, limits, qd_evasion, release, commanded, chosen, state, output);
 }
@@ -215,12 +216,11 @@ bool SafetyController::start_bumpless(const CycleInput& input, ControllerState& 
   return true;
 }
 
-bool SafetyController::sense(const ControllerConfig& config, const CycleInput& input, ControllerState& state,
-                             CycleOutput& output) noexcept {
+bool SafetyController::sense(const ControllerConfig& config, const CycleInput& input, bool joints_finite,
+                             ControllerState& state, CycleOutput& output) noexcept {
   const ControllerParams& params = config.params;
   const CellModel& cell = config.cell;
   // 1. Kinematics at the measured state: frames, wire-model segments (the Jacobians of (14) follow in 4).
-  const bool joints_finite = input.q.allFinite() && input.qd.allFinite();
   const int configured = static_cast<int>(cell.spots.spots.size());
   const bool readings_usable = joints_finite && input.spot_count == configured && configured <= kMaxSpots;
   if (joints_finite) {
@@ -301,13 +301,12 @@ SafetyController::ReleaseFactors SafetyController::release_task(const Controller
 }
 
 bool SafetyController::answered_by_override(const ControllerConfig& config, const CycleInput& input,
-                                            const ReferenceLimits& limits, ControllerState& state,
-                                            CycleOutput& output) noexcept {
+                                            bool joints_finite, const ReferenceLimits& limits,
+                                            ControllerState& state, CycleOutput& output) noexcept {
   const ControllerParams& params = config.params;
   const double period = params.period_s;
   // 8. (decided here, before a command is formed) Safety overrides: a cause latches the protective stop;
   // it is released once every cause has stayed clear for stop_clear_s, through the recovery phase.
-  const bool joints_finite = input.q.allFinite() && input.qd.allFinite();
   const OverrideCause cause = find_override(config, input, joints_finite, detection_);
   // Start-up: until the sensing has delivered ready_frames usable frames in a row the controller waits at
   // the start pose. Not a latched stop: the approach starts as soon as the sensing is ready.

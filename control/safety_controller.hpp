@@ -151,8 +151,8 @@ class SafetyController {
   // The phases of step(), in the paper's order. False: the cycle is answered (a hold) already.
   bool start_bumpless(const CycleInput& input, ControllerState& state, CycleOutput& output) noexcept;
   // 1.-3. Kinematics at the measured state, the detected points and CDF_n; true when the readings are usable.
-  bool sense(const ControllerConfig& config, const CycleInput& input, ControllerState& state,
-             CycleOutput& output) noexcept;
+  bool sense(const ControllerConfig& config, const CycleInput& input, bool joints_finite,
+             ControllerState& state, CycleOutput& output) noexcept;
   // 4. The evasion rate (14)-(16), bounded.
   JointVector evade(const ControllerConfig& config, bool readings_usable, const ReferenceLimits& limits,
                     const ControllerState& state, CycleOutput& output) noexcept;
@@ -160,7 +160,7 @@ class SafetyController {
   ReleaseFactors release_task(const ControllerConfig& config, ControllerState& state,
                               CycleOutput& output) noexcept;
   // 8. The safety overrides; true when one answers the cycle (waiting, stale robot state, protective stop).
-  bool answered_by_override(const ControllerConfig& config, const CycleInput& input,
+  bool answered_by_override(const ControllerConfig& config, const CycleInput& input, bool joints_finite,
                             const ReferenceLimits& limits, ControllerState& state,
                             CycleOutput& output) noexcept;
   // 6. Suspension and recovery: the reference fed to the CLIK.
