@@ -426,10 +426,7 @@ void Daemon::Impl::start_view() {
   settings.max_clients = daemon_config.view.max_clients;
   // The simulated cell's people, at the simulator's time of the newest scan (drawn apart from the sensing).
   std::shared_ptr<const view::SimulatedPeople> people;
-  if (simulated != nullptr) {
-    people =
-        std::make_shared<const view::SimulatedPeople>(simcell::load_scenario(daemon_config.daq.scenario));
-  }
+  if (simulated != nullptr) people = std::make_shared<const view::SimulatedPeople>(simulated->scenario());
   auto frame = [this, people]() -> std::optional<view::ViewFrame> {
     handoff::Sample<RobotSample> robot_sample;
     handoff::Sample<ControlStatus> control;

@@ -84,6 +84,8 @@ class SimulatedScanSource final : public daq::ScanSource {
   }
   // Placeholders handed out because no usable joint state was available.
   std::uint64_t scans_without_joint_state() const noexcept { return scans_without_joint_state_; }
+  // The scenario the cell runs (its people, objects, faults, and the cell's fixtures added).
+  const simcell::Scenario& scenario() const noexcept { return scenario_; }
   // The cell as of the last scan (ground truth for tests and the simulator's reports).
   const simcell::SimulatedCell& cell() const noexcept { return *cell_; }
   // Scan channel -> spot table index, -1 for a channel without a spot.
