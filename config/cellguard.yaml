@@ -65,9 +65,12 @@ obstacles:
 # (but for the scenario: without one the cell has no people). config/cell-pc.yaml shows the real cell PC.
 daemon:
   threads:                     # SCHED_FIFO priority 1-99, cpu -1 = any, stack_size in bytes (or KiB, MiB)
-    link:     {priority: 80, cpu: -1, stack_size: 256KiB}   # decodes state k first ...
-    control:  {priority: 75, cpu: -1, stack_size: 256KiB}   # ... then the cycle answers it
-    sensor:   {priority: 70, cpu: -1, stack_size: 256KiB}
+    # The three share one CPU: a state goes link -> control -> link, and on one CPU each hand-off is a
+    # switch between two threads there, where across CPUs it is the wake-up of another (docs/performance.md,
+    # "State to command"). CPU 0 is on every machine; config/cell-pc.yaml isolates CPU 1 for them.
+    link:     {priority: 80, cpu: 0, stack_size: 256KiB}    # decodes state k first ...
+    control:  {priority: 75, cpu: 0, stack_size: 256KiB}    # ... then the cycle answers it
+    sensor:   {priority: 70, cpu: 0, stack_size: 256KiB}
     recorder: {cpu: -1}        # an ordinary thread: no priority
   allow_degraded: true         # without real-time privileges, run with ordinary scheduling (default:
                                # true for the simulated and replay sources, false for comedi)

@@ -122,6 +122,7 @@ void ControlLoop::compute(std::int64_t release_ns, std::int64_t woke_ns, bool fr
   command.hold = output_.hold || !has_robot_state_;
   command.answers_seq = robot_.value.state.seq;
   command.session_id = session_id_;
+  command.woke_ns = woke_ns;
   io_.command.publish(command, clock_.now_ns());
   if (fresh) io_.command_ready.post();
 

@@ -143,7 +143,20 @@ supervisor::DurationStats durations(const rt::LatencyHistogram& h) {
   d.mean_s = h.mean_ns() * 1e-9;
   d.max_s = static_cast<double>(h.max_ns()) * 1e-9;
   d.p99_s = static_cast<double>(h.percentile_ns(0.99)) * 1e-9;
+  d.p50_s = static_cast<double>(h.percentile_ns(0.5)) * 1e-9;
   return d;
+}
+
+supervisor::StatePath state_path(const StatePathTiming& t) {
+  supervisor::StatePath p;
+  p.count = t.total.count();
+  p.receive = durations(t.receive);
+  p.to_control = durations(t.to_control);
+  p.step = durations(t.step);
+  p.to_link = durations(t.to_link);
+  p.send = durations(t.send);
+  p.total = durations(t.total);
+  return p;
 }
 
 }  // namespace
@@ -245,6 +258,12 @@ void Daemon::Impl::load_configuration() {
   if (options.egm) daemon_config.link.protocol = config::LinkProtocol::egm;
   if (options.bind_port != 0) daemon_config.link.bind_port = options.bind_port;
   if (options.bind_any_port) daemon_config.link.bind_port = 0;
+  if (options.realtime_cpu) {
+    for (config::ThreadSettings* t :
+         {&daemon_config.threads.link, &daemon_config.threads.control, &daemon_config.threads.sensor}) {
+      t->cpu = *options.realtime_cpu;
+    }
+  }
   // The task: --scenario on the command line, else daemon.task, else the simulated cell's scenario.
   task_path = !options.scenario_path.empty() ? options.scenario_path
               : !daemon_config.task.empty()  ? daemon_config.task
@@ -654,6 +673,7 @@ supervisor::DaemonStatus Daemon::Impl::status() const {
     s.link.held_answers = link.value.held_answers;
     s.link.send_failures = link.value.send_failures;
     s.link.peer_filter_failures = link.value.peer_filter_failures;
+    s.link.path = state_path(link.value.path);
   } else {
     s.link.state = "idle";
     s.link.fault = "none";

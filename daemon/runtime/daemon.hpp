@@ -10,6 +10,7 @@
 #include <atomic>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -42,6 +43,9 @@ struct DaemonOptions {
   std::uint16_t bind_port = 0;        // 0: as configured; the bound port is bound_port()
   bool bind_any_port = false;         // bind port 0 (the kernel picks; see bound_port())
   bool egm = false;                   // run the EGM link whatever daemon.link.protocol says (the demo)
+  // Run the three real-time threads on this CPU (-1: any) whatever daemon.threads says (the benchmark
+  // compares thread layouts in one process).
+  std::optional<int> realtime_cpu;
   // Serve the view (daemon.view) whatever daemon.view.enabled says, on any free port when the configured
   // one is taken (the demo).
   bool view = false;

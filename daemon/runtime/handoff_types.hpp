@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "control/cycle.hpp"
+#include "daemon/runtime/state_path_timing.hpp"
 #include "drivers/cyclelog/log_samples.hpp"
 #include "drivers/orca/link_quality.hpp"
 #include "drivers/orca/link_status.hpp"
@@ -58,6 +59,7 @@ struct CommandSample {
   bool hold = true;
   std::int32_t answers_seq = 0;  // robot_state.seq this command answers
   std::int32_t session_id = 0;
+  std::int64_t woke_ns = 0;  // when the control thread woke for the state (the link's stage timing)
 };
 
 // Control thread -> supervisor: the figures `cellguard status` shows, published every few cycles.
@@ -95,6 +97,7 @@ struct LinkStatusSample {
   std::uint64_t peer_filter_failures = 0;  // connect()/disconnect() to follow the session's peer refused
   std::uint32_t rearm_answered = 0;        // the latest reset request the link thread took ...
   orca::RearmOutcome rearm_outcome = orca::RearmOutcome::not_in_fault;  // ... and what became of it
+  StatePathTiming path;  // since the start, the states answered on time
 };
 
 }  // namespace cellguard::runtime

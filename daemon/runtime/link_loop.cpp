@@ -53,15 +53,18 @@ void LinkLoop::send_definitions(std::int64_t now_us) noexcept {
   link_.mark_definitions_sent(now_us);
 }
 
-void LinkLoop::take_answer(const orca::RobotState& state, std::int64_t now_ns) noexcept {
+bool LinkLoop::take_answer(const orca::RobotState& state, std::int64_t now_ns) noexcept {
   bool answered = false;
   bool hold = true;
   if (io_.command_ready.wait_until(now_ns + kAnswerDeadlineNs) == rt::WakeSignal::Wait::kSignalled) {
+    answer_woke_ns_ = rt::system_monotonic_clock().now_ns();
     handoff::Sample<CommandSample> answer;
     if (io_.command.try_read(answer) && answer.value.answers_seq == state.seq &&
         answer.value.session_id == link_.session_id()) {
       answered = true;
       hold = answer.value.hold;
+      answer_control_woke_ns_ = answer.value.woke_ns;
+      answer_published_ns_ = answer.timestamp_ns;
       if (!hold) {
         target_.q = answer.value.q_ref;
         target_.qd = answer.value.qd_ref;
@@ -89,6 +92,7 @@ void LinkLoop::take_answer(const orca::RobotState& state, std::int64_t now_ns) n
       target_.qd = {};
     }
   }
+  return answered;
 }
 
 void LinkLoop::answer_state(std::int64_t now_ns) noexcept {
@@ -99,12 +103,14 @@ void LinkLoop::answer_state(std::int64_t now_ns) noexcept {
   sample.sent_substituted = has_reference_ && last_substituted_;
   sample.sent_q_ref = command_.q_ref;
   sample.sent_qd_ref = command_.qd_ref;
+  const std::int64_t handed_ns = rt::system_monotonic_clock().now_ns();
   io_.robot.publish(sample, now_ns);
   io_.state_ready.post();
 
+  bool answered = false;
   if (!stopping_) {
     if (link_.state() == orca::LinkState::monitoring) link_.start_commanding();
-    take_answer(state, now_ns);
+    answered = take_answer(state, now_ns);
   }
   const std::int64_t send_ns = rt::system_monotonic_clock().now_ns();
   const orca::CommandOutcome outcome = link_.make_command(target_, to_us(send_ns), command_);
@@ -112,8 +118,23 @@ void LinkLoop::answer_state(std::int64_t now_ns) noexcept {
     send(wire_->write_command(command_, tx_), link_.peer());
     has_reference_ = true;
     if (stopping_) answered_since_stop_ = true;
+    if (answered) record_path(now_ns, handed_ns, rt::system_monotonic_clock().now_ns());
   }
   if (link_.definitions_due(to_us(send_ns))) send_definitions(to_us(send_ns));
+}
+
+// The stages of one state answered in time (a hold too: the answer came). The control thread's two
+// timestamps are on the same CLOCK_MONOTONIC and each follows the other thread's mark it waited for, so the
+// stages partition the total; only a wait that returned for an earlier post could end before the answer was
+// published, and then the link's own stage starts at the publication.
+void LinkLoop::record_path(std::int64_t woke_ns, std::int64_t handed_ns, std::int64_t sent_ns) noexcept {
+  const std::int64_t link_again_ns = std::max(answer_woke_ns_, answer_published_ns_);
+  path_.receive.record(handed_ns - woke_ns);
+  path_.to_control.record(answer_control_woke_ns_ - handed_ns);
+  path_.step.record(answer_published_ns_ - answer_control_woke_ns_);
+  path_.to_link.record(link_again_ns - answer_published_ns_);
+  path_.send.record(sent_ns - link_again_ns);
+  path_.total.record(sent_ns - woke_ns);
 }
 
 void LinkLoop::tick(std::int64_t now_ns, bool fresh) noexcept {
@@ -159,6 +180,7 @@ void LinkLoop::publish_status(std::int64_t now_ns) noexcept {
   status.peer_filter_failures = peer_filter_failures_;
   status.rearm_answered = rearm_answered_;
   status.rearm_outcome = rearm_outcome_;
+  status.path = path_;
   io_.status.publish(status, now_ns);
 }
 

@@ -76,6 +76,8 @@ class LinkLoop {
   // connect() or disconnect() refused by the kernel (retried at the next pass; the link still drops
   // strangers itself).
   std::uint64_t peer_filter_failures() const noexcept { return peer_filter_failures_; }
+  // The stages of the states answered on time so far (also in every published LinkStatusSample).
+  const StatePathTiming& path_timing() const noexcept { return path_; }
   // From any thread (tests count the passes of a running loop).
   std::uint64_t passes() const noexcept { return passes_.load(std::memory_order_relaxed); }
 
@@ -85,7 +87,9 @@ class LinkLoop {
   void send_definitions(std::int64_t now_us) noexcept;
   void receive_one(const udp::RecvResult& r, std::int64_t now_ns, bool& fresh) noexcept;
   void answer_state(std::int64_t now_ns) noexcept;
-  void take_answer(const orca::RobotState& state, std::int64_t now_ns) noexcept;
+  // Waits for the control thread's answer to `state`; true when it came in time.
+  bool take_answer(const orca::RobotState& state, std::int64_t now_ns) noexcept;
+  void record_path(std::int64_t woke_ns, std::int64_t handed_ns, std::int64_t sent_ns) noexcept;
   void tick(std::int64_t now_ns, bool fresh) noexcept;
   void serve_rearm(std::int64_t now_ns) noexcept;
   void follow_peer() noexcept;
@@ -116,6 +120,11 @@ class LinkLoop {
   std::uint64_t send_failures_ = 0;
   std::uint64_t peer_filter_failures_ = 0;
   std::atomic<std::uint64_t> passes_{0};  // written by the loop's thread only
+  // The answer taken last: when the control thread woke for it, published it, and this thread woke.
+  std::int64_t answer_control_woke_ns_ = 0;
+  std::int64_t answer_published_ns_ = 0;
+  std::int64_t answer_woke_ns_ = 0;
+  StatePathTiming path_;
   std::uint32_t rearm_answered_ = 0;
   orca::RearmOutcome rearm_outcome_ = orca::RearmOutcome::not_in_fault;
 };

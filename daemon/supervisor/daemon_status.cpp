@@ -75,6 +75,13 @@ std::string format_status(const DaemonStatus& s) {
   out += "          late answers " + std::to_string(l.late_answers) + ", held " +
          std::to_string(l.held_answers) + ", send failures " + std::to_string(l.send_failures) +
          ", peer filter failures " + std::to_string(l.peer_filter_failures) + "\n";
+  if (l.path.count > 0) {
+    const StatePath& p = l.path;
+    const auto median_p99 = [](const DurationStats& d) { return micros(d.p50_s) + "/" + micros(d.p99_s); };
+    out += "          state to command us p50/p99 " + median_p99(p.total) + ": receive " +
+           median_p99(p.receive) + ", to control " + median_p99(p.to_control) + ", step " +
+           median_p99(p.step) + ", to link " + median_p99(p.to_link) + ", send " + median_p99(p.send) + "\n";
+  }
 
   out += "danger:   " + s.danger_level + ", CDF_n " + number(s.cdf_n, 3);
   if (s.cdf_n_spot >= 0) out += " (spot " + std::to_string(s.cdf_n_spot) + ")";

@@ -16,6 +16,40 @@ enum class DaemonState : std::uint8_t { starting, running, stopping, fault };
 const char* to_string(DaemonState state) noexcept;
 std::optional<DaemonState> daemon_state_from_string(const std::string& text);
 
+struct SpotHealth {
+  int id = 0;
+  std::string link;            // the robot link carrying the spot
+  int channel = -1;            // DAQ analog input channel
+  std::string status;          // sensing::to_string(SpotStatus): "valid", "fault" ...
+  std::string reason;          // sensing::to_string(SpotReason): "none", "open wire" ...
+  double volts = 0.0;          // filtered voltage; NaN when unknown
+  double distance_m = 0.0;     // NaN for a fault
+  double age_s = 0.0;          // NaN when unknown (a fault)
+  std::string fate = "fault";  // what the cell model made of the reading: person, cell, self, none, fault
+  double expected_m = 0.0;     // the range the cell model expects; +inf: nothing within range; NaN: no model
+};
+
+// min / mean / max / 99th percentile / median of a duration over the statistics window.
+struct DurationStats {
+  double min_s = 0.0;
+  double mean_s = 0.0;
+  double max_s = 0.0;
+  double p99_s = 0.0;
+  double p50_s = 0.0;  // NaN from an older daemon's document, which did not publish it
+};
+
+// The daemon's share of the path from a robot state to the command answering it, by stage, over the
+// states answered on time since the start (runtime::StatePathTiming, docs/performance.md).
+struct StatePath {
+  std::uint64_t count = 0;
+  DurationStats receive;     // link thread awake on its socket -> state handed to the control thread
+  DurationStats to_control;  // -> the control thread running
+  DurationStats step;        // -> its answer published
+  DurationStats to_link;     // -> the link thread running again
+  DurationStats send;        // -> the command sent
+  DurationStats total;       // link thread awake -> command sent
+};
+
 struct LinkSummary {
   std::string protocol;       // "orca", "egm", "sim" ...
   std::string state;          // orca::to_text(LinkState): idle, monitoring, commanding, fault
@@ -30,27 +64,7 @@ struct LinkSummary {
   std::uint64_t held_answers = 0;          // answers that said hold (braked)
   std::uint64_t send_failures = 0;         // datagrams the socket refused to send
   std::uint64_t peer_filter_failures = 0;  // the kernel refused to pin or release the session's peer
-};
-
-struct SpotHealth {
-  int id = 0;
-  std::string link;            // the robot link carrying the spot
-  int channel = -1;            // DAQ analog input channel
-  std::string status;          // sensing::to_string(SpotStatus): "valid", "fault" ...
-  std::string reason;          // sensing::to_string(SpotReason): "none", "open wire" ...
-  double volts = 0.0;          // filtered voltage; NaN when unknown
-  double distance_m = 0.0;     // NaN for a fault
-  double age_s = 0.0;          // NaN when unknown (a fault)
-  std::string fate = "fault";  // what the cell model made of the reading: person, cell, self, none, fault
-  double expected_m = 0.0;     // the range the cell model expects; +inf: nothing within range; NaN: no model
-};
-
-// min / mean / max / 99th percentile of a duration over the statistics window.
-struct DurationStats {
-  double min_s = 0.0;
-  double mean_s = 0.0;
-  double max_s = 0.0;
-  double p99_s = 0.0;
+  StatePath path;
 };
 
 struct ThreadTiming {

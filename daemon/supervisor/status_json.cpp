@@ -1,10 +1,12 @@
 #include "daemon/supervisor/status_json.hpp"
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <utility>
 
 namespace cellguard::supervisor {
 namespace {
@@ -19,7 +21,23 @@ json stats_to_json(const DurationStats& d) {
   return {{"min_s", real(d.min_s)},
           {"mean_s", real(d.mean_s)},
           {"max_s", real(d.max_s)},
-          {"p99_s", real(d.p99_s)}};
+          {"p99_s", real(d.p99_s)},
+          {"p50_s", real(d.p50_s)}};
+}
+
+const std::array<std::pair<const char*, DurationStats StatePath::*>, 6> kPathStages{{
+    {"receive", &StatePath::receive},
+    {"to_control", &StatePath::to_control},
+    {"step", &StatePath::step},
+    {"to_link", &StatePath::to_link},
+    {"send", &StatePath::send},
+    {"total", &StatePath::total},
+}};
+
+json path_to_json(const StatePath& path) {
+  json out{{"count", path.count}};
+  for (const auto& [name, member] : kPathStages) out[name] = stats_to_json(path.*member);
+  return out;
 }
 
 // Strict reading: each accessor names the member it could not read.
@@ -98,7 +116,16 @@ class Reader {
 };
 
 DurationStats stats_from(const Reader& r) {
-  return {r.real("min_s"), r.real("mean_s"), r.real("max_s"), r.real("p99_s")};
+  // p50_s was added within schema 1: an older daemon's document has none.
+  return {r.real("min_s"), r.real("mean_s"), r.real("max_s"), r.real("p99_s"),
+          r.has("p50_s") ? r.real("p50_s") : std::numeric_limits<double>::quiet_NaN()};
+}
+
+StatePath path_from(const Reader& r) {
+  StatePath path;
+  path.count = r.integer<std::uint64_t>("count");
+  for (const auto& [name, member] : kPathStages) path.*member = stats_from(r.object(name));
+  return path;
 }
 
 }  // namespace
@@ -155,7 +182,8 @@ json status_to_json(const DaemonStatus& s) {
             {"late_answers", l.late_answers},
             {"held_answers", l.held_answers},
             {"send_failures", l.send_failures},
-            {"peer_filter_failures", l.peer_filter_failures}}},
+            {"peer_filter_failures", l.peer_filter_failures},
+            {"path", path_to_json(l.path)}}},
           {"danger",
            {{"level", s.danger_level},
             {"cdf_n", real(s.cdf_n)},
@@ -202,6 +230,7 @@ DaemonStatus status_from_json(const json& j) {
   if (link.has("send_failures")) s.link.send_failures = link.integer<std::uint64_t>("send_failures");
   if (link.has("peer_filter_failures"))
     s.link.peer_filter_failures = link.integer<std::uint64_t>("peer_filter_failures");
+  if (link.has("path")) s.link.path = path_from(link.object("path"));
 
   const Reader danger = r.object("danger");
   s.danger_level = danger.text("level");

@@ -11,7 +11,11 @@
 // getrusage(RUSAGE_THREAD) reports to the thread itself), heap allocations per real-time thread (the
 // replaced global allocator of tests/support/thread_allocation_counter), and the bytes of its cycle log.
 //
-//   bench_round_trip --seconds 20 --settle 2
+// The daemon runs twice: with the thread layout of its configuration (the link, control and sensor threads
+// on one CPU) and with the three threads on any CPU, so that the cost of the layout shows in the same run.
+// The link thread's own breakdown of the path by stage (runtime::StatePathTiming) comes with each.
+//
+//   bench_round_trip --seconds 20 --settle 2 [--protocol orca|egm]
 //
 // Prints one JSON object on stdout (round trips in us); tools/bench turns it into table rows.
 #include <dirent.h>
@@ -32,6 +36,7 @@
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -46,6 +51,7 @@
 #include "drivers/orca/samples.hpp"
 #include "drivers/udp/udp_socket.hpp"
 #include "tests/support/thread_allocation_counter.hpp"
+#include "tools/sim_controller/egm_controller.hpp"
 #include "tools/sim_controller/simulated_controller.hpp"
 #include "tools/simulation/start_pose.hpp"
 
@@ -67,6 +73,7 @@ const std::vector<std::string> kRealtimeThreads{"cg-sensor", "cg-link", "cg-cont
 struct Options {
   double seconds = 20.0;
   double settle_s = 2.0;
+  bool egm = false;  // --protocol egm: ABB EGM instead of the ORCA-style link
 };
 
 Options parse(int argc, char** argv) {
@@ -74,14 +81,16 @@ Options parse(int argc, char** argv) {
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string arg = argv[i];
     const double value = std::atof(argv[i + 1]);
-    if (arg == "--seconds") {
+    if (arg == "--protocol" && (std::string(argv[i + 1]) == "orca" || std::string(argv[i + 1]) == "egm")) {
+      o.egm = std::string(argv[i + 1]) == "egm";
+    } else if (arg == "--seconds") {
       o.seconds = value;
     } else if (arg == "--settle") {
       o.settle_s = value;
     } else {
       std::fprintf(stderr,
                    "bench_round_trip: unknown argument %s\nusage: bench_round_trip [--seconds S] "
-                   "[--settle S]\n",
+                   "[--settle S] [--protocol orca|egm]\n",
                    argv[i]);
       std::exit(2);
     }
@@ -247,13 +256,35 @@ Json log_figures(const std::string& path, double seconds, int level) {
   return out;
 }
 
-Json run_daemon(const Options& o, const std::string& dir, std::size_t expected_samples) {
+// The simulated controller of the protocol, with the totals both kinds report.
+struct ControllerTotals {
+  std::uint64_t states_sent = 0;
+  std::uint64_t commands = 0;
+  std::uint64_t commands_on_time = 0;
+};
+
+ControllerTotals run_controller(const sim::ControllerConfig& cell, bool egm) {
+  if (egm) {
+    sim::EgmController controller(cell);
+    const sim::EgmControllerStats s = controller.run();
+    return {s.robots_sent, s.replies, s.replies_on_time};
+  }
+  sim::SimulatedController controller(cell);
+  const sim::ControllerStats s = controller.run();
+  return {s.states_sent, s.commands, s.commands_on_time};
+}
+
+// realtime_cpu: as configured (nullopt) or this CPU for all three real-time threads (-1: any).
+Json run_daemon(const Options& o, const std::string& dir, std::size_t expected_samples,
+                std::optional<int> realtime_cpu, const std::string& run_name) {
   runtime::DaemonOptions options;
   options.config_path = kConfig;
   options.scenario_path = kScenario;
-  options.socket_path = dir + "/cg.sock";
-  options.log_path = dir + "/run.cglog";
+  options.socket_path = dir + "/" + run_name + ".sock";
+  options.log_path = dir + "/" + run_name + ".cglog";
   options.bind_any_port = true;
+  options.egm = o.egm;
+  options.realtime_cpu = realtime_cpu;
   runtime::Daemon daemon(options);
   int exit_code = -1;
   std::thread daemon_thread([&] { exit_code = daemon.run(); });
@@ -276,12 +307,11 @@ Json run_daemon(const Options& o, const std::string& dir, std::size_t expected_s
   cell.duration_s = o.settle_s + o.seconds;
   cell.q0 = start_pose();
   cell.rtt_samples = &rtt;
-  sim::SimulatedController controller(cell);
-  sim::ControllerStats stats;
+  ControllerTotals stats;
   bool client_fifo = false;
   std::thread controller_thread([&] {
     client_fifo = set_fifo(kClientPriority);
-    stats = controller.run();
+    stats = run_controller(cell, o.egm);
   });
 
   // The steady window: start-up (session, first commands, mlockall, pre-faulted stacks) is over.
@@ -337,7 +367,16 @@ Json run_daemon(const Options& o, const std::string& dir, std::size_t expected_s
                       {"compute_p99_us", t.compute.p99_s * 1e6}};
   }
   out["daemon_thread_timing"] = timing;
-  out["log"] = log_figures(options.log_path, o.settle_s + o.seconds, 3);
+  // The daemon's share of each round trip, by stage (the link thread's StatePathTiming, docs/performance.md).
+  const supervisor::StatePath& path = status.link.path;
+  const auto stage = [](const supervisor::DurationStats& d) {
+    return Json{{"p50_us", d.p50_s * 1e6}, {"p99_us", d.p99_s * 1e6}, {"mean_us", d.mean_s * 1e6}};
+  };
+  out["path"] = {
+      {"count", path.count},       {"receive", stage(path.receive)}, {"to_control", stage(path.to_control)},
+      {"step", stage(path.step)},  {"to_link", stage(path.to_link)}, {"send", stage(path.send)},
+      {"total", stage(path.total)}};
+  if (!realtime_cpu) out["log"] = log_figures(options.log_path, o.settle_s + o.seconds, 3);
   return out;
 }
 
@@ -423,15 +462,17 @@ int main(int argc, char** argv) {
     return 1;
   }
   const std::string dir = made;
-  const auto [state_bytes, command_bytes] = datagram_sizes();
+  const auto [state_bytes, command_bytes] = o.egm ? sim::EgmController::datagram_sizes() : datagram_sizes();
   const auto expected = static_cast<std::size_t>((o.settle_s + o.seconds) * 1e6 / kPeriodUs) + 1000;
-  Json out{{"seconds", o.seconds},
+  Json out{{"protocol", o.egm ? "egm" : "orca"},
+           {"seconds", o.seconds},
            {"settle_s", o.settle_s},
            {"state_bytes", state_bytes},
            {"command_bytes", command_bytes}};
   int code = 0;
   try {
-    out["daemon"] = run_daemon(o, dir, expected);
+    out["daemon"] = run_daemon(o, dir, expected, std::nullopt, "configured");
+    out["daemon_any_cpu"] = run_daemon(o, dir, expected, -1, "any-cpu");
     out["echo"] = run_echo(o, state_bytes, command_bytes, expected);
   } catch (const std::exception& e) {
     out["error"] = e.what();

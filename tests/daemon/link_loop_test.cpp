@@ -287,6 +287,38 @@ TEST(LinkLoop, AHoldAnswerBrakesWithoutAFault) {
   EXPECT_GE(rig.link_status().held_answers, 13u);
 }
 
+// The daemon's share of each round trip, by stage: the stages of every state answered in time (held ones
+// too) add up to its total, the control thread's step is where the stand-in spends its time, and states
+// whose answer came late are not counted.
+TEST(LinkLoop, TheStatePathIsTimedByStage) {
+  LinkRig rig;
+  ScriptedController controller;
+  constexpr std::int64_t kStepNs = 400'000;
+  rig.step_ns = kStepNs;
+  rig.start_commanding(controller);
+  const std::uint64_t before = rig.link_status().path.total.count();
+  const std::uint64_t late_before = rig.loop.late_answers();
+  for (int i = 0; i < 20; ++i) rig.cycle(controller);
+  rig.mode = ControlMode::hold;
+  for (int i = 0; i < 5; ++i) rig.cycle(controller);
+
+  const StatePathTiming& path = rig.loop.path_timing();
+  const std::uint64_t late = rig.loop.late_answers() - late_before;
+  EXPECT_EQ(path.total.count() - before, 25u - std::min<std::uint64_t>(late, 25u)) << late << " late answers";
+  for (const rt::LatencyHistogram* stage :
+       {&path.receive, &path.to_control, &path.step, &path.to_link, &path.send}) {
+    EXPECT_EQ(stage->count(), path.total.count());
+  }
+  // Each state's stages partition its total, so their sums (and means) agree to the nanosecond.
+  const double stages = path.receive.mean_ns() + path.to_control.mean_ns() + path.step.mean_ns() +
+                        path.to_link.mean_ns() + path.send.mean_ns();
+  EXPECT_NEAR(stages, path.total.mean_ns(), 1e-3 * static_cast<double>(path.total.count()));
+  EXPECT_GE(path.step.percentile_ns(0.5), kStepNs);
+  EXPECT_LT(path.receive.percentile_ns(0.5), kStepNs);
+  EXPECT_LT(path.send.percentile_ns(0.5), kStepNs);
+  EXPECT_EQ(rig.link_status().path.total.count(), path.total.count()) << "published with the status";
+}
+
 // --- item 6: hijack ---------------------------------------------------------------------------------
 
 TEST(LinkLoop, AStrangerOnAnotherPortNeitherRedirectsNorEndsTheSession) {

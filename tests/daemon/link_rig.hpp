@@ -147,12 +147,14 @@ class LinkRig {
   rt::ThreadStatsRecorder stats{stats_value, 250};
   std::atomic<std::uint32_t> rearm_requests{0};
   std::atomic<ControlMode> mode{ControlMode::answer};
+  std::atomic<std::int64_t> step_ns{0};  // how long the stand-in's "step" takes before it answers
   LinkLoop loop;
 
  private:
   void control_stand_in() {
     while (!control_done_.load()) {
       if (state_ready.wait_until(now_ns() + 20'000'000) != rt::WakeSignal::Wait::kSignalled) continue;
+      const std::int64_t woke_ns = now_ns();
       handoff::Sample<RobotSample> state;
       if (!robot.try_read(state) || mode.load() == ControlMode::stall) continue;
       CommandSample answer;
@@ -163,6 +165,8 @@ class LinkRig {
       answer.hold = mode.load() == ControlMode::hold;
       answer.answers_seq = state.value.state.seq;
       answer.session_id = state.value.session_id;
+      answer.woke_ns = woke_ns;
+      if (const std::int64_t step = step_ns.load(); step > 0) sleep_until(woke_ns + step);
       command.publish(answer, now_ns());
       command_ready.post();
     }

@@ -17,7 +17,14 @@ inline DaemonStatus sample_status() {
   s.realtime_platform = "xenomai";
   s.config_path = "/etc/cellguard/cellguard.yaml";
   s.config_hash = "0123456789abcdef";
-  s.link = {"orca", "commanding", "none", "good", 0.97, 0.0012, 17, 3, 4, 9, 2, 1};
+  s.link = {"orca", "commanding", "none", "good", 0.97, 0.0012, 17, 3, 4, 9, 2, 1, {}};
+  s.link.path.count = 12345;
+  s.link.path.receive = {8e-6, 11e-6, 60e-6, 25e-6, 10e-6};
+  s.link.path.to_control = {3e-6, 6e-6, 41e-6, 15e-6, 5e-6};
+  s.link.path.step = {20e-6, 35e-6, 120e-6, 60e-6, 33e-6};
+  s.link.path.to_link = {2e-6, 5e-6, 33e-6, 8e-6, 4e-6};
+  s.link.path.send = {18e-6, 27e-6, 90e-6, 50e-6, 25e-6};
+  s.link.path.total = {60e-6, 84e-6, 300e-6, 150e-6, 80e-6};
   s.danger_level = "medium";
   s.cdf_n = 9.25;
   s.cdf_n_spot = 6;
@@ -35,8 +42,8 @@ inline DaemonStatus sample_status() {
   ThreadTiming control;
   control.name = "control";
   control.cycles = 900001;
-  control.wakeup_latency = {2e-6, 8e-6, 61e-6, 23e-6};
-  control.compute = {40e-6, 55e-6, 180e-6, 90e-6};
+  control.wakeup_latency = {2e-6, 8e-6, 61e-6, 23e-6, 7e-6};
+  control.compute = {40e-6, 55e-6, 180e-6, 90e-6, 52e-6};
   control.overruns = 2;
   control.missed_messages = 5;
   control.dropped_records = 11;

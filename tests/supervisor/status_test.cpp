@@ -18,6 +18,7 @@ void expect_same(const DurationStats& a, const DurationStats& b) {
   EXPECT_DOUBLE_EQ(a.mean_s, b.mean_s);
   EXPECT_DOUBLE_EQ(a.max_s, b.max_s);
   EXPECT_DOUBLE_EQ(a.p99_s, b.p99_s);
+  EXPECT_DOUBLE_EQ(a.p50_s, b.p50_s);
 }
 
 TEST(StatusJson, RoundTripKeepsEveryMember) {
@@ -45,6 +46,13 @@ TEST(StatusJson, RoundTripKeepsEveryMember) {
   EXPECT_EQ(r.link.held_answers, s.link.held_answers);
   EXPECT_EQ(r.link.send_failures, s.link.send_failures);
   EXPECT_EQ(r.link.peer_filter_failures, s.link.peer_filter_failures);
+  EXPECT_EQ(r.link.path.count, s.link.path.count);
+  expect_same(r.link.path.receive, s.link.path.receive);
+  expect_same(r.link.path.to_control, s.link.path.to_control);
+  expect_same(r.link.path.step, s.link.path.step);
+  expect_same(r.link.path.to_link, s.link.path.to_link);
+  expect_same(r.link.path.send, s.link.path.send);
+  expect_same(r.link.path.total, s.link.path.total);
   EXPECT_EQ(r.danger_level, s.danger_level);
   EXPECT_DOUBLE_EQ(r.cdf_n, s.cdf_n);
   EXPECT_EQ(r.cdf_n_spot, s.cdf_n_spot);
@@ -101,6 +109,16 @@ TEST(StatusJson, ADocumentWithoutTheLinkThreadCountersReadsAsZeroAndAWrongTypeIs
   EXPECT_EQ(r.link.send_failures, 0u);
   EXPECT_EQ(r.link.peer_filter_failures, 0u);
   EXPECT_EQ(r.link.dropped_datagrams, testing::sample_status().link.dropped_datagrams);
+
+  // Nor a path by stage, nor medians: absent, not zero.
+  j = status_to_json(testing::sample_status());
+  j["link"].erase("path");
+  j["threads"][0]["compute"].erase("p50_s");
+  const DaemonStatus older = status_from_json(j);
+  EXPECT_EQ(older.link.path.count, 0u);
+  EXPECT_TRUE(std::isnan(older.threads[0].compute.p50_s));
+  EXPECT_DOUBLE_EQ(older.threads[0].compute.p99_s, testing::sample_status().threads[0].compute.p99_s);
+  j = status_to_json(testing::sample_status());
 
   j["link"]["send_failures"] = "two";
   try {
@@ -208,12 +226,19 @@ TEST(StatusFormat, HumanFormatShowsTheEssentials) {
   for (const char* expected :
        {"running", "pid 4242", "up 1h 02m 05s", "/etc/cellguard/cellguard.yaml", "commanding", "quality good",
         "medium", "open wire", "control", "sensor", "900001",
-        "late answers 4, held 9, send failures 2, peer filter failures 1", "limited:  presence"}) {
+        "late answers 4, held 9, send failures 2, peer filter failures 1", "limited:  presence",
+        "state to command us p50/p99 80/150: receive 10/25, to control 5/15, step 33/60, to link 4/8, send "
+        "25/50"}) {
     EXPECT_NE(text.find(expected), std::string::npos) << expected << " missing in\n" << text;
   }
-  // One line per spot and per thread, plus the headers and the mode-switch line.
+  // One line per spot and per thread, plus the headers, the path's line and the mode-switch line.
   const auto lines = std::count(text.begin(), text.end(), '\n');
-  EXPECT_EQ(lines, 9 + 1 + static_cast<long>(s.spots.size()) + 1 + static_cast<long>(s.threads.size()) + 1);
+  EXPECT_EQ(lines, 10 + 1 + static_cast<long>(s.spots.size()) + 1 + static_cast<long>(s.threads.size()) + 1);
+  // Before the first answered state there is no path to show.
+  DaemonStatus idle = s;
+  idle.link.path = {};
+  const std::string idle_text = format_status(idle);
+  EXPECT_EQ(idle_text.find("state to command"), std::string::npos) << idle_text;
 }
 
 TEST(StatusFormat, ModeSwitchesAreCountedUnderXenomaiAndNotApplicableOnPosix) {

@@ -86,6 +86,16 @@ struct EgmController::Messages {
   }
 };
 
+std::pair<std::size_t, std::size_t> EgmController::datagram_sizes() {
+  Messages m;
+  m.robot.mutable_header()->set_seqno(1);
+  m.robot.mutable_header()->set_tm(1);
+  m.sensor.mutable_header()->set_seqno(1);
+  m.sensor.mutable_header()->set_tm(1);
+  m.sensor.mutable_header()->set_mtype(abb::egm::EgmHeader::MSGTYPE_CORRECTION);
+  return {m.robot.ByteSizeLong(), m.sensor.ByteSizeLong()};
+}
+
 EgmController::EgmController(const ControllerConfig& config)
     : config_(validated(config)),
       socket_(config.local),
@@ -316,6 +326,8 @@ void EgmController::handle_sensor(std::span<const std::uint8_t> bytes, std::int6
     second_rtt_max_us_ = std::max(second_rtt_max_us_, rtt);
     rtt_sum_us_ += static_cast<double>(rtt);
     ++rtt_count_;
+    std::vector<std::int64_t>* samples = config_.rtt_samples;
+    if (samples != nullptr && samples->size() < samples->capacity()) samples->push_back(rtt);
     if (first_reply_pending_) {
       first_reply_pending_ = false;
       for (std::size_t i = 0; i < orca::kJoints; ++i) {

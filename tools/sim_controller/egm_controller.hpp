@@ -17,6 +17,7 @@
 #include <memory>
 #include <random>
 #include <span>
+#include <utility>
 
 #include "drivers/orca/samples.hpp"
 #include "drivers/udp/udp_socket.hpp"
@@ -64,6 +65,9 @@ class EgmController {
  public:
   // Binds the socket (throws udp::UdpError) and validates the configuration (std::invalid_argument).
   explicit EgmController(const ControllerConfig& config);
+  // The encoded sizes of one EgmRobot of this controller and of an EgmSensor with planned joints and
+  // speedRef (what the daemon answers with): a transport baseline sends datagrams of these sizes.
+  static std::pair<std::size_t, std::size_t> datagram_sizes();
   ~EgmController();
   EgmController(const EgmController&) = delete;
   EgmController& operator=(const EgmController&) = delete;
