@@ -245,11 +245,12 @@ void EgmController::send_robot(std::int64_t now_us, double t_s) {
   }
   const int copies = chance(f.duplicate) ? 2 : 1;
   if (copies == 2) ++stats_.duplicated;
+  // The round trip starts when the EgmRobot leaves, not when this tick began (see SimulatedController).
+  sent_us_ = monotonic_us();
   for (int i = 0; i < copies; ++i) transmit(std::span(tx_buffer_).first(size), now_us, extra_us);
   ++stats_.robots_sent;
   awaiting_ = true;
   answered_ = false;
-  sent_us_ = now_us;
   sent_q_ = servo_.q();
 }
 

@@ -287,6 +287,9 @@ void SimulatedController::send_state(std::int64_t now_us) {
     extra_us = config_.period_us + config_.period_us / 4;  // goes out after the next state
     ++stats_.reordered;
   }
+  // The round trip starts when the state leaves, not when this tick began (the servo step and the
+  // encoding above are the controller's own time, as a UDP echo's client stamps just before it sends).
+  sent_us_[slot] = monotonic_us();
   transmit(std::span(scratch_).first(size), now_us, extra_us);
   if (chance(f.duplicate)) {
     transmit(std::span(scratch_).first(size), now_us, extra_us);
