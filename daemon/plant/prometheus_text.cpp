@@ -5,6 +5,7 @@
 #include <initializer_list>
 #include <string_view>
 #include <tuple>
+#include <utility>
 
 namespace cellguard::plant {
 namespace {
@@ -144,6 +145,21 @@ std::string prometheus_text(const supervisor::DaemonStatus& s) {
       w.sample(name, thread + "," + Writer::label_text("stat", "p99"), d.p99_s);
       w.sample(name, thread + "," + Writer::label_text("stat", "max"), d.max_s);
     }
+  }
+  // The daemon's share of state -> command, by stage (docs/performance.md, "State to command").
+  w.family("state_to_command_seconds", "gauge",
+           "the daemon's time from a robot state to its command, by stage");
+  for (const auto& [stage, member] :
+       {std::pair{"receive", &supervisor::StatePath::receive},
+        std::pair{"to_control", &supervisor::StatePath::to_control},
+        std::pair{"step", &supervisor::StatePath::step},
+        std::pair{"to_link", &supervisor::StatePath::to_link},
+        std::pair{"send", &supervisor::StatePath::send}, std::pair{"total", &supervisor::StatePath::total}}) {
+    if (s.link.path.count == 0) break;
+    const supervisor::DurationStats& d = s.link.path.*member;
+    const std::string labels = Writer::label_text("stage", stage);
+    w.sample("state_to_command_seconds", labels + "," + Writer::label_text("stat", "p50"), d.p50_s);
+    w.sample("state_to_command_seconds", labels + "," + Writer::label_text("stat", "p99"), d.p99_s);
   }
   per_thread("thread_overruns_total", "counter", "deadlines missed",
              [](const Timing& t) { return static_cast<double>(t.overruns); });

@@ -56,6 +56,8 @@ TEST(PrometheusText, CarriesTheStatusFigures) {
         "cellguard_spot_distance_meters{spot=\"7\"} NaN\n", "cellguard_spot_fault{spot=\"7\"} 1\n",
         "cellguard_thread_cycles_total{thread=\"control\"} 900001\n",
         "cellguard_thread_wakeup_seconds{thread=\"control\",stat=\"max\"} 6.1e-05\n",
+        "cellguard_state_to_command_seconds{stage=\"step\",stat=\"p50\"} 3.3e-05\n",
+        "cellguard_state_to_command_seconds{stage=\"to_link\",stat=\"p99\"} 8e-06\n",
         "cellguard_link_late_answers_total 4\n", "cellguard_link_held_answers_total 9\n",
         "cellguard_link_send_failures_total 2\n", "cellguard_link_peer_filter_failures_total 1\n"}) {
     EXPECT_NE(text.find(line), std::string::npos) << line << text;
