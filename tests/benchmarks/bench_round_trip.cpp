@@ -257,21 +257,9 @@ Json log_figures(const std::string& path, double seconds, int level) {
 }
 
 // The simulated controller of the protocol, with the totals both kinds report.
-struct ControllerTotals {
-  std::uint64_t states_sent = 0;
-  std::uint64_t commands = 0;
-  std::uint64_t commands_on_time = 0;
-};
-
-ControllerTotals run_controller(const sim::ControllerConfig& cell, bool egm) {
-  if (egm) {
-    sim::EgmController controller(cell);
-    const sim::EgmControllerStats s = controller.run();
-    return {s.robots_sent, s.replies, s.replies_on_time};
-  }
-  sim::SimulatedController controller(cell);
-  const sim::ControllerStats s = controller.run();
-  return {s.states_sent, s.commands, s.commands_on_time};
+sim::ControllerTotals run_controller(const sim::ControllerConfig& cell, bool egm) {
+  if (egm) return sim::EgmController(cell).run();
+  return sim::SimulatedController(cell).run();
 }
 
 // realtime_cpu: as configured (nullopt) or this CPU for all three real-time threads (-1: any).
@@ -307,7 +295,7 @@ Json run_daemon(const Options& o, const std::string& dir, std::size_t expected_s
   cell.duration_s = o.settle_s + o.seconds;
   cell.q0 = start_pose();
   cell.rtt_samples = &rtt;
-  ControllerTotals stats;
+  sim::ControllerTotals stats;
   bool client_fifo = false;
   std::thread controller_thread([&] {
     client_fifo = set_fifo(kClientPriority);

@@ -104,8 +104,8 @@ TEST(EgmLoopback, SessionStartsBumplesslyAndRunsAt250Hz) {
   EXPECT_LE(s.overruns, allowed);
   EXPECT_LE(s.missed, allowed);
   EXPECT_LE(s.late, allowed);
-  EXPECT_GE(s.replies_on_time + allowed, s.robots_sent);
-  EXPECT_EQ(c.accepted, s.robots_sent);
+  EXPECT_GE(s.commands_on_time + allowed, s.states_sent);
+  EXPECT_EQ(c.accepted, s.states_sent);
   EXPECT_EQ(c.replies, c.accepted);
   EXPECT_LE(c.missed_periods, allowed);
   EXPECT_EQ(c.timeouts, 0u);
@@ -140,8 +140,8 @@ TEST(EgmLoopback, LossBurstShorterThanTheLimitIsHeldAndCounted) {
   // stall long enough to time the link out changes by itself.
   SKIP_IF_HOST_STALLED(run);
 
-  EXPECT_EQ(run.controller.robots_lost, 3u);
-  EXPECT_EQ(c.accepted, run.controller.robots_sent);
+  EXPECT_EQ(run.controller.states_lost, 3u);
+  EXPECT_EQ(c.accepted, run.controller.states_sent);
   EXPECT_GE(c.missed_periods, 2u);  // 3 EgmRobot missing = 2..3 own-deadline ticks
   EXPECT_LE(c.missed_periods, 4u + allowed_misses(run, run.controller.cycles));
   EXPECT_EQ(c.timeouts, 0u);
@@ -190,7 +190,7 @@ TEST(EgmLoopback, SilenceTimesOutWithinTheLimitAndTheFaultStaysLatched) {
   // stall long enough to time the link out changes by itself.
   SKIP_IF_HOST_STALLED(run);
 
-  EXPECT_NEAR(static_cast<double>(run.controller.robots_lost), 0.3 / kPeriodS, 3.0);
+  EXPECT_NEAR(static_cast<double>(run.controller.states_lost), 0.3 / kPeriodS, 3.0);
   ASSERT_NE(r.first_stop_us, 0);
   const std::int64_t limit_us = static_cast<std::int64_t>(config.timeout_periods) * config.period_us;
   const std::int64_t stop_after_us = r.first_stop_us - r.state_before_stop_us;
@@ -270,7 +270,7 @@ TEST(EgmLoopback, DatagramsFromAnotherSourceAreIgnored) {
   EXPECT_EQ(c.wrong_source, 20u);
   EXPECT_EQ(c.sessions, 1u);
   EXPECT_EQ(c.bad_faults, 0u);
-  EXPECT_EQ(c.accepted, run.controller.robots_sent);
+  EXPECT_EQ(c.accepted, run.controller.states_sent);
   EXPECT_EQ(daemon.record().state_at_last_reply, LinkState::commanding);
   EXPECT_LE(run.controller.missed, allowed_misses(run, run.controller.cycles));
 }
@@ -286,18 +286,18 @@ TEST(EgmLoopback, DelayAndJitterAreAnsweredAndShowInTheRoundTrip) {
   const EgmPairRun run = run_pair(daemon, controller, loopback_egm_config(), 1.2);
   const sim::EgmControllerStats& s = run.controller;
   const egm::EgmCounters& c = daemon.counters();
-  EXPECT_EQ(s.delayed, s.robots_sent);
+  EXPECT_EQ(s.delayed, s.states_sent);
   EXPECT_EQ(s.speed_violations, 0u);
   // The checks above hold whatever the host does; those below depend on the link's timing, which a host
   // stall long enough to time the link out changes by itself.
   SKIP_IF_HOST_STALLED(run);
 
-  EXPECT_EQ(s.robots_lost, 0u);
+  EXPECT_EQ(s.states_lost, 0u);
   // The last one or two may still be in the delay line or on the way when the run ends.
-  EXPECT_LE(c.accepted, s.robots_sent);
-  EXPECT_GE(c.accepted + 2, s.robots_sent);
+  EXPECT_LE(c.accepted, s.states_sent);
+  EXPECT_GE(c.accepted + 2, s.states_sent);
   EXPECT_EQ(c.replies, c.accepted);
-  EXPECT_GE(s.replies + 2, s.robots_sent);
+  EXPECT_GE(s.commands + 2, s.states_sent);
   EXPECT_EQ(c.stale, 0u);
   EXPECT_EQ(c.timeouts, 0u);
   EXPECT_EQ(c.sessions, 1u);
@@ -332,8 +332,8 @@ TEST(EgmLoopback, ReorderedRobotsAreDroppedAsStaleAndCounted) {
   // EgmRobot leaves 1.25 periods late: a tick more than 1 ms late lets it out before the next one.
   EXPECT_LE(c.stale, s.reordered);
   EXPECT_GE(c.stale + 3 + allowed_misses(run, s.cycles), s.reordered);
-  EXPECT_LE(c.accepted + c.stale, s.robots_sent);
-  EXPECT_GE(c.accepted + c.stale + 2, s.robots_sent);
+  EXPECT_LE(c.accepted + c.stale, s.states_sent);
+  EXPECT_GE(c.accepted + c.stale + 2, s.states_sent);
   EXPECT_GE(s.missed + 3, c.stale);
   EXPECT_EQ(c.timeouts, 0u);
   EXPECT_EQ(c.sessions, 1u);
@@ -355,7 +355,7 @@ TEST(EgmLoopback, NeitherSideAllocatesPerCycle) {
   const long during_run = allocations.count();
   daemon.stop();
   daemon_thread.join();
-  EXPECT_GT(s.replies, 50u);
+  EXPECT_GT(s.commands, 50u);
   EXPECT_EQ(s.sessions, 2u);
   EXPECT_EQ(during_run, 0);
 }

@@ -226,7 +226,7 @@ LogFigures read_log(const std::string& log_path, const safety::OracleParams& ora
 struct LinkFigures {
   supervisor::LinkSummary last;           // the daemon's view, last sample while the cell ran
   std::map<std::string, double> state_s;  // time in each link state, sampled at kPollInterval
-  sim::ControllerStats controller;
+  sim::ControllerTotals controller;
   std::uint16_t port = 0;
 };
 
@@ -278,7 +278,7 @@ void print_report(std::ostream& out, const DemoReport& r) {
   safety::print_safety_case(out, log.safety_case);
 
   const LinkFigures& link = r.link;
-  const sim::ControllerStats& c = link.controller;
+  const sim::ControllerTotals& c = link.controller;
   out << format("link: %s over loopback UDP (daemon port %u)\n", link.last.protocol.c_str(),
                 static_cast<unsigned>(link.port));
   std::string states;
@@ -390,7 +390,7 @@ class SocketPlace {
 // commanding and says bye while the controller still answers), then the controller.
 struct CellThreads {
   runtime::Daemon* daemon = nullptr;
-  std::function<sim::ControllerStats()> run_controller;
+  std::function<sim::ControllerTotals()> run_controller;
   std::function<void()> stop_controller;
   std::thread daemon_thread;
   std::thread controller_thread;
@@ -398,7 +398,7 @@ struct CellThreads {
   std::atomic<bool> controller_finished{false};
   int daemon_exit = 0;
   std::string daemon_error;
-  sim::ControllerStats controller_stats;
+  sim::ControllerTotals controller_stats;
   std::string controller_error;
 
   void start_daemon(runtime::Daemon& d) {
@@ -413,7 +413,7 @@ struct CellThreads {
       daemon_finished = true;
     });
   }
-  void start_controller(std::function<sim::ControllerStats()> run, std::function<void()> stop) {
+  void start_controller(std::function<sim::ControllerTotals()> run, std::function<void()> stop) {
     run_controller = std::move(run);
     stop_controller = std::move(stop);
     controller_thread = std::thread([this] {
@@ -447,34 +447,6 @@ std::string make_plot(const std::string& log_path, const std::string& plot_path,
     if (e.failure() == PlotFailure::kNoGnuplot) return std::string("not written: ") + e.what();
     throw;
   }
-}
-
-// The EGM controller's totals in the summary's terms: an EgmRobot is a state, an EgmSensor a command.
-sim::ControllerStats summary_stats(const sim::EgmControllerStats& e) {
-  sim::ControllerStats c;
-  c.cycles = e.cycles;
-  c.overruns = e.overruns;
-  c.max_tick_late_us = e.max_tick_late_us;
-  c.sessions = e.sessions;
-  c.states_sent = e.robots_sent;
-  c.states_lost = e.robots_lost;
-  c.duplicated = e.duplicated;
-  c.reordered = e.reordered;
-  c.corrupted = e.corrupted;
-  c.truncated = e.truncated;
-  c.delayed = e.delayed;
-  c.commands = e.replies;
-  c.commands_on_time = e.replies_on_time;
-  c.late = e.late;
-  c.missed = e.missed;
-  c.wrong_source = e.wrong_source;
-  c.malformed = e.malformed;
-  c.send_errors = e.send_errors;
-  c.speed_violations = e.speed_violations;
-  c.rtt_min_us = e.rtt_min_us;
-  c.rtt_max_us = e.rtt_max_us;
-  c.rtt_mean_us = e.rtt_mean_us;
-  return c;
 }
 
 int run_demo(const DemoOptions& options) {
@@ -575,10 +547,11 @@ int run_demo(const DemoOptions& options) {
     }
   }
   if (egm) {
-    threads.start_controller([&] { return summary_stats(egm_controller->run()); },
+    threads.start_controller([&] { return sim::ControllerTotals(egm_controller->run()); },
                              [&] { egm_controller->stop(); });
   } else {
-    threads.start_controller([&] { return orca_controller->run(); }, [&] { orca_controller->stop(); });
+    threads.start_controller([&] { return sim::ControllerTotals(orca_controller->run()); },
+                             [&] { orca_controller->stop(); });
   }
   if (!options.quiet) {
     std::cerr << "cellguard demo: " << scenario.name << " for " << duration

@@ -93,7 +93,7 @@ void run_egm(const sim::ControllerConfig& c, const SimControllerOptions& o) {
       "total: %llu cycles, %llu sessions, %llu EgmRobot sent, %llu lost, %llu replies (%llu on time, "
       "%llu late, %llu missed, %llu stale), rtt min/mean/max %.2f/%.2f/%.2f ms, %llu speed violations, "
       "%llu wrong source, %llu malformed, %llu send errors, %llu overruns\n",
-      n(s.cycles), n(s.sessions), n(s.robots_sent), n(s.robots_lost), n(s.replies), n(s.replies_on_time),
+      n(s.cycles), n(s.sessions), n(s.states_sent), n(s.states_lost), n(s.commands), n(s.commands_on_time),
       n(s.late), n(s.missed), n(s.stale), static_cast<double>(s.rtt_min_us) * 1e-3, s.rtt_mean_us * 1e-3,
       static_cast<double>(s.rtt_max_us) * 1e-3, n(s.speed_violations), n(s.wrong_source), n(s.malformed),
       n(s.send_errors), n(s.overruns));

@@ -211,7 +211,7 @@ void EgmController::send_robot(std::int64_t now_us, double t_s) {
 
   const FaultPlan& f = config_.faults;
   if (silent(t_s)) {
-    ++stats_.robots_lost;
+    ++stats_.states_lost;
     return;
   }
   if (f.burst_at_s >= 0 && !burst_done_ && t_s >= f.burst_at_s) {
@@ -220,11 +220,11 @@ void EgmController::send_robot(std::int64_t now_us, double t_s) {
   }
   if (burst_left_ > 0) {
     --burst_left_;
-    ++stats_.robots_lost;
+    ++stats_.states_lost;
     return;
   }
   if (chance(f.loss)) {
-    ++stats_.robots_lost;
+    ++stats_.states_lost;
     return;
   }
   std::size_t size = m.ByteSizeLong();
@@ -248,7 +248,7 @@ void EgmController::send_robot(std::int64_t now_us, double t_s) {
   // The round trip starts when the EgmRobot leaves, not when this tick began (see SimulatedController).
   sent_us_ = monotonic_us();
   for (int i = 0; i < copies; ++i) transmit(std::span(tx_buffer_).first(size), now_us, extra_us);
-  ++stats_.robots_sent;
+  ++stats_.states_sent;
   awaiting_ = true;
   answered_ = false;
   sent_q_ = servo_.q();
@@ -264,7 +264,7 @@ void EgmController::transmit(std::span<const std::uint8_t> bytes, std::int64_t n
     if (pending_.push(bytes, now_us + static_cast<std::int64_t>(delay_us))) {
       ++stats_.delayed;
     } else {
-      ++stats_.robots_lost;  // the delay line is full: like a router dropping from a full queue
+      ++stats_.states_lost;  // the delay line is full: like a router dropping from a full queue
     }
     return;
   }
@@ -317,10 +317,10 @@ void EgmController::handle_sensor(std::span<const std::uint8_t> bytes, std::int6
     ++stats_.stale;
     return;
   }
-  ++stats_.replies;
+  ++stats_.commands;
   if (awaiting_ && !answered_) {
     answered_ = true;
-    ++stats_.replies_on_time;
+    ++stats_.commands_on_time;
     const std::int64_t rtt = now_us - sent_us_;
     if (rtt_count_ == 0 || rtt < stats_.rtt_min_us) stats_.rtt_min_us = rtt;
     stats_.rtt_max_us = std::max(stats_.rtt_max_us, rtt);
@@ -369,10 +369,10 @@ void EgmController::print_second(double t_s) {
         "t=%6.1f s  egm seqno %10u motors %-3s  robots %3llu lost %llu dup %llu reord %llu corrupt %llu "
         "trunc %llu  replies %3llu on time %3llu late %llu missed %llu stale %llu  "
         "rtt mean/max %.2f/%.2f ms  overruns %llu\n",
-        t_s, static_cast<unsigned>(seqno_), braked_ ? "off" : "on", n(b.robots_sent - a.robots_sent),
-        n(b.robots_lost - a.robots_lost), n(b.duplicated - a.duplicated), n(b.reordered - a.reordered),
-        n(b.corrupted - a.corrupted), n(b.truncated - a.truncated), n(b.replies - a.replies),
-        n(b.replies_on_time - a.replies_on_time), n(b.late - a.late), n(b.missed - a.missed),
+        t_s, static_cast<unsigned>(seqno_), braked_ ? "off" : "on", n(b.states_sent - a.states_sent),
+        n(b.states_lost - a.states_lost), n(b.duplicated - a.duplicated), n(b.reordered - a.reordered),
+        n(b.corrupted - a.corrupted), n(b.truncated - a.truncated), n(b.commands - a.commands),
+        n(b.commands_on_time - a.commands_on_time), n(b.late - a.late), n(b.missed - a.missed),
         n(b.stale - a.stale), rtt_mean * 1e-3, static_cast<double>(second_rtt_max_us_) * 1e-3,
         n(b.overruns - a.overruns));
     *config_.report << line << std::flush;

@@ -29,31 +29,10 @@ namespace cellguard::sim {
 
 inline constexpr std::uint16_t kDefaultEgmDaemonPort = 6511;
 
-// Controller-side totals over the whole run.
-struct EgmControllerStats {
-  std::uint64_t cycles = 0;
-  std::uint64_t overruns = 0;         // ticks that woke more than one period late (host overload)
-  std::int64_t max_tick_late_us = 0;  // the latest a tick ran after its deadline
-  std::uint64_t sessions = 0;         // seqno 0 sent this many times
-  std::uint64_t robots_sent = 0;      // EgmRobot handed to the network (duplicates count once)
-  std::uint64_t robots_lost = 0;      // dropped by loss, bursts or silence
-  std::uint64_t duplicated = 0;
-  std::uint64_t reordered = 0;
-  std::uint64_t delayed = 0;  // datagrams that went through the delay line
-  std::uint64_t corrupted = 0;
-  std::uint64_t truncated = 0;
-  std::uint64_t replies = 0;          // valid EgmSensor with 6 finite planned joints
-  std::uint64_t replies_on_time = 0;  // the first reply after an EgmRobot, before the next tick
-  std::uint64_t late = 0;             // further replies to the same EgmRobot, or after the next tick
-  std::uint64_t missed = 0;           // EgmRobot sent (not lost) without a reply before the next tick
-  std::uint64_t stale = 0;            // reply seqno not newer than the last applied one
-  std::uint64_t wrong_source = 0;
-  std::uint64_t malformed = 0;
-  std::uint64_t send_errors = 0;       // sendto failed (e.g. no daemon listening yet)
-  std::uint64_t speed_violations = 0;  // planned steps beyond the speed limits
-  std::int64_t rtt_min_us = 0;         // EgmRobot sent -> first reply received
-  std::int64_t rtt_max_us = 0;
-  double rtt_mean_us = 0.0;
+// Controller-side totals over the whole run: the common ones (a state is an EgmRobot, a command an
+// EgmSensor with 6 finite planned joints), and EGM's own.
+struct EgmControllerStats : ControllerTotals {
+  std::uint64_t stale = 0;  // reply seqno not newer than the last applied one
   // The first reply of each session against the feedBack of the EgmRobot it answered: the largest joint
   // difference, degrees (bumpless: ~0).
   double first_reply_step_deg = 0.0;

@@ -17,6 +17,7 @@
 #include "drivers/labcomm/labcomm.hpp"
 #include "drivers/orca/samples.hpp"
 #include "drivers/udp/udp_socket.hpp"
+#include "tools/sim_controller/controller_totals.hpp"
 #include "tools/sim_controller/delay_line.hpp"
 #include "tools/sim_controller/servo_model.hpp"
 
@@ -66,35 +67,13 @@ struct ControllerConfig {
   std::vector<ReceivedCommand>* command_samples = nullptr;
 };
 
-// Controller-side totals over the whole run.
-struct ControllerStats {
-  std::uint64_t cycles = 0;
-  std::uint64_t overruns = 0;         // ticks that woke more than one period late (host overload)
-  std::int64_t max_tick_late_us = 0;  // the latest a tick ran after its deadline
-  std::uint64_t sessions = 0;
+// Controller-side totals over the whole run: the common ones, and the ORCA session's own.
+struct ControllerStats : ControllerTotals {
   std::uint64_t hellos_sent = 0;
   std::uint64_t accepts = 0;
   std::uint64_t rejects = 0;
   std::uint64_t definitions_sent = 0;  // VERSION + SAMPLE_DEF datagrams
-  std::uint64_t states_sent = 0;       // handed to the network (duplicates count once)
-  std::uint64_t states_lost = 0;       // dropped by loss, bursts or silence
-  std::uint64_t duplicated = 0;
-  std::uint64_t reordered = 0;
-  std::uint64_t corrupted = 0;
-  std::uint64_t truncated = 0;
-  std::uint64_t delayed = 0;
-  std::uint64_t commands = 0;          // valid commands of the session
-  std::uint64_t commands_on_time = 0;  // answered the latest state before the next tick
-  std::uint64_t late = 0;              // session total of late commands (robot_state.late_count)
-  std::uint64_t missed = 0;            // session total of periods without a command (miss_count)
-  std::uint64_t wrong_source = 0;
   std::uint64_t wrong_session = 0;
-  std::uint64_t malformed = 0;
-  std::uint64_t send_errors = 0;       // sendto failed (e.g. no daemon listening yet)
-  std::uint64_t speed_violations = 0;  // command steps beyond the speed limits
-  std::int64_t rtt_min_us = 0;         // state sent -> command answering it received
-  std::int64_t rtt_max_us = 0;
-  double rtt_mean_us = 0.0;
   std::int32_t session_id = 0;  // the current one
   std::int32_t status = 0;
 };
