@@ -147,6 +147,7 @@ void ControlLoop::compute(std::int64_t release_ns, std::int64_t woke_ns, bool fr
   raw.robot_status = robot_.value.state.status;
   raw.min_separation_m = has_sensor ? sensor_.value.min_separation_m : std::nan("");
   raw.truth = {sensor_.value.truth.data(), has_sensor ? sensor_.value.truth_count : 0u};
+  raw.truth_separation_m = {sensor_.value.truth_separation_m.data(), raw.truth.size()};
   if (has_sensor) {
     raw.sep_region = sensor_.value.sep_region;
     raw.approach_speed_mps = sensor_.value.approach_speed_mps;

@@ -31,6 +31,7 @@ struct SensorSample {
   // The simulated cell's truth of the scan (simcell::CellSample), spot table order; truth_count 0 and NaN
   // for a real DAQ and for a placeholder scan.
   std::array<cyclelog::TruthHit, sensing::kMaxSpots> truth{};
+  std::array<double, sensing::kMaxSpots> truth_separation_m{};  // per spot: where its beam meets a person
   std::uint32_t truth_count = 0;
   std::array<double, cyclelog::kBodyParts> sep_region{
       std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(),

@@ -73,6 +73,7 @@ void SensorLoop::process_scan() noexcept {
     const simcell::CellSample& cell = simulated_->cell().last();
     sample_.truth_count = static_cast<std::uint32_t>(std::min(cell.count, sample_.truth.size()));
     std::copy_n(cell.truth.begin(), sample_.truth_count, sample_.truth.begin());
+    std::copy_n(cell.truth_separation_m.begin(), sample_.truth_count, sample_.truth_separation_m.begin());
     sample_.sep_region = cell.separation_by_region;
     sample_.approach_speed_mps = cell.approach_speed_mps;
   }

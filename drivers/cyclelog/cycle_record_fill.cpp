@@ -74,6 +74,9 @@ void fill_record(const RawInputs& raw, const control::CycleInput& input, const c
   const std::size_t truths = std::min(raw.truth.size(), spots);
   out.truth.resize(truths);
   for (std::size_t i = 0; i < truths; ++i) out.truth[i] = static_cast<std::uint8_t>(raw.truth[i]);
+  const std::size_t separations = std::min(raw.truth_separation_m.size(), truths);
+  out.truth_separation_m.resize(separations);
+  for (std::size_t i = 0; i < separations; ++i) out.truth_separation_m[i] = raw.truth_separation_m[i];
   out.sep_region = raw.sep_region;
   out.approach_speed_mps = raw.approach_speed_mps;
   out.compute_ns = raw.compute_ns;

@@ -23,6 +23,9 @@ struct RawInputs {
   double min_separation_m = std::numeric_limits<double>::quiet_NaN();  // simulator ground truth
   // The simulator's truth (docs/log-format.md); a real cell leaves them empty and NaN (absent, not zero).
   std::span<const TruthHit> truth;  // what each spot's beam hits first, table order
+  // Per spot, the distance from the robot's surface of the point where its beam meets a person (NaN: none);
+  // empty with `truth`.
+  std::span<const double> truth_separation_m;
   std::array<double, kBodyParts> sep_region{std::numeric_limits<double>::quiet_NaN(),
                                             std::numeric_limits<double>::quiet_NaN(),
                                             std::numeric_limits<double>::quiet_NaN(),

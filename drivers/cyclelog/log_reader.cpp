@@ -213,7 +213,8 @@ bool LogReader::take_old_record(OldLayout<Version>& layout, const labcomm::Packe
     record_.sep_region.fill(std::numeric_limits<double>::quiet_NaN());
     record_.approach_speed_mps = std::numeric_limits<double>::quiet_NaN();
   }
-  if (version < 5) record_.forced_spots_high.fill(0);  // no spot beyond the 32nd was counted at d_min
+  if (version < 5) record_.forced_spots_high.fill(0);     // no spot beyond the 32nd was counted at d_min
+  if (version < 6) record_.truth_separation_m.resize(0);  // where a beam met a person: not recorded
   ++records_read_;
   return true;
 }

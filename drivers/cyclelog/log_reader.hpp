@@ -91,8 +91,8 @@ class LogReader {
   labcomm::IncomingSample<LogEvent> event_sample_;
   labcomm::IncomingSample<ConfigSnapshot> snapshot_sample_;
   std::map<std::int64_t, std::unique_ptr<ConfigSnapshot>> snapshots_;
-  // Records of format versions 1 to 4.
-  std::tuple<OldLayout<1>, OldLayout<2>, OldLayout<3>, OldLayout<4>> old_layouts_;
+  // Records of format versions 1 to 5.
+  std::tuple<OldLayout<1>, OldLayout<2>, OldLayout<3>, OldLayout<4>, OldLayout<5>> old_layouts_;
   std::map<std::uint32_t, std::string> defined_names_;  // the file's sample ids
   std::uint32_t foreign_header_id_ = 0;                 // a log_header defined with another layout (0: none)
 

@@ -16,10 +16,11 @@
 namespace cellguard::cyclelog {
 
 inline constexpr std::string_view kFormatName = "cellguard.cyclelog";
-inline constexpr std::int32_t kFormatVersion = 5;
+inline constexpr std::int32_t kFormatVersion = 6;
 // The oldest version this build still reads (a version-1 record lacks spot_sigma_m, a version-2 record the
 // simulator's truth and limit_reasons, a version-3 record what the control thread did to the controller
-// outside its step, a version-4 record forced_spots_high; see docs/log-format.md).
+// outside its step, a version-4 record forced_spots_high, a version-5 record truth_separation_m; see
+// docs/log-format.md).
 inline constexpr std::int32_t kOldestReadVersion = 1;
 
 inline constexpr std::size_t kMaxSpots = 128;  // control::kMaxSpots (the wire format has no bound)
@@ -186,6 +187,9 @@ struct CycleRecord {
   double min_separation_m = std::numeric_limits<double>::quiet_NaN();  // simulator only; NaN for real logs
   // Simulator truth (version 3 on; empty or NaN for real logs, never zero):
   PerSpot<std::uint8_t> truth;  // TruthHit per spot: what the simulated beam hits first
+  // Per spot, where its beam meets a person: that point's distance from the robot's surface, m; NaN where
+  // the beam meets no person (version 6 on: "seen" is judged at the part of the body a beam meets).
+  PerSpot<double> truth_separation_m;
   // Separation of each body region (BodyPart: head, torso, arm, leg) from the robot's surface, m.
   std::array<double, 4> sep_region{
       std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(),
@@ -201,7 +205,7 @@ struct CycleRecord {
     fields_of_version<kFormatVersion>(visit, self);
   }
 
-  // The record's layout in format version `Version` (versions 1 to 4 for reading older logs).
+  // The record's layout in format version `Version` (versions 1 to 5 for reading older logs).
   template <std::int32_t Version, class Visitor, class Self>
   static constexpr void fields_of_version(Visitor& visit, Self& self) {
     visit("cycle", self.cycle);
@@ -259,6 +263,7 @@ struct CycleRecord {
     visit("min_separation_m", self.min_separation_m);
     if constexpr (Version >= 3) {
       visit("truth", self.truth);
+      if constexpr (Version >= 6) visit("truth_separation_m", self.truth_separation_m);
       visit("sep_region", self.sep_region);
       visit("approach_speed_mps", self.approach_speed_mps);
     }
@@ -289,6 +294,7 @@ using CycleRecordV1 = CycleRecordOfVersion<1>;  // no spot_sigma_m
 using CycleRecordV2 = CycleRecordOfVersion<2>;  // no limit_reasons, no simulator truth
 using CycleRecordV3 = CycleRecordOfVersion<3>;  // nothing of what the control thread did outside the step
 using CycleRecordV4 = CycleRecordOfVersion<4>;  // no forced_spots_high
+using CycleRecordV5 = CycleRecordOfVersion<5>;  // no truth_separation_m
 
 // log cycle_record.truth: what a simulated spot's beam hits first (codes are part of the format).
 enum class TruthHit : std::uint8_t {

@@ -192,10 +192,22 @@ const CellSample& SimulatedCell::step(double t, const control::KinematicsData& k
     sample_.true_distance_m[i] = hit.distance_m;
     sample_.hit[i] = hit.kind;
     sample_.truth[i] = truth_of(hit);
+    sample_.truth_separation_m[i] = is_person(sample_.truth[i])
+                                        ? separation_from_robot(ray.origin + hit.distance_m * ray.direction)
+                                        : std::numeric_limits<double>::quiet_NaN();
     sample_.counts[i] = sensors_[i].sample(t, hit.distance_m);
   }
   find_separations(kinematics);
   return sample_;
+}
+
+double SimulatedCell::separation_from_robot(const Vector3& point) const noexcept {
+  const CapsuleShape at_point{point, point, 0.0};
+  double nearest = kNoHit;
+  for (std::size_t c = 0; c < robot_count_; ++c) {
+    nearest = std::min(nearest, capsule_capsule_distance(at_point, robot_capsules_[c]));
+  }
+  return nearest;
 }
 
 void SimulatedCell::find_separations(const control::KinematicsData& kinematics) noexcept {

@@ -38,6 +38,10 @@ struct RayHit {
 cyclelog::BodyPart body_part(std::size_t part) noexcept;
 // What a beam's hit is in the log's terms: person:<region>, robot, cell (objects and fixtures) or none.
 cyclelog::TruthHit truth_of(const RayHit& hit) noexcept;
+// A truth that is a person (any body region).
+constexpr bool is_person(cyclelog::TruthHit truth) noexcept {
+  return truth >= cyclelog::TruthHit::kPersonHead && truth <= cyclelog::TruthHit::kPersonLeg;
+}
 
 // Where a person and the robot are nearest: which person, which part of the body (a PersonCapsule, or
 // kBoardPart for a carried board) and which robot capsule (and the frame it is fixed to).
@@ -59,6 +63,9 @@ struct CellSample {
   std::array<HitKind, control::kMaxSpots> hit{};
   // The simulator's truth for the log (docs/simcell.md, "Truth"): what each beam hits first, ...
   std::array<cyclelog::TruthHit, control::kMaxSpots> truth{};
+  // ... where a beam meets a person, that point's distance from the robot's surface (NaN: the beam meets
+  // no person), ...
+  std::array<double, control::kMaxSpots> truth_separation_m{};
   // ... the smallest surface distance of each body region (cyclelog::BodyPart order; the board is arm) of
   // any person to any robot capsule (+inf without people), ...
   std::array<double, cyclelog::kBodyParts> separation_by_region{kNoHit, kNoHit, kNoHit, kNoHit};
@@ -115,6 +122,8 @@ class SimulatedCell {
                    std::array<double, cyclelog::kBodyParts>* regions = nullptr) const noexcept;
   // The separations of the scene just stepped: closest_, the sample's regions and approach speed.
   void find_separations(const control::KinematicsData& kinematics) noexcept;
+  // The distance of `point` from the robot's surface (its capsules as step() placed them).
+  double separation_from_robot(const Vector3& point) const noexcept;
   struct Bound {
     Vector3 centre = Vector3::Zero();
     double radius = 0.0;

@@ -317,6 +317,8 @@ std::vector<CycleRecord> write_old_log(const std::string& path, std::int32_t ver
     auto old = std::make_unique<OldRecord>();
     old->record = synthetic_record(k);
     written.push_back(old->record);
+    // Version 6's truth_separation_m has no place in an older record: it reads back empty.
+    if (version < 6) written.back().truth_separation_m.resize(0);
     const auto encoded = encoder.write(record_id, *old, std::span(bytes).subspan(used));
     EXPECT_TRUE(encoded.ok());
     used += encoded.size;
@@ -417,6 +419,26 @@ TEST(CycleLog, VersionFourLogsStillRead) {
     ASSERT_EQ(reader.next(), LogReader::Item::kRecord);
     EXPECT_EQ(encoding(reader.record()), encoding(expected));
     for (const std::int32_t high : reader.record().forced_spots_high) EXPECT_EQ(high, 0);
+  }
+  EXPECT_EQ(reader.next(), LogReader::Item::kEnd);
+  EXPECT_EQ(reader.records_read(), static_cast<std::uint64_t>(kCount));
+}
+
+// A log written by a version-5 build (no truth_separation_m) still reads, field for field, with the
+// truth's separations absent while the truth itself is there.
+TEST(CycleLog, VersionFiveLogsStillRead) {
+  TempDir dir;
+  const std::string path = dir.file("v5.cglog");
+  constexpr int kCount = 30;
+  const std::vector<CycleRecord> written = write_old_log<CycleRecordV5>(path, 5, kCount);
+  ASSERT_FALSE(synthetic_record(0).truth_separation_m.empty());
+  LogReader reader(path);
+  EXPECT_EQ(reader.header().format_version, 5);
+  for (const CycleRecord& expected : written) {
+    ASSERT_EQ(reader.next(), LogReader::Item::kRecord);
+    EXPECT_EQ(encoding(reader.record()), encoding(expected));
+    EXPECT_FALSE(reader.record().truth.empty());
+    EXPECT_TRUE(reader.record().truth_separation_m.empty());
   }
   EXPECT_EQ(reader.next(), LogReader::Item::kEnd);
   EXPECT_EQ(reader.records_read(), static_cast<std::uint64_t>(kCount));

@@ -136,8 +136,17 @@ inline CycleRecord synthetic_record(std::int64_t k, LogSource source = LogSource
   // an approach speed of either sign; a real log has none.
   std::array<TruthHit, kSpots> truth{};
   for (int i = 0; i < kSpots; ++i) truth[static_cast<std::size_t>(i)] = static_cast<TruthHit>((k + i) % 7);
+  // Where a beam meets a person (codes 3 to 6), that point's distance from the robot; NaN elsewhere.
+  std::array<double, kSpots> truth_separation{};
+  for (int i = 0; i < kSpots; ++i) {
+    const auto at = static_cast<std::size_t>(i);
+    truth_separation[at] = truth[at] >= TruthHit::kPersonHead
+                               ? 0.05 + 0.01 * static_cast<double>(i) + static_cast<double>(k) * 1e-4 / 3.0
+                               : std::numeric_limits<double>::quiet_NaN();
+  }
   if (source == LogSource::kSimulate) {
     raw.truth = truth;
+    raw.truth_separation_m = truth_separation;
     const bool nobody = k % 13 == 0;
     for (std::size_t part = 0; part < kBodyParts; ++part) {
       raw.sep_region[part] = nobody ? std::numeric_limits<double>::infinity()

@@ -345,6 +345,35 @@ TEST(SafetyOracle, CloseTimeSplitsBySeenAndUnseen) {
   EXPECT_NEAR(c.near_seen_high_s, 0.0, 1e-12);
 }
 
+// Where the log says where each beam meets a person (format 6), the arm 0.10 m from the robot counts as
+// seen only where a beam meets it near the robot: spot 0 meets it 0.60 m out for cycles 0-9 (not seen),
+// 0.20 m out for 10-19 (seen for the close time below 0.25 m, not for the near time below 0.15 m), 0.12 m
+// out for 20-29 (seen for both); anywhere along the beam counted all 30 before.
+TEST(SafetyOracle, SeenIsJudgedWhereTheBeamMeetsTheRegion) {
+  Iso15066Oracle oracle(OracleParams{}, kPeriod);
+  Iso15066Oracle anywhere(OracleParams{}, kPeriod);
+  for (int i = 0; i < 30; ++i) {
+    CycleRecord r = record_at(i);
+    set_separation(r, BodyPart::kArm, 0.10);
+    r.truth[0] = code(TruthHit::kPersonArm);
+    r.level = code(control::DangerLevel::kHigh);
+    anywhere.add(r);
+    r.truth_separation_m.push_back(i < 10 ? 0.60 : i < 20 ? 0.20 : 0.12);
+    r.truth_separation_m.push_back(std::numeric_limits<double>::quiet_NaN());  // spot 1 meets nobody
+    oracle.add(r);
+  }
+  const SafetyCase f = oracle.result();
+  ASSERT_TRUE(f.seen_where_beams_meet);
+  EXPECT_NEAR(f.coverage.close_s, 30 * kPeriod, 1e-9);
+  EXPECT_NEAR(f.coverage.close_seen_s, 19 * kPeriod, 1e-9);  // from cycle 11: two records in a row
+  EXPECT_NEAR(f.coverage.near_seen_s, 9 * kPeriod, 1e-9);    // from cycle 21
+  EXPECT_NEAR(f.coverage.near_seen_high_s, 9 * kPeriod, 1e-9);
+  const SafetyCase g = anywhere.result();
+  EXPECT_FALSE(g.seen_where_beams_meet);
+  EXPECT_NEAR(g.coverage.close_seen_s, 29 * kPeriod, 1e-9);
+  EXPECT_NEAR(g.coverage.near_seen_s, 29 * kPeriod, 1e-9);
+}
+
 TEST(SafetyOracle, ProgressAtLowOrMediumAndPresenceLimitedTime) {
   Iso15066Oracle oracle(OracleParams{}, kPeriod);
   double clock = 0.0;

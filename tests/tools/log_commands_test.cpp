@@ -277,6 +277,7 @@ TEST(ExportCommand, TaskTimeFollowsPhaseAndTheFatesAndTheMeasuredStateComeLast) 
   for (int i = 0; i < cyclelog::testing::kSpots; ++i) expected.push_back("truth" + spot_id(i));
   for (const char* name : {"sep_head", "sep_torso", "sep_arm", "sep_leg", "approach_speed"})
     expected.emplace_back(name);
+  for (int i = 0; i < cyclelog::testing::kSpots; ++i) expected.push_back("truth_sep" + spot_id(i));
   EXPECT_EQ(csv.columns, expected);
 }
 
@@ -309,6 +310,13 @@ TEST(ExportCommand, LimitReasonsAndTheSimulatorsTruth) {
       const std::string& cell = row[csv.column("truth" + spot_id(i))];
       EXPECT_EQ(cell, truths.at(rec.truth[static_cast<std::size_t>(i)])) << "cycle " << k << " spot " << i;
       seen_truths.insert(cell);
+      const std::string& where = row[csv.column("truth_sep" + spot_id(i))];
+      const double separation = rec.truth_separation_m[static_cast<std::size_t>(i)];
+      if (std::isnan(separation)) {
+        EXPECT_EQ(where, "") << "cycle " << k << " spot " << i;
+      } else {
+        EXPECT_EQ(bits(std::strtod(where.c_str(), nullptr)), bits(separation)) << where;
+      }
     }
     for (std::size_t part = 0; part < regions.size(); ++part) {
       const std::string& cell = row[csv.column(regions[part])];
@@ -341,7 +349,10 @@ TEST(ExportCommand, RealLogsLeaveTheTruthColumnsEmpty) {
   for (std::size_t k = 0; k < csv.rows.size(); ++k) {
     const auto& row = csv.rows[k];
     ASSERT_EQ(row.size(), csv.columns.size());
-    for (int i = 0; i < cyclelog::testing::kSpots; ++i) EXPECT_EQ(row[csv.column("truth" + spot_id(i))], "");
+    for (int i = 0; i < cyclelog::testing::kSpots; ++i) {
+      EXPECT_EQ(row[csv.column("truth" + spot_id(i))], "");
+      EXPECT_EQ(row[csv.column("truth_sep" + spot_id(i))], "");
+    }
     for (const char* name : {"sep_head", "sep_torso", "sep_arm", "sep_leg", "approach_speed"})
       EXPECT_EQ(row[csv.column(name)], "") << name;
     // The limit's reasons are the controller's, in real logs as well.

@@ -108,11 +108,25 @@ TEST_F(SimulateCommand, EveryRecordCarriesTheSimulatorsTruth) {
   std::uint64_t records = 0;
   std::uint64_t approaching = 0;
   std::uint64_t receding = 0;
+  std::uint64_t person_hits = 0;
   for (cyclelog::LogReader::Item item; (item = reader.next()) != cyclelog::LogReader::Item::kEnd;) {
     if (item != cyclelog::LogReader::Item::kRecord) continue;
     const cyclelog::CycleRecord& r = reader.record();
     ASSERT_EQ(r.truth.size(), spots) << "cycle " << r.cycle;
     for (const std::uint8_t code : r.truth) truths.insert(code);
+    // Where a beam meets a person, that point lies on the region's surface: never nearer to the robot
+    // than the region's own separation; a beam that meets no person has no such point.
+    ASSERT_EQ(r.truth_separation_m.size(), spots) << "cycle " << r.cycle;
+    for (std::size_t i = 0; i < spots; ++i) {
+      const int region = static_cast<int>(r.truth[i]) - static_cast<int>(cyclelog::TruthHit::kPersonHead);
+      if (region < 0) {
+        ASSERT_TRUE(std::isnan(r.truth_separation_m[i])) << "cycle " << r.cycle << " spot " << i;
+        continue;
+      }
+      ++person_hits;
+      ASSERT_GE(r.truth_separation_m[i], r.sep_region[static_cast<std::size_t>(region)] - 1e-9)
+          << "cycle " << r.cycle << " spot " << i;
+    }
     const double nearest = *std::min_element(r.sep_region.begin(), r.sep_region.end());
     ASSERT_EQ(nearest, r.min_separation_m) << "cycle " << r.cycle;
     ASSERT_TRUE(std::isfinite(nearest)) << "pick-and-place has two people in the cell";
@@ -122,6 +136,7 @@ TEST_F(SimulateCommand, EveryRecordCarriesTheSimulatorsTruth) {
     ++records;
   }
   EXPECT_EQ(records, 3000u);
+  EXPECT_GT(person_hits, 0u);
   EXPECT_GT(approaching, 0u);
   EXPECT_GT(receding, 0u);
   // The beams meet the cell (tables, floor), the people and nothing at some time.
@@ -137,7 +152,10 @@ TEST_F(SimulateCommand, EveryRecordCarriesTheSimulatorsTruth) {
   std::string header;
   std::getline(in, header);
   EXPECT_NE(header.find(",qd_measured6,truth1,truth2,"), std::string::npos) << header;
-  const std::string tail = ",truth22,sep_head,sep_torso,sep_arm,sep_leg,approach_speed";
+  EXPECT_NE(header.find(",truth22,sep_head,sep_torso,sep_arm,sep_leg,approach_speed,truth_sep1,"),
+            std::string::npos)
+      << header;
+  const std::string tail = ",truth_sep21,truth_sep22";
   EXPECT_EQ(header.substr(header.size() - tail.size()), tail) << header;
 }
 

@@ -55,6 +55,8 @@ void write_header_row(std::ostream& out, const cyclelog::LogHeader& header, int 
     out << ",sep_" << cyclelog::body_part_name(static_cast<std::uint8_t>(k));
   }
   out << ",approach_speed";
+  // Log format 6: where each beam meets a person, that point's distance from the robot.
+  for (int i = 0; i < spots; ++i) out << ",truth_sep" << spot_label(header, i);
   out << '\n';
 }
 
@@ -104,6 +106,13 @@ void write_row(std::ostream& out, const cyclelog::LogHeader& header, const cycle
   }
   out << ',';
   if (!std::isnan(r.approach_speed_mps)) out << format_double(r.approach_speed_mps);
+  // Empty where the beam meets no person, and for logs before format 6.
+  for (int i = 0; i < spots; ++i) {
+    out << ',';
+    const auto at = static_cast<std::size_t>(i);
+    if (at < r.truth_separation_m.size() && !std::isnan(r.truth_separation_m[at]))
+      out << format_double(r.truth_separation_m[at]);
+  }
   out << '\n';
 }
 
@@ -224,7 +233,9 @@ void add_export_command(CLI::App& app) {
       "person:head, person:torso,\n"
       "person:arm, person:leg, robot, cell or none), sep_head, sep_torso, sep_arm, sep_leg (each body\n"
       "region's true separation from the robot, m; inf with nobody in the cell) and approach_speed (m/s,\n"
-      "of the robot's point nearest to a person, positive towards the person); the truth columns are\n"
+      "of the robot's point nearest to a person, positive towards the person), and truth_sep<id> per\n"
+      "spot (where its beam meets a person, that point's distance from the robot's surface, m; empty\n"
+      "where it meets none and before log format 6); the truth columns are\n"
       "empty for real logs and logs of format 1 and 2. Numbers are printed so that they read back\n"
       "exactly. A truncated log exports its whole records and warns.");
   command->callback([options] { run_export(*options); });

@@ -145,6 +145,7 @@ nlohmann::json safety_case_json(const safety::SafetyCase& f) {
   j["cycles"] = f.cycles;
   j["duration_s"] = f.duration_s;
   j["truth"] = f.truth;
+  j["seen_where_beams_meet"] = f.seen_where_beams_meet;
   j["separation"] = f.separation;
   const safety::Coverage& c = f.coverage;
   const auto sep = [&](double v) { return f.separation ? json(v) : json(); };

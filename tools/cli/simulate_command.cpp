@@ -132,6 +132,7 @@ int run_simulate(const SimulateOptions& options) {
     raw.robot_time_s = trace.time_s;
     raw.min_separation_m = trace.min_separation_m;
     raw.truth = {trace.cell->truth.data(), trace.cell->count};
+    raw.truth_separation_m = {trace.cell->truth_separation_m.data(), trace.cell->count};
     raw.sep_region = trace.cell->separation_by_region;
     raw.approach_speed_mps = trace.cell->approach_speed_mps;
     cyclelog::fill_record(raw, *trace.input, *trace.output, *trace.sensing, *record);

@@ -228,14 +228,23 @@ void Iso15066Oracle::add(const CycleRecord& r) {
   c.separation = c.separation || !std::isnan(separation);
   c.truth = c.truth || truth;
 
-  // Seen: the regions some beam meets, over the last records.
+  // Seen: the regions some beam meets, over the last records. Where the log says where each beam meets a
+  // person (format 6) a region counts for the close (near) time only where a beam meets it nearer than
+  // close_m (near_m) to the robot: the part of it that is close, not the same arm 0.7 m out or the other
+  // arm. Older logs say only which region a beam meets first: anywhere along it counts.
   if (truth) {
-    std::uint8_t mask = 0;
-    for (const std::uint8_t hit : r.truth) {
-      const int region = truth_region(hit);
-      if (region >= 0) mask = static_cast<std::uint8_t>(mask | (1u << region));
+    const bool where = !r.truth_separation_m.empty();
+    c.seen_where_beams_meet = c.seen_where_beams_meet || where;
+    SeenMasks masks;
+    for (std::size_t i = 0; i < r.truth.size(); ++i) {
+      const int region = truth_region(r.truth[i]);
+      if (region < 0) continue;
+      const auto bit = static_cast<std::uint8_t>(1u << region);
+      const double at = i < r.truth_separation_m.size() ? r.truth_separation_m[i] : kUnknown;
+      if (!where || at < params_.close_m) masks.close = static_cast<std::uint8_t>(masks.close | bit);
+      if (!where || at < params_.near_m) masks.near = static_cast<std::uint8_t>(masks.near | bit);
     }
-    truth_masks_.push_back(mask);
+    truth_masks_.push_back(masks);
     while (truth_masks_.size() > static_cast<std::size_t>(std::max(1, params_.seen_records)))
       truth_masks_.pop_front();
   } else {
@@ -244,23 +253,24 @@ void Iso15066Oracle::add(const CycleRecord& r) {
 
   // Coverage.
   if (separation < params_.close_m) {
-    bool seen = false;
-    if (truth) {
-      const int region = closest_region(r);
-      seen = region >= 0 &&
-             truth_masks_.size() >= static_cast<std::size_t>(std::max(1, params_.seen_records)) &&
+    const int region = truth ? closest_region(r) : -1;
+    const bool window = truth_masks_.size() >= static_cast<std::size_t>(std::max(1, params_.seen_records));
+    const auto seen_in = [&](std::uint8_t SeenMasks::*mask) {
+      return region >= 0 && window &&
              std::all_of(truth_masks_.begin(), truth_masks_.end(),
-                         [region](std::uint8_t mask) { return (mask >> region) & 1u; });
-    }
+                         [&](const SeenMasks& m) { return ((m.*mask >> region) & 1u) != 0; });
+    };
+    const bool seen = seen_in(&SeenMasks::close);
     c.coverage.close_s += dt;
     if (at_medium_or_above(r.level)) c.coverage.close_medium_s += dt;
     if (seen) c.coverage.close_seen_s += dt;
     if (seen && at_medium_or_above(r.level)) c.coverage.close_seen_medium_s += dt;
     if (separation < params_.near_m) {
+      const bool seen_near = seen_in(&SeenMasks::near);
       c.coverage.near_s += dt;
       if (at_high_or_stop(r.level)) c.coverage.near_high_s += dt;
-      if (seen) c.coverage.near_seen_s += dt;
-      if (seen && at_high_or_stop(r.level)) c.coverage.near_seen_high_s += dt;
+      if (seen_near) c.coverage.near_seen_s += dt;
+      if (seen_near && at_high_or_stop(r.level)) c.coverage.near_seen_high_s += dt;
     }
   }
 
@@ -415,6 +425,9 @@ void print_safety_case(std::ostream& out, const SafetyCase& f, const char* inden
                     share(cov.near_high_s - cov.near_seen_high_s, unseen).c_str());
     }
     out << '\n';
+    if (f.truth && !f.seen_where_beams_meet) {
+      out << in2 << "          (seen: a beam meets the region anywhere; the log does not say where)\n";
+    }
   }
 
   if (!f.truth) {

@@ -125,6 +125,9 @@ struct SafetyCase {
   double duration_s = 0.0;
   bool separation = false;  // some record had a true separation (min_separation_m or sep_region)
   bool truth = false;       // some record had the simulator's truth (per-spot truth and region separations)
+  // Some record said where each beam meets a person (log format 6): "seen" is then judged at the part of the
+  // body that is close; before, a beam meeting the region anywhere counted.
+  bool seen_where_beams_meet = false;
 
   Coverage coverage;  // close/near from the separation; the seen split only from records with truth
 
@@ -191,7 +194,13 @@ class Iso15066Oracle {
   bool previous_recovering_ = false;
   double recovery_start_s_ = 0.0;
   bool recovery_counted_ = false;
-  std::deque<std::uint8_t> truth_masks_;  // per recent record: bit p when some spot's truth is region p
+  // Per recent record, bit p when some beam meets region p: nearer than close_m / near_m to the robot
+  // (log format 6), or anywhere along the beam (before).
+  struct SeenMasks {
+    std::uint8_t close = 0;
+    std::uint8_t near = 0;
+  };
+  std::deque<SeenMasks> truth_masks_;
   std::array<OpenContact, cyclelog::kBodyParts> contacts_{};
   OpenStop stop_;
 };
