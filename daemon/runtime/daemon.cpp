@@ -152,6 +152,9 @@ struct Daemon::Impl {
   DaemonOptions options;
   std::shared_ptr<spdlog::logger> log = make_logger();
   Clock::time_point started = Clock::now();
+  // The one clock of the three real-time loops, the DAQ sources' pacing and every CLOCK_MONOTONIC time
+  // they share with the supervisor (SensorHealth::last_scan_ns, the log's times).
+  rt::MonotonicClock& clock = rt::system_monotonic_clock();
 
   // Configuration.
   config::DaemonConfig daemon_config;
@@ -290,7 +293,7 @@ void Daemon::Impl::open_devices() {
         sim.sensor = simdaq::sensor_params(static_cast<daq::Aref>(daemon_config.daq.aref));
         joint_state = std::make_unique<LinkJointState>(robot);
         auto simulated_source = std::make_unique<simdaq::SimulatedScanSource>(
-            std::move(scenario), config.cell.spots, config.cell.robot, *joint_state, sim);
+            std::move(scenario), config.cell.spots, config.cell.robot, *joint_state, sim, clock);
         simulated = simulated_source.get();
         owned_source = std::move(simulated_source);
         break;
@@ -305,7 +308,7 @@ void Daemon::Impl::open_devices() {
               "simulated source reads them)");
         }
         auto comedi = std::make_unique<daq::ComediScanSource>(comedi_config(daemon_config.daq),
-                                                              daq::make_comedilib_api());
+                                                              daq::make_comedilib_api(), clock);
         if (comedi->open() != daq::DaqError::ok) {
           throw DeviceError("DAQ: " + comedi->error_message());
         }
@@ -325,8 +328,7 @@ void Daemon::Impl::open_devices() {
         } catch (const std::runtime_error& e) {
           throw config::ConfigError(options.config_path + ": " + e.what());
         }
-        owned_source =
-            std::make_unique<daq::ReplayScanSource>(std::move(scans), info, daq::system_monotonic_clock());
+        owned_source = std::make_unique<daq::ReplayScanSource>(std::move(scans), info, clock);
         break;
       }
     }
@@ -354,7 +356,7 @@ void Daemon::Impl::open_devices() {
   sources.config_path = options.config_path;
   sources.scenario_path = task_path;  // the task's file (and the simulated cell's people): replay needs it
   sources.seed = simulated != nullptr ? options.simulation_seed : 0;
-  sources.start_time_s = static_cast<double>(rt::system_monotonic_clock().now_ns()) * 1e-9;
+  sources.start_time_s = static_cast<double>(clock.now_ns()) * 1e-9;
   const auto header = make_log_header(config, sources);
   RecorderOptions recorder_options;
   recorder_options.path = log_path;
@@ -370,8 +372,8 @@ void Daemon::Impl::open_devices() {
       server_options, supervisor::ControlHandlers{[this] { return status(); }, [this] { return reload(); },
                                                   [this] { return reset(); }});
 
-  sensor_loop =
-      std::make_unique<SensorLoop>(*source, *processor, sensor, sensor_recorder, sensor_health, simulated);
+  sensor_loop = std::make_unique<SensorLoop>(*source, *processor, sensor, sensor_recorder, sensor_health,
+                                             clock, simulated);
   LinkLoopConfig link_loop_config;
   link_loop_config.link = link_config(daemon_config.link, config.cell.robot);
   for (std::size_t i = 0; i < orca::kJoints; ++i) {
@@ -384,11 +386,12 @@ void Daemon::Impl::open_devices() {
   link_loop_config.wire.egm_speed_filter_s = daemon_config.link.speed_filter;
   link_loop = std::make_unique<LinkLoop>(
       link_loop_config, *socket,
-      LinkLoopIo{robot, state_ready, command, command_ready, link_status, link_recorder, rearm_requests});
+      LinkLoopIo{robot, state_ready, command, command_ready, link_status, link_recorder, rearm_requests},
+      clock);
   control_loop = std::make_unique<ControlLoop>(
       ControlLoopIo{robot, state_ready, sensor, command, command_ready, controller_config, *records, *events,
                     control_status, heartbeat, daq_lost, control_recorder},
-      rt::system_monotonic_clock(), static_cast<std::int64_t>(std::llround(config.params.period_s * 1e9)));
+      clock, static_cast<std::int64_t>(std::llround(config.params.period_s * 1e9)));
   if (daemon_config.metrics.enabled) {
     try {
       metrics =
@@ -462,7 +465,7 @@ void Daemon::Impl::start_threads(std::vector<rt::RealtimeThread>& threads, std::
   if (source->start() != daq::DaqError::ok) {
     throw DeviceError("DAQ: " + source->error_message());
   }
-  sensor_health.last_scan_ns.store(rt::system_monotonic_clock().now_ns(), std::memory_order_relaxed);
+  sensor_health.last_scan_ns.store(clock.now_ns(), std::memory_order_relaxed);
   recorder_thread = std::thread([this] { recorder->run(stop_recorder); });
   // Each thread's switches to Cobalt's secondary mode are counted in its statistics.
   const auto mode_switch_counter_of = [this](std::string_view name) {
@@ -481,9 +484,8 @@ void Daemon::Impl::start_threads(std::vector<rt::RealtimeThread>& threads, std::
   };
   const auto& t = daemon_config.threads;
   // A thread stalled by its test hook sleeps in 1 ms steps instead of running its cycle.
-  const auto stalled = [](const std::atomic<bool>& hook) noexcept {
+  const auto stalled = [this](const std::atomic<bool>& hook) noexcept {
     if (!hook.load(std::memory_order_relaxed)) return false;
-    rt::MonotonicClock& clock = rt::system_monotonic_clock();
     clock.sleep_until_ns(clock.now_ns() + 1'000'000);
     return true;
   };
@@ -494,7 +496,7 @@ void Daemon::Impl::start_threads(std::vector<rt::RealtimeThread>& threads, std::
                             if (sensor_loop->cycle() == SensorLoop::Outcome::kSourceEnded) break;
                           }
                           // The final figures, for the status after the stop.
-                          sensor_recorder.publish(rt::system_monotonic_clock().now_ns());
+                          sensor_recorder.publish(clock.now_ns());
                         }) &&
                   start("cg-control", t.control,
                         [this, stalled] {
@@ -502,7 +504,7 @@ void Daemon::Impl::start_threads(std::vector<rt::RealtimeThread>& threads, std::
                             if (!stalled(control_stalled)) control_loop->cycle();
                           }
                           // The final figures, for the status after the stop.
-                          control_recorder.publish(rt::system_monotonic_clock().now_ns());
+                          control_recorder.publish(clock.now_ns());
                         }) &&
                   start("cg-link", t.link, [this] { link_loop->run(stop_link); });
   if (!ok) realtime.must_stop = true;
@@ -535,9 +537,8 @@ void Daemon::Impl::supervise_daq() {
     daq_errors_logged = errors;
   }
   if (daq_lost.load(std::memory_order_relaxed)) return;
-  const double silent_s = static_cast<double>(rt::system_monotonic_clock().now_ns() -
-                                              sensor_health.last_scan_ns.load(std::memory_order_relaxed)) *
-                          1e-9;
+  const double silent_s =
+      static_cast<double>(clock.now_ns() - sensor_health.last_scan_ns.load(std::memory_order_relaxed)) * 1e-9;
   if (silent_s < daemon_config.daq.lost_after) return;
   std::string fault = fmt::format("DAQ lost: no scan for {:.2f} s (daemon.daq.lost_after {} s); ", silent_s,
                                   daemon_config.daq.lost_after);
@@ -577,7 +578,7 @@ supervisor::ReloadOutcome Daemon::Impl::reload() {
     files.scenario_path = task_path;
     if (!recorder->add_config_snapshot(
             make_config_snapshot(static_cast<std::int64_t>(controller_config.published_version() + 1),
-                                 static_cast<double>(rt::system_monotonic_clock().now_ns()) * 1e-9, files))) {
+                                 static_cast<double>(clock.now_ns()) * 1e-9, files))) {
       log->warn(
           "reload: the recorder has not written the earlier reloads yet; the log will not hold this "
           "configuration (a replay stops at it)");

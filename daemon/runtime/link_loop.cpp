@@ -27,12 +27,14 @@ const LinkLoopConfig& checked(const LinkLoopConfig& config) {
 
 }  // namespace
 
-LinkLoop::LinkLoop(const LinkLoopConfig& config, udp::UdpSocket& socket, LinkLoopIo io)
+LinkLoop::LinkLoop(const LinkLoopConfig& config, udp::UdpSocket& socket, LinkLoopIo io,
+                   rt::MonotonicClock& clock)
     : wire_(make_link_wire(checked(config).wire, config.link)),
       link_(wire_->link()),
       protocol_(config.wire.protocol),
       socket_(socket),
       io_(io),
+      clock_(clock),
       max_acceleration_(config.max_acceleration),
       max_late_answers_(config.max_late_answers),
       period_ns_(std::int64_t{config.link.period_us} * 1000),
@@ -106,7 +108,7 @@ void LinkLoop::answer_state(std::int64_t now_ns) noexcept {
     if (link_.state() == orca::LinkState::monitoring) link_.start_commanding();
     take_answer(state, now_ns);
   }
-  const std::int64_t send_ns = rt::system_monotonic_clock().now_ns();
+  const std::int64_t send_ns = clock_.now_ns();
   const orca::CommandOutcome outcome = link_.make_command(target_, to_us(send_ns), command_);
   if (outcome != orca::CommandOutcome::no_state) {
     send(wire_->write_command(command_, tx_), link_.peer());
@@ -203,7 +205,7 @@ bool LinkLoop::pass(std::int64_t now_ns) noexcept {
     answer_state(now_ns);
     tick(now_ns, true);
     ticked = true;
-    io_.stats.record_cycle(now_ns, 0, rt::system_monotonic_clock().now_ns() - now_ns);
+    io_.stats.record_cycle(now_ns, 0, clock_.now_ns() - now_ns);
   } else if (own_deadline_ns_ != 0 && now_ns >= own_deadline_ns_) {
     tick(now_ns, false);
     ticked = true;
@@ -220,21 +222,20 @@ std::int64_t LinkLoop::next_deadline_ns(std::int64_t now_ns) const noexcept {
 }
 
 void LinkLoop::run(const std::atomic<bool>& stop) noexcept {
-  rt::MonotonicClock& clock = rt::system_monotonic_clock();
   own_deadline_ns_ = 0;
   while (!stop.load(std::memory_order_relaxed)) {
-    (void)pass(clock.now_ns());
-    (void)socket_.wait_readable_until(next_deadline_ns(clock.now_ns()));
+    (void)pass(clock_.now_ns());
+    (void)socket_.wait_readable_until(next_deadline_ns(clock_.now_ns()));
   }
   // The controller's last command is a hold: the next state is answered with one before the bye.
   stopping_ = true;
   link_.stop_commanding();
-  const std::int64_t give_up_ns = clock.now_ns() + period_ns_ + kDeadlineMarginNs;
-  while (link_.state() != orca::LinkState::idle && !answered_since_stop_ && clock.now_ns() < give_up_ns) {
-    if (socket_.wait_readable_until(give_up_ns)) (void)pass(clock.now_ns());
+  const std::int64_t give_up_ns = clock_.now_ns() + period_ns_ + kDeadlineMarginNs;
+  while (link_.state() != orca::LinkState::idle && !answered_since_stop_ && clock_.now_ns() < give_up_ns) {
+    if (socket_.wait_readable_until(give_up_ns)) (void)pass(clock_.now_ns());
   }
-  end_session(clock.now_ns());
-  io_.stats.publish(clock.now_ns());
+  end_session(clock_.now_ns());
+  io_.stats.publish(clock_.now_ns());
 }
 
 void LinkLoop::end_session(std::int64_t now_ns) noexcept {

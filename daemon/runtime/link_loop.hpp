@@ -13,6 +13,7 @@
 #include <span>
 
 #include "daemon/handoff/latest_value.hpp"
+#include "daemon/rt/monotonic_clock.hpp"
 #include "daemon/rt/thread_stats.hpp"
 #include "daemon/rt/wake_signal.hpp"
 #include "daemon/runtime/handoff_types.hpp"
@@ -55,7 +56,10 @@ class LinkLoop {
   static constexpr std::int64_t kDeadlineMarginNs = 2'000'000;
 
   // Throws std::invalid_argument on a bad configuration, udp::UdpError if the socket cannot be set up.
-  LinkLoop(const LinkLoopConfig& config, udp::UdpSocket& socket, LinkLoopIo io);
+  // `clock` (the daemon's one real-time clock, shared with the control and sensor loops) times the pass,
+  // the commands and the shutdown; it must outlive the loop. The waits themselves (ppoll on the socket,
+  // the answer's semaphore) are absolute CLOCK_MONOTONIC deadlines.
+  LinkLoop(const LinkLoopConfig& config, udp::UdpSocket& socket, LinkLoopIo io, rt::MonotonicClock& clock);
 
   // Until `stop` is set; then leaves commanding, answers the next state with a hold and says bye.
   void run(const std::atomic<bool>& stop) noexcept;
@@ -96,6 +100,7 @@ class LinkLoop {
   WireProtocol protocol_;
   udp::UdpSocket& socket_;
   LinkLoopIo io_;
+  rt::MonotonicClock& clock_;
   orca::JointVector max_acceleration_;
   int max_late_answers_;
   std::array<std::uint8_t, 2048> rx_{};

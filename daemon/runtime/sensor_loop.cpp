@@ -10,17 +10,18 @@ namespace cellguard::runtime {
 
 SensorLoop::SensorLoop(daq::ScanSource& source, sensing::SpotProcessor& processor,
                        handoff::LatestValue<SensorSample>& out, rt::ThreadStatsRecorder& stats,
-                       SensorHealth& health, const simdaq::SimulatedScanSource* simulated) noexcept
+                       SensorHealth& health, rt::MonotonicClock& clock,
+                       const simdaq::SimulatedScanSource* simulated) noexcept
     : source_(source),
       processor_(processor),
       out_(out),
       stats_(stats),
       health_(health),
+      clock_(clock),
       simulated_(simulated) {}
 
 SensorLoop::Outcome SensorLoop::cycle() noexcept {
   const daq::DaqError error = source_.read_scan(scan_);
-  rt::MonotonicClock& clock = rt::system_monotonic_clock();
   // Stopped (shutdown) or a replay at its end: nothing more will come. Everything else is counted and
   // tried again; a fatal error repeats until the supervisor declares the DAQ lost.
   if (error == daq::DaqError::not_running || error == daq::DaqError::end_of_data) {
@@ -29,17 +30,16 @@ SensorLoop::Outcome SensorLoop::cycle() noexcept {
   if (error != daq::DaqError::ok) {
     health_.read_errors.fetch_add(1, std::memory_order_relaxed);
     health_.last_error.store(static_cast<std::uint8_t>(error), std::memory_order_relaxed);
-    if (error != daq::DaqError::timeout) clock.sleep_until_ns(clock.now_ns() + source_.info().period_ns);
+    if (error != daq::DaqError::timeout) clock_.sleep_until_ns(clock_.now_ns() + source_.info().period_ns);
     return Outcome::kReadFailed;
   }
-  health_.last_scan_ns.store(clock.now_ns(), std::memory_order_relaxed);
+  health_.last_scan_ns.store(clock_.now_ns(), std::memory_order_relaxed);
   process_scan();
   return Outcome::kScan;
 }
 
 void SensorLoop::process_scan() noexcept {
-  rt::MonotonicClock& clock = rt::system_monotonic_clock();
-  const std::int64_t woke_ns = clock.now_ns();
+  const std::int64_t woke_ns = clock_.now_ns();
   const std::size_t spots = processor_.config().spot_count;
 
   if (scan_.valid && scan_.channel_count == spots) {
@@ -78,7 +78,7 @@ void SensorLoop::process_scan() noexcept {
   }
   out_.publish(sample_, scan_.timestamp_ns);
 
-  const std::int64_t done_ns = clock.now_ns();
+  const std::int64_t done_ns = clock_.now_ns();
   const std::uint64_t skipped =
       scan_.lost_before ? 1 : 0;  // the source counts the lost scans themselves (SourceCounters)
   stats_.record_cycle(scan_.timestamp_ns, std::max<std::int64_t>(0, woke_ns - scan_.timestamp_ns),

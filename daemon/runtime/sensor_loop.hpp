@@ -8,6 +8,7 @@
 #include <cstdint>
 
 #include "daemon/handoff/latest_value.hpp"
+#include "daemon/rt/monotonic_clock.hpp"
 #include "daemon/rt/thread_stats.hpp"
 #include "daemon/runtime/handoff_types.hpp"
 #include "drivers/daq/scan_source.hpp"
@@ -23,19 +24,21 @@ namespace cellguard::runtime {
 struct SensorHealth {
   std::atomic<std::uint64_t> read_errors{0};  // read_scan calls that failed (timeouts included)
   std::atomic<std::uint8_t> last_error{0};    // daq::DaqError of the last failed read
-  std::atomic<std::int64_t> last_scan_ns{0};  // CLOCK_MONOTONIC time of the last read that delivered a scan
+  std::atomic<std::int64_t> last_scan_ns{0};  // the loop's clock at the last read that delivered a scan
 };
 
 class SensorLoop {
  public:
   enum class Outcome { kScan, kReadFailed, kSourceEnded };
 
-  // All references must outlive the loop. `simulated` (optional) is the same source when it is the
-  // simulated cell, for its ground truth (true minimum separation, truth per spot, region separations and
-  // approach speed) in the log.
+  // All references must outlive the loop. `clock` (the daemon's one real-time clock, shared with the
+  // control and link loops) times each scan's processing, stamps SensorHealth::last_scan_ns and paces the
+  // pause after a failed read. `simulated` (optional) is the same source when it is the simulated cell, for
+  // its ground truth (true minimum separation, truth per spot, region separations and approach speed) in
+  // the log.
   SensorLoop(daq::ScanSource& source, sensing::SpotProcessor& processor,
              handoff::LatestValue<SensorSample>& out, rt::ThreadStatsRecorder& stats, SensorHealth& health,
-             const simdaq::SimulatedScanSource* simulated = nullptr) noexcept;
+             rt::MonotonicClock& clock, const simdaq::SimulatedScanSource* simulated = nullptr) noexcept;
 
   // One read. kReadFailed: counted in the health figures; a read that failed at once (not a timeout,
   // which has already waited) is followed by a pause of one scan period, so a broken DAQ does not keep
@@ -52,6 +55,7 @@ class SensorLoop {
   handoff::LatestValue<SensorSample>& out_;
   rt::ThreadStatsRecorder& stats_;
   SensorHealth& health_;
+  rt::MonotonicClock& clock_;
   const simdaq::SimulatedScanSource* simulated_;
   daq::Scan scan_{};
   SensorSample sample_{};

@@ -20,6 +20,9 @@ cellguard_add_test(link_loop_test TIMING
 cellguard_add_test(link_loop_egm_test TIMING
   SOURCES link_loop_egm_test.cpp
   LIBS cellguard_daemon cellguard_egm_proto Threads::Threads)
+cellguard_add_test(sensor_loop_test
+  SOURCES sensor_loop_test.cpp
+  LIBS cellguard_daemon)
 cellguard_add_test(control_overrun_test TIMING
   SOURCES control_overrun_test.cpp
   LIBS ${_daemon_test_libs})

@@ -572,6 +572,35 @@ TEST(LinkLoop, TheLinkThreadSleepsInsteadOfPolling) {
   EXPECT_LE(session_passes, 600u);
 }
 
+// Every reading of this clock is kAheadNs ahead of the system's; its sleeps end at the system's time of
+// their deadline.
+class AheadClock final : public rt::MonotonicClock {
+ public:
+  static constexpr std::int64_t kAheadNs = 10'000'000'000;
+  std::int64_t now_ns() noexcept override { return test::now_ns() + kAheadNs; }
+  void sleep_until_ns(std::int64_t deadline_ns) noexcept override { sleep_until(deadline_ns - kAheadNs); }
+};
+
+// The loop reads the clock it is given (the daemon's one real-time clock), not the system's: the time a
+// command carries and the time a pass took come from it.
+TEST(LinkLoop, TheInjectedClockStampsTheCommandsAndTimesThePass) {
+  AheadClock clock;
+  LinkRig rig(loop_config(), clock);
+  ScriptedController controller;
+  controller.hello(rig.address(), 0x5eed);
+  rig.pass_when_readable(now_ns() + 100'000'000);
+  controller.read_until(now_ns() + 2'000'000);
+  const std::int64_t before_us = clock.now_ns() / 1000;
+  rig.cycle(controller);
+  const std::int64_t after_us = clock.now_ns() / 1000;
+  ASSERT_FALSE(controller.commands.empty());
+  EXPECT_GE(controller.commands.back().command.t_pc_us, before_us);
+  EXPECT_LE(controller.commands.back().command.t_pc_us, after_us);
+  // The pass starts at the system's time (the rig's), and ends at the loop clock's.
+  EXPECT_EQ(rig.stats.stats().cycles, 1u);
+  EXPECT_GE(rig.stats.stats().compute.max_ns(), AheadClock::kAheadNs);
+}
+
 // --- item 9: acknowledge ------------------------------------------------------------------------------
 
 TEST(LinkLoop, ResetRearmsTheSameSessionOnlyOnceTheControllerIsBack) {

@@ -72,9 +72,12 @@ enum class ControlMode { answer, stall, hold };
 // state with a reference moving joint 1 at kCommandedSpeed (or stalls, or says hold).
 class LinkRig {
  public:
-  explicit LinkRig(const LinkLoopConfig& config = loop_config())
+  // `clock` is the loop's (the daemon's one real-time clock); the rig itself and the controller side
+  // always read the system's.
+  explicit LinkRig(const LinkLoopConfig& config = loop_config(),
+                   rt::MonotonicClock& clock = rt::system_monotonic_clock())
       : loop(config, socket,
-             LinkLoopIo{robot, state_ready, command, command_ready, status, stats, rearm_requests}),
+             LinkLoopIo{robot, state_ready, command, command_ready, status, stats, rearm_requests}, clock),
         control_([this] { control_stand_in(); }) {
     // As the daemon's control thread: answers within the link's deadline on a loaded host.
     set_control_priority(20);
