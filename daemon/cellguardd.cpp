@@ -11,6 +11,7 @@
 #include "daemon/config/cell_config.hpp"
 #include "daemon/config/yaml_reader.hpp"
 #include "daemon/runtime/daemon.hpp"
+#include "daemon/runtime/daemon_logger.hpp"
 #include "daemon/supervisor/control_server.hpp"
 #include "drivers/cyclelog/log_error.hpp"
 #include "drivers/udp/udp_socket.hpp"
@@ -52,6 +53,7 @@ int main(int argc, char** argv) {
   }
   try {
     options.config_path = config_path;
+    options.logger = cellguard::runtime::make_daemon_logger();
     if (port == 0) options.bind_any_port = true;
     if (port > 0) options.bind_port = static_cast<std::uint16_t>(port);
     cellguard::runtime::Daemon daemon(options);

@@ -9,6 +9,7 @@ if(TARGET cellguard_rt AND TARGET cellguard_supervisor AND TARGET cellguard_hand
   add_library(cellguard_daemon STATIC
     control_loop.cpp
     daemon.cpp
+    daemon_logger.cpp
     link_loop.cpp
     link_wire.cpp
     recorded_scans.cpp

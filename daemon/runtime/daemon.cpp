@@ -1,7 +1,5 @@
 #include "daemon/runtime/daemon.hpp"
 
-#include <spdlog/sinks/stdout_color_sinks.h>
-#include <spdlog/sinks/systemd_sink.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
@@ -31,6 +29,7 @@
 #include "daemon/rt/thread_stats.hpp"
 #include "daemon/rt/wake_signal.hpp"
 #include "daemon/runtime/control_loop.hpp"
+#include "daemon/runtime/daemon_logger.hpp"
 #include "daemon/runtime/fault_injecting_source.hpp"
 #include "daemon/runtime/handoff_types.hpp"
 #include "daemon/runtime/link_loop.hpp"
@@ -80,20 +79,6 @@ class LinkJointState final : public simdaq::JointStateProvider {
  private:
   const handoff::LatestValue<RobotSample>& robot_;
 };
-
-std::shared_ptr<spdlog::logger> make_logger() {
-  if (auto existing = spdlog::get("cellguardd")) return existing;
-  std::shared_ptr<spdlog::logger> logger;
-  if (std::getenv("JOURNAL_STREAM") != nullptr) {
-    logger =
-        std::make_shared<spdlog::logger>("cellguardd", std::make_shared<spdlog::sinks::systemd_sink_mt>());
-  } else {
-    logger = std::make_shared<spdlog::logger>("cellguardd",
-                                              std::make_shared<spdlog::sinks::stderr_color_sink_mt>());
-  }
-  spdlog::register_logger(logger);
-  return logger;
-}
 
 rt::ThreadPolicy policy(const char* name, const config::ThreadSettings& settings) {
   rt::ThreadPolicy p;
@@ -150,7 +135,8 @@ supervisor::DurationStats durations(const rt::LatencyHistogram& h) {
 
 struct Daemon::Impl {
   DaemonOptions options;
-  std::shared_ptr<spdlog::logger> log = make_logger();
+  // The supervisor's and the set-up's (never a real-time thread's), passed on to the parts that log.
+  std::shared_ptr<spdlog::logger> log = options.logger != nullptr ? options.logger : make_daemon_logger();
   Clock::time_point started = Clock::now();
   // The one clock of the three real-time loops, the DAQ sources' pacing and every CLOCK_MONOTONIC time
   // they share with the supervisor (SensorHealth::last_scan_ns, the log's times).
@@ -199,7 +185,7 @@ struct Daemon::Impl {
   // Supervisor.
   std::unique_ptr<supervisor::SignalSet> signals;
   std::unique_ptr<supervisor::ControlServer> server;
-  supervisor::SystemdNotifier notifier;
+  supervisor::SystemdNotifier notifier{log};
   std::unique_ptr<supervisor::Watchdog> watchdog;
   // Plant interfaces (daemon.metrics, daemon.mqtt): fed by the supervisor's tick once a second.
   std::unique_ptr<plant::MetricsServer> metrics;
@@ -368,6 +354,7 @@ void Daemon::Impl::open_devices() {
   supervisor::ControlServerOptions server_options;
   server_options.path = daemon_config.control_socket.path;
   server_options.mode = static_cast<mode_t>(daemon_config.control_socket.mode);
+  server_options.logger = log;
   server = std::make_unique<supervisor::ControlServer>(
       server_options, supervisor::ControlHandlers{[this] { return status(); }, [this] { return reload(); },
                                                   [this] { return reset(); }});

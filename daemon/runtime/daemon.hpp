@@ -18,6 +18,10 @@
 #include "daemon/supervisor/reload_outcome.hpp"
 #include "drivers/daq/daq_error.hpp"
 
+namespace spdlog {
+class logger;
+}
+
 namespace cellguard::daq {
 class ScanSource;
 }
@@ -32,6 +36,10 @@ class DeviceError : public std::runtime_error {
 
 struct DaemonOptions {
   std::string config_path;
+  // Where the supervisor and the set-up log (cellguardd's main passes make_daemon_logger(),
+  // daemon/runtime/daemon_logger.hpp; the demo its own, quieter one). Null: the Daemon makes one with
+  // make_daemon_logger(). The real-time threads never log.
+  std::shared_ptr<spdlog::logger> logger;
   // Replaces the DAQ source of the configuration (tests: a source that can be made to stall). Not owned.
   daq::ScanSource* scan_source = nullptr;
   // Overrides of the configuration, for tests and the demo (empty / 0: as configured).

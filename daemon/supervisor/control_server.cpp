@@ -60,7 +60,7 @@ void prepare_folder(const std::string& path, mode_t folder_mode) {
   }
 }
 
-void remove_stale_socket(const sockaddr_un& address, const std::string& path) {
+void remove_stale_socket(const sockaddr_un& address, const std::string& path, spdlog::logger& log) {
   struct stat st {};
   if (::lstat(path.c_str(), &st) != 0) {
     if (errno == ENOENT) return;
@@ -75,16 +75,18 @@ void remove_stale_socket(const sockaddr_un& address, const std::string& path) {
   if (::unlink(path.c_str()) != 0 && errno != ENOENT) {
     throw ControlServerError("cannot remove the stale socket " + path + ": " + errno_text(errno));
   }
-  spdlog::info("control socket: removed the stale socket file {}", path);
+  log.info("control socket: removed the stale socket file {}", path);
 }
 
 }  // namespace
 
 ControlServer::ControlServer(ControlServerOptions options, ControlHandlers handlers)
-    : options_(std::move(options)), handlers_(std::move(handlers)) {
+    : options_(std::move(options)),
+      handlers_(std::move(handlers)),
+      log_(options_.logger != nullptr ? options_.logger : spdlog::default_logger()) {
   const sockaddr_un address = address_of(options_.path);
   prepare_folder(options_.path, options_.folder_mode);
-  remove_stale_socket(address, options_.path);
+  remove_stale_socket(address, options_.path, *log_);
 
   listen_fd_ = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
   if (listen_fd_ < 0) throw ControlServerError("control socket: socket(): " + errno_text(errno));
@@ -131,7 +133,7 @@ bool ControlServer::poll_once(std::chrono::milliseconds timeout, int wake_fd) {
   const int ready =
       ::poll(fds.data(), fds.size(), static_cast<int>(std::max<std::int64_t>(0, timeout.count())));
   if (ready < 0) {
-    if (errno != EINTR) spdlog::warn("control socket: poll: {}", errno_text(errno));
+    if (errno != EINTR) log_->warn("control socket: poll: {}", errno_text(errno));
     return false;
   }
 
@@ -166,7 +168,7 @@ void ControlServer::accept_clients() {
     const int fd = ::accept4(listen_fd_, nullptr, nullptr, SOCK_CLOEXEC | SOCK_NONBLOCK);
     if (fd < 0) {
       if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)
-        spdlog::warn("control socket: accept: {}", errno_text(errno));
+        log_->warn("control socket: accept: {}", errno_text(errno));
       return;
     }
     Client c;

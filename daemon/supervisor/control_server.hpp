@@ -4,11 +4,16 @@
 
 #include <chrono>
 #include <cstdint>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "daemon/supervisor/control_protocol.hpp"
+
+namespace spdlog {
+class logger;
+}
 
 // The daemon's control socket: a Unix stream socket served from the supervisor thread with poll(), one
 // JSON request per line (control_protocol.hpp). A misbehaving client (malformed or oversized request,
@@ -22,6 +27,9 @@ struct ControlServerOptions {
   std::size_t max_request_bytes = kMaxRequestBytes;
   std::size_t max_clients = 16;
   std::chrono::milliseconds client_idle_timeout{10000};
+  // Where a replaced stale socket and a failed poll or accept are logged (the daemon's logger); null:
+  // spdlog's default logger.
+  std::shared_ptr<spdlog::logger> logger;
 };
 
 // Set-up failures, with the path and the reason ("another cellguardd is listening on ...").
@@ -68,6 +76,7 @@ class ControlServer {
 
   ControlServerOptions options_;
   ControlHandlers handlers_;
+  std::shared_ptr<spdlog::logger> log_;
   int listen_fd_ = -1;
   dev_t socket_device_ = 0;
   ino_t socket_inode_ = 0;

@@ -9,6 +9,9 @@
 
 namespace cellguard::supervisor {
 
+SystemdNotifier::SystemdNotifier(std::shared_ptr<spdlog::logger> logger)
+    : log_(logger != nullptr ? std::move(logger) : spdlog::default_logger()) {}
+
 bool SystemdNotifier::enabled() const {
   const char* socket = std::getenv("NOTIFY_SOCKET");
   return socket != nullptr && *socket != '\0';
@@ -21,7 +24,7 @@ bool SystemdNotifier::notify(const std::string& assignments) {
     ++sent_;
     return true;
   }
-  if (failed_++ == 0) spdlog::warn("sd_notify failed: {}", std::strerror(-rc));
+  if (failed_++ == 0) log_->warn("sd_notify failed: {}", std::strerror(-rc));
   return false;
 }
 

@@ -2,16 +2,24 @@
 
 #include <chrono>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
 
 // sd_notify(3) for the service manager: READY=1, STATUS=..., WATCHDOG=1, STOPPING=1. Without
 // NOTIFY_SOCKET (not started by systemd with Type=notify) every call is a no-op.
+namespace spdlog {
+class logger;
+}
+
 namespace cellguard::supervisor {
 
 class SystemdNotifier {
  public:
+  // The first failed message is logged to `logger` (the daemon's); null: spdlog's default logger.
+  explicit SystemdNotifier(std::shared_ptr<spdlog::logger> logger = nullptr);
+
   // Whether NOTIFY_SOCKET is set (read at each call: the environment may change in tests).
   bool enabled() const;
 
@@ -32,6 +40,7 @@ class SystemdNotifier {
   static std::optional<std::chrono::microseconds> watchdog_interval();
 
  private:
+  std::shared_ptr<spdlog::logger> log_;
   std::uint64_t sent_ = 0;
   std::uint64_t failed_ = 0;
   std::string last_status_;

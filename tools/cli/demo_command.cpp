@@ -105,17 +105,14 @@ class InterruptSignals {
   sigset_t set_{};
 };
 
-// The daemon logs through spdlog's "cellguardd" logger; the demo registers it first so that the daemon's
+// The daemon's logger, passed in (DaemonOptions::logger): quieter than cellguardd's, so that the daemon's
 // routine lines (start, stop, per-thread figures, all in the summary) do not interleave with the progress.
-void configure_daemon_logger(bool quiet) {
-  auto logger = spdlog::get("cellguardd");
-  if (!logger) {
-    logger = std::make_shared<spdlog::logger>("cellguardd",
-                                              std::make_shared<spdlog::sinks::stderr_color_sink_mt>());
-    spdlog::register_logger(logger);
-  }
+std::shared_ptr<spdlog::logger> quiet_daemon_logger(bool quiet) {
+  auto logger =
+      std::make_shared<spdlog::logger>("cellguardd", std::make_shared<spdlog::sinks::stderr_color_sink_mt>());
   logger->set_pattern("cellguardd: %l: %v");
   logger->set_level(quiet ? spdlog::level::err : spdlog::level::warn);
+  return logger;
 }
 
 std::vector<std::string> rotated_logs(const std::string& log_path) {
@@ -513,10 +510,10 @@ int run_demo(const DemoOptions& options) {
 
   // Before any thread exists, so that every thread inherits the blocked signals.
   const InterruptSignals signals;
-  configure_daemon_logger(options.quiet);
 
   runtime::DaemonOptions daemon_options;
   daemon_options.config_path = options.config_path;
+  daemon_options.logger = quiet_daemon_logger(options.quiet);
   daemon_options.scenario_path = scenario_path;
   daemon_options.socket_path = socket.path();
   daemon_options.log_path = log_path;
