@@ -37,6 +37,7 @@
 #include "daemon/runtime/recorded_scans.hpp"
 #include "daemon/runtime/recorder.hpp"
 #include "daemon/runtime/sensor_loop.hpp"
+#include "daemon/runtime/testing/daemon_test_access.hpp"
 #include "daemon/supervisor/control_protocol.hpp"
 #include "daemon/supervisor/control_server.hpp"
 #include "daemon/supervisor/reload.hpp"
@@ -194,8 +195,10 @@ struct Daemon::Impl {
 
   std::atomic<bool> stop_requested{false};
   std::atomic<bool> stop_sensor{false}, stop_link{false}, stop_control{false}, stop_recorder{false};
+  // Test hooks (DaemonTestAccess): set from any thread, read by the thread they hold up.
   std::atomic<bool> sensor_stalled{false};
   std::atomic<bool> control_stalled{false};
+  std::function<void()> on_threads_started;      // run()'s thread, once every thread has started
   std::atomic<std::uint32_t> rearm_requests{0};  // `cellguard reset`, taken by the link thread
   // The DAQ's health: the sensor thread's figures, the supervisor's verdict (latched) and its words.
   SensorHealth sensor_health;
@@ -753,7 +756,7 @@ int Daemon::run() {
     }
     d.log->warn("running degraded:\n{}", report);
   }
-  if (d.options.on_threads_started) d.options.on_threads_started();
+  if (d.on_threads_started) d.on_threads_started();
   d.ready = true;
   d.notifier.ready();
   d.log->info("running: config {}, log {}, control socket {}, link {}", d.options.config_path, d.log_path,
@@ -818,24 +821,38 @@ std::string Daemon::view_url() const {
 supervisor::DaemonStatus Daemon::status() const { return impl_->status(); }
 supervisor::ReloadOutcome Daemon::reload() { return impl_->reload(); }
 supervisor::ResetOutcome Daemon::reset() { return impl_->reset(); }
-void Daemon::stall_sensor(bool stalled) noexcept { impl_->sensor_stalled = stalled; }
-void Daemon::stall_control(bool stalled) noexcept { impl_->control_stalled = stalled; }
-void Daemon::make_control_late(int cycles, std::int64_t late_ns) noexcept {
-  impl_->control_loop->make_late(cycles, late_ns);
+std::string Daemon::realtime_report() const { return impl_->realtime.message(); }
+
+// The test seam (daemon/runtime/testing/daemon_test_access.hpp).
+void DaemonTestAccess::stall_sensor(Daemon& daemon, bool stalled) noexcept {
+  daemon.impl_->sensor_stalled = stalled;
 }
-void Daemon::inject_daq_error(daq::DaqError error) noexcept { impl_->source->fail_reads(error); }
-void Daemon::inject_daq_start_error(daq::DaqError error) noexcept { impl_->source->fail_start(error); }
-std::uint64_t Daemon::daq_read_errors() const noexcept {
-  return impl_->sensor_health.read_errors.load(std::memory_order_relaxed);
+void DaemonTestAccess::stall_control(Daemon& daemon, bool stalled) noexcept {
+  daemon.impl_->control_stalled = stalled;
 }
-Daemon::ConfigVersions Daemon::config_versions() const {
+void DaemonTestAccess::make_control_late(Daemon& daemon, int cycles, std::int64_t late_ns) noexcept {
+  daemon.impl_->control_loop->make_late(cycles, late_ns);
+}
+void DaemonTestAccess::inject_daq_error(Daemon& daemon, daq::DaqError error) noexcept {
+  daemon.impl_->source->fail_reads(error);
+}
+void DaemonTestAccess::inject_daq_start_error(Daemon& daemon, daq::DaqError error) noexcept {
+  daemon.impl_->source->fail_start(error);
+}
+void DaemonTestAccess::on_threads_started(Daemon& daemon, std::function<void()> hook) {
+  daemon.impl_->on_threads_started = std::move(hook);
+}
+std::uint64_t DaemonTestAccess::daq_read_errors(const Daemon& daemon) noexcept {
+  return daemon.impl_->sensor_health.read_errors.load(std::memory_order_relaxed);
+}
+DaemonTestAccess::ConfigVersions DaemonTestAccess::config_versions(const Daemon& daemon) {
+  const Daemon::Impl& d = *daemon.impl_;
   ConfigVersions v;
   // The control thread's first: it only uses published versions, so v.control <= v.published.
   handoff::Sample<ControlStatus> control;
-  if (impl_->control_status.try_read(control) && control.valid()) v.control = control.value.config_version;
-  v.published = impl_->published_config_version.load();
+  if (d.control_status.try_read(control) && control.valid()) v.control = control.value.config_version;
+  v.published = d.published_config_version.load();
   return v;
 }
-std::string Daemon::realtime_report() const { return impl_->realtime.message(); }
 
 }  // namespace cellguard::runtime

@@ -7,8 +7,7 @@
 // The constructor blocks SIGTERM, SIGINT and SIGHUP in the calling thread (so that every thread started
 // later inherits the mask) and run() takes them from a signalfd; in-process users stop it with
 // request_stop() or by sending the process one of those signals.
-#include <atomic>
-#include <functional>
+#include <cstdint>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -16,7 +15,6 @@
 #include "daemon/supervisor/control_protocol.hpp"
 #include "daemon/supervisor/daemon_status.hpp"
 #include "daemon/supervisor/reload_outcome.hpp"
-#include "drivers/daq/daq_error.hpp"
 
 namespace spdlog {
 class logger;
@@ -53,8 +51,6 @@ struct DaemonOptions {
   // Serve the view (daemon.view) whatever daemon.view.enabled says, on any free port when the configured
   // one is taken (the demo).
   bool view = false;
-  // Test hook: runs on run()'s thread once every thread has started; may throw.
-  std::function<void()> on_threads_started;
 };
 
 class Daemon {
@@ -82,34 +78,13 @@ class Daemon {
   // `cellguard reset`: re-arms the link after a latched fault once its cause has gone (from any thread).
   supervisor::ResetOutcome reset();
 
-  // Test hooks: stall the sensor thread (it stops delivering frames) or the control thread (it stops
-  // answering states: the link brakes on its own) until released. Unused: one relaxed load per cycle.
-  void stall_sensor(bool stalled) noexcept;
-  void stall_control(bool stalled) noexcept;
-  // Test hook: the next `cycles` control cycles each answer `late_ns` after their step (a late control
-  // thread: the link brakes on its own, the cycles are overruns).
-  void make_control_late(int cycles, std::int64_t late_ns) noexcept;
-  // Test hooks: every DAQ read (or the start in run()) fails with `error` until called with
-  // daq::DaqError::ok. An injected timeout waits a scan period, as a real one does.
-  void inject_daq_error(daq::DaqError error) noexcept;
-  void inject_daq_start_error(daq::DaqError error) noexcept;
-  // Failed DAQ reads so far (the supervisor logs them; status shows a lost DAQ as a fault).
-  std::uint64_t daq_read_errors() const noexcept;
-
-  // The newest configuration version the supervisor published (1: the one loaded at start, +1 per
-  // applied reload) and the one the control thread last reported using (0: none yet; reported every
-  // 25 cycles).
-  struct ConfigVersions {
-    std::uint64_t published = 0;
-    std::uint64_t control = 0;
-  };
-  ConfigVersions config_versions() const;
-
   // The set-up report of the real-time threads (degraded scheduling, refused mlockall), empty when all
   // succeeded. Valid after run() started the threads.
   std::string realtime_report() const;
 
  private:
+  // The tests' hooks (stalled or late threads, a failing DAQ) and figures: daemon/runtime/testing/.
+  friend class DaemonTestAccess;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -1,7 +1,7 @@
 #pragma once
 
-// The daemon's hook for a DAQ that fails (Daemon::inject_daq_error): a ScanSource that forwards to the
-// configured one until a test tells it to fail its reads or its start. Inert otherwise: one relaxed load
+// The daemon's hook for a DAQ that fails (DaemonTestAccess::inject_daq_error): a ScanSource that forwards to
+// the configured one until a test tells it to fail its reads or its start. Inert otherwise: one relaxed load
 // per scan.
 #include <atomic>
 #include <string>

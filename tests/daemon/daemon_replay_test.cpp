@@ -121,14 +121,14 @@ TEST(DaemonReplay, ALogOfStaleStatesLateAnswersResetsAndAReloadReplaysBitForBit)
   CG_ASSERT_COMMANDING(daemon, stalls, 3s);
 
   // Stale sensor frames: the sensor thread stops for 0.1 s (the stale limit is 8 ms).
-  daemon.stall_sensor(true);
+  runtime::DaemonTestAccess::stall_sensor(daemon, true);
   std::this_thread::sleep_for(100ms);
-  daemon.stall_sensor(false);
+  runtime::DaemonTestAccess::stall_sensor(daemon, false);
 
   // A late control thread: five answers 3 ms after their step, past the link's 1.5 ms deadline. The link
   // brakes on its own from its last reference, the third late answer in a row is a controlled stop, and the
   // control thread counts overruns (a protective stop at the third).
-  daemon.make_control_late(5, 3'000'000);
+  runtime::DaemonTestAccess::make_control_late(daemon, 5, 3'000'000);
   CG_ASSERT_WITHIN(
       stalls, [&] { return daemon.status().link.fault == "control answers late"; }, 2s,
       "no \"control answers late\" (fault " << daemon.status().link.fault << ")");
@@ -151,7 +151,7 @@ TEST(DaemonReplay, ALogOfStaleStatesLateAnswersResetsAndAReloadReplaysBitForBit)
   write_text(config, reloaded);
   const supervisor::ReloadOutcome applied = daemon.reload();
   ASSERT_TRUE(applied.is_applied()) << applied.reason;
-  ASSERT_TRUE(wait_for([&] { return daemon.config_versions().control == 2; }, 1s));
+  ASSERT_TRUE(wait_for([&] { return runtime::DaemonTestAccess::config_versions(daemon).control == 2; }, 1s));
   std::this_thread::sleep_for(300ms);
   const sim::ControllerStats stats = controller.stop();
   EXPECT_EQ(d.stop(), 0);

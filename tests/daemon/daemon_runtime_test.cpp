@@ -480,12 +480,12 @@ TEST_F(DaemonRuntimeTest, StalledSensorThreadStopsTheRobotWithinTwoSensorPeriods
   std::this_thread::sleep_for(500ms);
 
   const std::int64_t stalled_ns = monotonic_ns();
-  d.daemon().stall_sensor(true);
+  runtime::DaemonTestAccess::stall_sensor(d.daemon(), true);
   EXPECT_TRUE(wait_for([&] { return d.daemon().status().override_reason == "sensor_stale"; }, 2s))
       << d.daemon().status().override_reason;
   EXPECT_EQ(d.daemon().status().danger_level, "stop");
   std::this_thread::sleep_for(200ms);
-  d.daemon().stall_sensor(false);
+  runtime::DaemonTestAccess::stall_sensor(d.daemon(), false);
   std::this_thread::sleep_for(200ms);
   controller.stop();
   const double worst_stall_ms = stalls.stop();
@@ -566,13 +566,13 @@ TEST_F(DaemonRuntimeTest, StalledControlThreadIsBrakedByTheLinkAndEndsInAControl
   ASSERT_TRUE(wait_for([&] { return controller.controller().commanded_speed() > 0.2; }, 15s))
       << "the robot never moved faster than 0.2 rad/s";
   const std::int64_t stalled_ns = monotonic_ns();
-  d.daemon().stall_control(true);
+  runtime::DaemonTestAccess::stall_control(d.daemon(), true);
   std::int64_t fault_ns = 0;
   while (monotonic_ns() - stalled_ns < std::chrono::nanoseconds(kStall).count()) {
     if (fault_ns == 0 && d.daemon().status().link.fault == "control answers late") fault_ns = monotonic_ns();
     std::this_thread::sleep_for(1ms);
   }
-  d.daemon().stall_control(false);
+  runtime::DaemonTestAccess::stall_control(d.daemon(), false);
   const std::int64_t released_ns = monotonic_ns();
   std::this_thread::sleep_for(500ms);
   const auto after = d.daemon().status();
@@ -691,12 +691,12 @@ TEST_F(DaemonRuntimeTest, DaqTimeoutsAreRiddenOutAndALostDaqIsANamedFaultWithout
         << d.daemon().status().override_reason;
 
     // Transient: 150 ms of timeouts.
-    d.daemon().inject_daq_error(daq::DaqError::timeout);
+    runtime::DaemonTestAccess::inject_daq_error(d.daemon(), daq::DaqError::timeout);
     EXPECT_TRUE(wait_for([&] { return d.daemon().status().override_reason == "sensor_stale"; }, 1s))
         << "no stop while the DAQ timed out: " << d.daemon().status().override_reason;
     std::this_thread::sleep_for(150ms);
-    d.daemon().inject_daq_error(daq::DaqError::ok);
-    const std::uint64_t timeouts = d.daemon().daq_read_errors();
+    runtime::DaemonTestAccess::inject_daq_error(d.daemon(), daq::DaqError::ok);
+    const std::uint64_t timeouts = runtime::DaemonTestAccess::daq_read_errors(d.daemon());
     const bool recovered = wait_for([&] { return d.daemon().status().override_reason == "none"; }, 3s);
     EXPECT_EQ(d.daemon().status().state, supervisor::DaemonState::running)
         << d.daemon().status().state_detail;
@@ -710,7 +710,7 @@ TEST_F(DaemonRuntimeTest, DaqTimeoutsAreRiddenOutAndALostDaqIsANamedFaultWithout
 
     // Lost: every read fails at once. The sensor thread paces its retries instead of spinning.
     const std::int64_t failed_ns = monotonic_ns();
-    d.daemon().inject_daq_error(daq::DaqError::io_error);
+    runtime::DaemonTestAccess::inject_daq_error(d.daemon(), daq::DaqError::io_error);
     const std::vector<double> shares = cpu_shares({"cg-sensor"}, 200ms);
     bool lost = false;
     EXPECT_TRUE(wait_for(
@@ -729,7 +729,7 @@ TEST_F(DaemonRuntimeTest, DaqTimeoutsAreRiddenOutAndALostDaqIsANamedFaultWithout
     EXPECT_EQ(faulted.danger_level, "stop");
     (void)manager.count("WATCHDOG=1");
     // Latched: the DAQ coming back does not end the fault.
-    d.daemon().inject_daq_error(daq::DaqError::ok);
+    runtime::DaemonTestAccess::inject_daq_error(d.daemon(), daq::DaqError::ok);
     std::this_thread::sleep_for(600ms);
     const int pings_lost = manager.count("WATCHDOG=1");
     const supervisor::DaemonStatus later = d.daemon().status();
@@ -765,7 +765,7 @@ TEST_F(DaemonRuntimeTest, DaqTimeoutsAreRiddenOutAndALostDaqIsANamedFaultWithout
 // the recorder thread was already running and left joinable: std::terminate).
 TEST_F(DaemonRuntimeTest, ADaqThatDoesNotStartEndsRunWithAnErrorAndNoThreadLeft) {
   runtime::Daemon daemon(options());
-  daemon.inject_daq_start_error(daq::DaqError::device_busy);
+  runtime::DaemonTestAccess::inject_daq_start_error(daemon, daq::DaqError::device_busy);
   try {
     (void)daemon.run();
     ADD_FAILURE() << "run() returned although the DAQ did not start";
@@ -779,14 +779,13 @@ TEST_F(DaemonRuntimeTest, ADaqThatDoesNotStartEndsRunWithAnErrorAndNoThreadLeft)
 // A throw on run()'s thread once every thread runs (here from the test hook; in the daemon any failure
 // of the supervisor's start) ends run() with the exception, after the threads were stopped and joined.
 TEST_F(DaemonRuntimeTest, AThrowAfterTheThreadsStartedStopsAndJoinsThem) {
-  runtime::DaemonOptions o = options();
+  runtime::Daemon daemon(options());
   bool threads_ran = false;
-  o.on_threads_started = [&threads_ran] {
+  runtime::DaemonTestAccess::on_threads_started(daemon, [&threads_ran] {
     threads_ran = thread_cpu_s("cg-sensor") >= 0.0 && thread_cpu_s("cg-control") >= 0.0 &&
                   thread_cpu_s("cg-link") >= 0.0;
     throw std::runtime_error("injected start-up failure");
-  };
-  runtime::Daemon daemon(o);
+  });
   EXPECT_THROW((void)daemon.run(), std::runtime_error);
   EXPECT_TRUE(threads_ran) << "the hook ran before the real-time threads existed";
   for (const char* name : {"cg-sensor", "cg-control", "cg-link"}) {
@@ -803,7 +802,8 @@ TEST_F(DaemonRuntimeTest, ConcurrentReloadsReachTheControlThread) {
   StallMonitor stalls;
   ControllerThread controller(controller_for(d.daemon().bound_port(), q0_));
   CG_ASSERT_COMMANDING(d.daemon(), stalls, 3s);
-  ASSERT_TRUE(wait_for([&] { return d.daemon().config_versions().control == 1; }, 2s));
+  ASSERT_TRUE(
+      wait_for([&] { return runtime::DaemonTestAccess::config_versions(d.daemon()).control == 1; }, 2s));
 
   constexpr int kReloads = 30;
   std::atomic<int> applied{0};
@@ -817,7 +817,7 @@ TEST_F(DaemonRuntimeTest, ConcurrentReloadsReachTheControlThread) {
   // Meanwhile status requests, as `cellguard status` makes them.
   int polls = 0;
   while (reloading.load()) {
-    const auto versions = d.daemon().config_versions();
+    const auto versions = runtime::DaemonTestAccess::config_versions(d.daemon());
     EXPECT_LE(versions.control, versions.published);
     ++polls;
     std::this_thread::sleep_for(5ms);
@@ -825,9 +825,10 @@ TEST_F(DaemonRuntimeTest, ConcurrentReloadsReachTheControlThread) {
   reloader.join();
   ASSERT_EQ(applied.load(), kReloads);
   const std::int64_t done_ns = monotonic_ns();
-  const auto published = d.daemon().config_versions().published;
+  const auto published = runtime::DaemonTestAccess::config_versions(d.daemon()).published;
   EXPECT_EQ(published, static_cast<std::uint64_t>(kReloads + 1));
-  const bool reached = wait_for([&] { return d.daemon().config_versions().control == published; }, 2s);
+  const bool reached = wait_for(
+      [&] { return runtime::DaemonTestAccess::config_versions(d.daemon()).control == published; }, 2s);
   const double pickup_ms = static_cast<double>(monotonic_ns() - done_ns) * 1e-6;
   const auto s = d.daemon().status();
   controller.stop();

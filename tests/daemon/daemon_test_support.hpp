@@ -33,6 +33,7 @@
 #include "daemon/config/controller_config.hpp"
 #include "daemon/config/daemon_config.hpp"
 #include "daemon/runtime/daemon.hpp"
+#include "daemon/runtime/testing/daemon_test_access.hpp"
 #include "tests/support/fake_service_manager.hpp"
 #include "tests/support/process_guard.hpp"
 #include "tools/sim_controller/simulated_controller.hpp"
