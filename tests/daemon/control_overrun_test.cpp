@@ -30,9 +30,22 @@ class SteppingClock final : public rt::MonotonicClock {
 struct ControlLoopRig {
   explicit ControlLoopRig(rt::MonotonicClock& clock)
       : loaded(config::load_controller_config(daemon_test::kConfig, daemon_test::kScenario)),
-        loop(ControlLoopIo{robot, state_ready, sensor, command, command_ready, config, records, events,
-                           status, heartbeat, daq_lost, stats},
-             clock, 4'000'000) {
+        loop(
+            ControlLoopIo{
+                .robot = robot,
+                .state_ready = state_ready,
+                .sensor = sensor,
+                .command = command,
+                .command_ready = command_ready,
+                .config = config,
+                .records = records,
+                .events = events,
+                .status = status,
+                .heartbeat = heartbeat,
+                .daq_lost = daq_lost,
+                .stats = stats,
+            },
+            clock, 4'000'000) {
     config.publish(loaded);
   }
 

@@ -77,7 +77,16 @@ class LinkRig {
   explicit LinkRig(const LinkLoopConfig& config = loop_config(),
                    rt::MonotonicClock& clock = rt::system_monotonic_clock())
       : loop(config, socket,
-             LinkLoopIo{robot, state_ready, command, command_ready, status, stats, rearm_requests}, clock),
+             LinkLoopIo{
+                 .robot = robot,
+                 .state_ready = state_ready,
+                 .command = command,
+                 .command_ready = command_ready,
+                 .status = status,
+                 .stats = stats,
+                 .rearm_requests = rearm_requests,
+             },
+             clock),
         control_([this] { control_stand_in(); }) {
     // As the daemon's control thread: answers within the link's deadline on a loaded host.
     set_control_priority(20);
