@@ -27,12 +27,14 @@ const LinkLoopConfig& checked(const LinkLoopConfig& config) {
 
 }  // namespace
 
-LinkLoop::LinkLoop(const LinkLoopConfig& config, udp::UdpSocket& socket, LinkLoopIo io)
+LinkLoop::LinkLoop(const LinkLoopConfig& config, udp::UdpSocket& socket, LinkLoopIo io,
+                   rt::MonotonicClock& clock)
     : wire_(make_link_wire(checked(config).wire, config.link)),
       link_(wire_->link()),
       protocol_(config.wire.protocol),
       socket_(socket),
       io_(io),
+      clock_(clock),
       max_acceleration_(config.max_acceleration),
       max_late_answers_(config.max_late_answers),
       period_ns_(std::int64_t{config.link.period_us} * 1000),
@@ -57,7 +59,7 @@ bool LinkLoop::take_answer(const orca::RobotState& state, std::int64_t now_ns) n
   bool answered = false;
   bool hold = true;
   if (io_.command_ready.wait_until(now_ns + kAnswerDeadlineNs) == rt::WakeSignal::Wait::kSignalled) {
-    answer_woke_ns_ = rt::system_monotonic_clock().now_ns();
+    answer_woke_ns_ = clock_.now_ns();
     handoff::Sample<CommandSample> answer;
     if (io_.command.try_read(answer) && answer.value.answers_seq == state.seq &&
         answer.value.session_id == link_.session_id()) {
@@ -103,7 +105,7 @@ void LinkLoop::answer_state(std::int64_t now_ns) noexcept {
   sample.sent_substituted = has_reference_ && last_substituted_;
   sample.sent_q_ref = command_.q_ref;
   sample.sent_qd_ref = command_.qd_ref;
-  const std::int64_t handed_ns = rt::system_monotonic_clock().now_ns();
+  const std::int64_t handed_ns = clock_.now_ns();
   io_.robot.publish(sample, now_ns);
   io_.state_ready.post();
 
@@ -112,13 +114,13 @@ void LinkLoop::answer_state(std::int64_t now_ns) noexcept {
     if (link_.state() == orca::LinkState::monitoring) link_.start_commanding();
     answered = take_answer(state, now_ns);
   }
-  const std::int64_t send_ns = rt::system_monotonic_clock().now_ns();
+  const std::int64_t send_ns = clock_.now_ns();
   const orca::CommandOutcome outcome = link_.make_command(target_, to_us(send_ns), command_);
   if (outcome != orca::CommandOutcome::no_state) {
     send(wire_->write_command(command_, tx_), link_.peer());
     has_reference_ = true;
     if (stopping_) answered_since_stop_ = true;
-    if (answered) record_path(now_ns, handed_ns, rt::system_monotonic_clock().now_ns());
+    if (answered) record_path(now_ns, handed_ns, clock_.now_ns());
   }
   if (link_.definitions_due(to_us(send_ns))) send_definitions(to_us(send_ns));
 }
@@ -225,7 +227,7 @@ bool LinkLoop::pass(std::int64_t now_ns) noexcept {
     answer_state(now_ns);
     tick(now_ns, true);
     ticked = true;
-    io_.stats.record_cycle(now_ns, 0, rt::system_monotonic_clock().now_ns() - now_ns);
+    io_.stats.record_cycle(now_ns, 0, clock_.now_ns() - now_ns);
   } else if (own_deadline_ns_ != 0 && now_ns >= own_deadline_ns_) {
     tick(now_ns, false);
     ticked = true;
@@ -242,21 +244,20 @@ std::int64_t LinkLoop::next_deadline_ns(std::int64_t now_ns) const noexcept {
 }
 
 void LinkLoop::run(const std::atomic<bool>& stop) noexcept {
-  rt::MonotonicClock& clock = rt::system_monotonic_clock();
   own_deadline_ns_ = 0;
   while (!stop.load(std::memory_order_relaxed)) {
-    (void)pass(clock.now_ns());
-    (void)socket_.wait_readable_until(next_deadline_ns(clock.now_ns()));
+    (void)pass(clock_.now_ns());
+    (void)socket_.wait_readable_until(next_deadline_ns(clock_.now_ns()));
   }
   // The controller's last command is a hold: the next state is answered with one before the bye.
   stopping_ = true;
   link_.stop_commanding();
-  const std::int64_t give_up_ns = clock.now_ns() + period_ns_ + kDeadlineMarginNs;
-  while (link_.state() != orca::LinkState::idle && !answered_since_stop_ && clock.now_ns() < give_up_ns) {
-    if (socket_.wait_readable_until(give_up_ns)) (void)pass(clock.now_ns());
+  const std::int64_t give_up_ns = clock_.now_ns() + period_ns_ + kDeadlineMarginNs;
+  while (link_.state() != orca::LinkState::idle && !answered_since_stop_ && clock_.now_ns() < give_up_ns) {
+    if (socket_.wait_readable_until(give_up_ns)) (void)pass(clock_.now_ns());
   }
-  end_session(clock.now_ns());
-  io_.stats.publish(clock.now_ns());
+  end_session(clock_.now_ns());
+  io_.stats.publish(clock_.now_ns());
 }
 
 void LinkLoop::end_session(std::int64_t now_ns) noexcept {
