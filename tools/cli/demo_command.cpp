@@ -446,85 +446,116 @@ std::string make_plot(const std::string& log_path, const std::string& plot_path,
   }
 }
 
-int run_demo(const DemoOptions& options) {
-  const auto wall_start = Clock::now();
+// What the demo runs, checked before anything starts: the scenario, its duration, the controller's
+// configuration and the output files.
+struct DemoPlan {
+  bool egm = false;
+  std::string scenario_path;
+  simcell::Scenario scenario;
+  double duration_s = 0.0;
+  control::ControllerConfig controller_config;
+  fs::path out_dir;
+  std::string log_path;
+  std::string plot_path;
+  std::string summary_path;
+};
+
+DemoPlan plan_demo(const DemoOptions& options) {
+  DemoPlan plan;
   if (options.protocol != "orca" && options.protocol != "egm") {
     throw UsageError("demo: --protocol must be orca or egm, not '" + options.protocol + "'");
   }
-  const bool egm = options.protocol == "egm";
+  plan.egm = options.protocol == "egm";
   if (options.duration_s < 0.0 || !std::isfinite(options.duration_s))
     throw UsageError("demo: --duration must be a number of seconds >= 0");
-  const std::string scenario_path = resolve_scenario(
-      options.scenario.empty() ? kDefaultScenario : options.scenario, options.config_path, "demo");
-  simcell::Scenario scenario;
+  plan.scenario_path = resolve_scenario(options.scenario.empty() ? kDefaultScenario : options.scenario,
+                                        options.config_path, "demo");
   try {
-    scenario = simcell::load_scenario(scenario_path);
+    plan.scenario = simcell::load_scenario(plan.scenario_path);
   } catch (const simcell::ScenarioError& e) {
     throw UsageError(std::string("demo: ") + e.what());
   }
-  const double duration = options.duration_s > 0.0 ? options.duration_s : scenario.duration_s;
-  if (!(duration > 0.0)) throw UsageError("demo: --duration: the scenario has no duration; give one (> 0 s)");
-  const control::ControllerConfig controller_config =
-      config::load_controller_config(options.config_path, scenario_path);
+  plan.duration_s = options.duration_s > 0.0 ? options.duration_s : plan.scenario.duration_s;
+  if (!(plan.duration_s > 0.0))
+    throw UsageError("demo: --duration: the scenario has no duration; give one (> 0 s)");
+  plan.controller_config = config::load_controller_config(options.config_path, plan.scenario_path);
 
   std::error_code error;
-  const fs::path out_dir = fs::absolute(options.out_dir, error);
-  fs::create_directories(out_dir, error);
-  if (error || !fs::is_directory(out_dir)) {
+  plan.out_dir = fs::absolute(options.out_dir, error);
+  fs::create_directories(plan.out_dir, error);
+  if (error || !fs::is_directory(plan.out_dir)) {
     fail("--out-dir " + options.out_dir + ": cannot create the folder" +
          (error ? ": " + error.message() : std::string()));
   }
-  const std::string log_path = (out_dir / kLogName).string();
-  const std::string plot_path = (out_dir / kPlotName).string();
-  const std::string summary_path = (out_dir / kSummaryName).string();
-  clear_previous_outputs(log_path, plot_path);
-  const SocketPlace socket(out_dir);
+  plan.log_path = (plan.out_dir / kLogName).string();
+  plan.plot_path = (plan.out_dir / kPlotName).string();
+  plan.summary_path = (plan.out_dir / kSummaryName).string();
+  return plan;
+}
 
-  // Before any thread exists, so that every thread inherits the blocked signals.
-  const InterruptSignals signals;
-
+std::unique_ptr<runtime::Daemon> make_daemon(const DemoOptions& options, const DemoPlan& plan,
+                                             const std::string& socket_path) {
   runtime::DaemonOptions daemon_options;
   daemon_options.config_path = options.config_path;
   daemon_options.logger = quiet_daemon_logger(options.quiet);
-  daemon_options.scenario_path = scenario_path;
-  daemon_options.socket_path = socket.path();
-  daemon_options.log_path = log_path;
+  daemon_options.scenario_path = plan.scenario_path;
+  daemon_options.socket_path = socket_path;
+  daemon_options.log_path = plan.log_path;
   daemon_options.bind_any_port = true;  // next to a cellguardd on the default port
   daemon_options.simulation_seed = options.seed;
-  daemon_options.egm = egm;
+  daemon_options.egm = plan.egm;
   daemon_options.view = true;  // daemon.view, on any free port when its own is taken
-  std::unique_ptr<runtime::Daemon> daemon;
   try {
-    daemon = std::make_unique<runtime::Daemon>(daemon_options);
+    return std::make_unique<runtime::Daemon>(daemon_options);
   } catch (const config::ConfigError&) {
     throw;
   } catch (const std::exception& e) {
     fail(std::string("cannot start the daemon: ") + e.what());
   }
+}
 
-  sim::ControllerConfig cell;
-  cell.daemon = udp::Address{udp::kLoopback, daemon->bound_port()};
-  cell.duration_s = duration + kControllerMargin_s;
-  cell.seed = options.seed;
-  cell.q0 = orca::to_wire(
-      task_start_pose(controller_config, options.quiet ? nullptr : &std::cerr, "cellguard demo"));
-  std::unique_ptr<sim::SimulatedController> orca_controller;
-  std::unique_ptr<sim::EgmController> egm_controller;
-  try {
-    if (egm) {
-      egm_controller = std::make_unique<sim::EgmController>(cell);
-    } else {
-      orca_controller = std::make_unique<sim::SimulatedController>(cell);
+// The simulated IRC5 of the protocol, made before the daemon's threads start (its socket is bound, its
+// configuration checked) and run on the cell's controller thread.
+class SimulatedIrc5 {
+ public:
+  SimulatedIrc5(const DemoOptions& options, const DemoPlan& plan, std::uint16_t daemon_port) {
+    sim::ControllerConfig cell;
+    cell.daemon = udp::Address{udp::kLoopback, daemon_port};
+    cell.duration_s = plan.duration_s + kControllerMargin_s;
+    cell.seed = options.seed;
+    cell.q0 = orca::to_wire(
+        task_start_pose(plan.controller_config, options.quiet ? nullptr : &std::cerr, "cellguard demo"));
+    try {
+      if (plan.egm) {
+        egm_ = std::make_unique<sim::EgmController>(cell);
+      } else {
+        orca_ = std::make_unique<sim::SimulatedController>(cell);
+      }
+    } catch (const std::exception& e) {
+      fail(std::string("cannot start the simulated controller: ") + e.what());
     }
-  } catch (const std::exception& e) {
-    fail(std::string("cannot start the simulated controller: ") + e.what());
+  }
+  void start(CellThreads& threads) {
+    if (egm_) {
+      threads.start_controller([this] { return sim::ControllerTotals(egm_->run()); },
+                               [this] { egm_->stop(); });
+    } else {
+      threads.start_controller([this] { return sim::ControllerTotals(orca_->run()); },
+                               [this] { orca_->stop(); });
+    }
   }
 
-  DemoReport report;
-  CellThreads threads;
-  threads.start_daemon(*daemon);
+ private:
+  std::unique_ptr<sim::SimulatedController> orca_;
+  std::unique_ptr<sim::EgmController> egm_;
+};
+
+// Waits until the daemon is ready; an exit code when the demo must end instead (a signal), fail() when
+// the daemon stopped or did not get ready in time.
+std::optional<int> wait_until_ready(runtime::Daemon& daemon, CellThreads& threads,
+                                    const InterruptSignals& signals) {
   const auto ready_by = Clock::now() + kStartTimeout;
-  while (!daemon->ready()) {
+  while (!daemon.ready()) {
     if (const int signal = signals.wait(std::chrono::milliseconds(10)); signal != 0) {
       threads.stop();
       std::cerr << "cellguard demo: " << ::strsignal(signal) << " while starting: stopped\n";
@@ -532,7 +563,7 @@ int run_demo(const DemoOptions& options) {
     }
     if (threads.daemon_finished) {
       threads.stop();
-      const std::string realtime = daemon->realtime_report();
+      const std::string realtime = daemon.realtime_report();
       fail("the daemon stopped while starting" +
            (threads.daemon_error.empty() ? " (exit code " + std::to_string(threads.daemon_exit) + ")"
                                          : ": " + threads.daemon_error) +
@@ -543,26 +574,28 @@ int run_demo(const DemoOptions& options) {
       fail("the daemon did not get ready within 10 s");
     }
   }
-  if (egm) {
-    threads.start_controller([&] { return sim::ControllerTotals(egm_controller->run()); },
-                             [&] { egm_controller->stop(); });
-  } else {
-    threads.start_controller([&] { return sim::ControllerTotals(orca_controller->run()); },
-                             [&] { orca_controller->stop(); });
-  }
-  if (!options.quiet) {
-    std::cerr << "cellguard demo: " << scenario.name << " for " << duration
-              << " s in real time; daemon on 127.0.0.1:" << daemon->bound_port() << ", control socket "
-              << socket.path() << " (Ctrl-C stops)\n";
-    if (const std::string view = daemon->view_url(); !view.empty()) {
-      std::cerr << "cellguard demo: view " << view << " in a browser; Foxglove or Lichtblick: ws://"
-                << view.substr(7, view.size() - 8) << " (docs/view.md)\n";
-    }
-  }
+  return std::nullopt;
+}
 
+void announce(const DemoPlan& plan, runtime::Daemon& daemon, const std::string& socket_path) {
+  std::cerr << "cellguard demo: " << plan.scenario.name << " for " << plan.duration_s
+            << " s in real time; daemon on 127.0.0.1:" << daemon.bound_port() << ", control socket "
+            << socket_path << " (Ctrl-C stops)\n";
+  if (const std::string view = daemon.view_url(); !view.empty()) {
+    std::cerr << "cellguard demo: view " << view << " in a browser; Foxglove or Lichtblick: ws://"
+              << view.substr(7, view.size() - 8) << " (docs/view.md)\n";
+  }
+}
+
+// The cell runs until the duration is over, a signal comes, or the daemon or the controller stops: the
+// link's states are sampled, progress is shown once a second, and a link fault is acknowledged as an
+// operator would. Fills the report's link figures, resets, run time and why it stopped; true when
+// interrupted.
+bool run_cell(const DemoOptions& options, const DemoPlan& plan, runtime::Daemon& daemon, CellThreads& threads,
+              const InterruptSignals& signals, DemoReport& report) {
   const auto start = Clock::now();
   const auto end =
-      start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(duration));
+      start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(plan.duration_s));
   auto next_progress = start + std::chrono::seconds(1);
   auto last_sample = start;
   bool interrupted = false;
@@ -572,7 +605,7 @@ int run_demo(const DemoOptions& options) {
     const Clock::time_point wake = std::min({Clock::now() + kPollInterval, next_progress, end});
     const int signal = signals.wait(wake - Clock::now());
     const auto now = Clock::now();
-    const supervisor::DaemonStatus status = daemon->status();
+    const supervisor::DaemonStatus status = daemon.status();
     report.link.state_s[status.link.state] += std::chrono::duration<double>(now - last_sample).count();
     report.link.last = status.link;
     last_sample = now;
@@ -600,12 +633,12 @@ int run_demo(const DemoOptions& options) {
       break;
     }
     if (now >= next_progress) {
-      if (!options.quiet) std::cerr << progress_line(t, duration, status) << '\n';
+      if (!options.quiet) std::cerr << progress_line(t, plan.duration_s, status) << '\n';
       // The demo plays the operator: a link fault (a host stall that made the control answers late or timed
       // the link out) is acknowledged with `cellguard reset` once a second until the daemon accepts it, and
       // every acknowledgement goes into the summary.
       if (status.link.state == "fault") {
-        const supervisor::ResetOutcome reset = daemon->reset();
+        const supervisor::ResetOutcome reset = daemon.reset();
         if (reset.rearmed) {
           report.resets.push_back(format("%.1f s (%s)", t, status.link.fault.c_str()));
           if (!options.quiet) {
@@ -618,30 +651,20 @@ int run_demo(const DemoOptions& options) {
     }
     if (now >= end) break;
   }
-  report.ran_s = std::min(duration, std::chrono::duration<double>(Clock::now() - start).count());
-  threads.stop();
-  const bool daemon_failed = threads.daemon_exit != 0 || !threads.daemon_error.empty();
+  report.ran_s = std::min(plan.duration_s, std::chrono::duration<double>(Clock::now() - start).count());
+  return interrupted;
+}
 
-  report.scenario_name = scenario.name;
-  report.scenario_path = scenario_path;
-  report.seed = options.seed;
-  report.planned_s = duration;
-  report.link.controller = threads.controller_stats;
-  report.link.port = daemon->bound_port();
-  report.threads = daemon->status().threads;
-  report.realtime_report = daemon->realtime_report();
-  report.log_path = log_path;
-  report.summary_path = summary_path;
-  report.log = read_log(log_path, safety::oracle_params(controller_config));
-
-  int code = daemon_failed ? kExitFailure : (interrupted ? kExitInterrupted : 0);
+// The plot and the summary (printed and written) of a finished run; the exit code.
+int finish_report(const DemoOptions& options, const DemoPlan& plan, DemoReport& report, int code,
+                  Clock::time_point wall_start) {
   if (options.no_plot) {
     report.plot = "not written (--no-plot)";
   } else if (report.log.records == 0) {
     report.plot = "not written (no cycle records)";
   } else {
     try {
-      report.plot = make_plot(log_path, plot_path, "cellguard demo: " + scenario.name);
+      report.plot = make_plot(plan.log_path, plan.plot_path, "cellguard demo: " + plan.scenario.name);
     } catch (const PlotError& e) {
       report.plot = std::string("failed: ") + e.what();
       code = kExitFailure;
@@ -652,12 +675,49 @@ int run_demo(const DemoOptions& options) {
   std::ostringstream text;
   print_report(text, report);
   std::cout << text.str() << std::flush;
-  std::ofstream summary_file(summary_path);
+  std::ofstream summary_file(plan.summary_path);
   summary_file << text.str();
   if (!summary_file) {
-    std::cerr << "cellguard demo: " << summary_path << ": cannot write the summary\n";
+    std::cerr << "cellguard demo: " << plan.summary_path << ": cannot write the summary\n";
     code = kExitFailure;
   }
+  return code;
+}
+
+int run_demo(const DemoOptions& options) {
+  const auto wall_start = Clock::now();
+  const DemoPlan plan = plan_demo(options);
+  clear_previous_outputs(plan.log_path, plan.plot_path);
+  const SocketPlace socket(plan.out_dir);
+  // Before any thread exists, so that every thread inherits the blocked signals.
+  const InterruptSignals signals;
+  std::unique_ptr<runtime::Daemon> daemon = make_daemon(options, plan, socket.path());
+  SimulatedIrc5 controller(options, plan, daemon->bound_port());
+
+  DemoReport report;
+  CellThreads threads;
+  threads.start_daemon(*daemon);
+  if (const std::optional<int> code = wait_until_ready(*daemon, threads, signals)) return *code;
+  controller.start(threads);
+  if (!options.quiet) announce(plan, *daemon, socket.path());
+  const bool interrupted = run_cell(options, plan, *daemon, threads, signals, report);
+  threads.stop();
+  const bool daemon_failed = threads.daemon_exit != 0 || !threads.daemon_error.empty();
+
+  report.scenario_name = plan.scenario.name;
+  report.scenario_path = plan.scenario_path;
+  report.seed = options.seed;
+  report.planned_s = plan.duration_s;
+  report.link.controller = threads.controller_stats;
+  report.link.port = daemon->bound_port();
+  report.threads = daemon->status().threads;
+  report.realtime_report = daemon->realtime_report();
+  report.log_path = plan.log_path;
+  report.summary_path = plan.summary_path;
+  report.log = read_log(plan.log_path, safety::oracle_params(plan.controller_config));
+
+  const int code = finish_report(
+      options, plan, report, daemon_failed ? kExitFailure : (interrupted ? kExitInterrupted : 0), wall_start);
   if (daemon_failed) std::cerr << "cellguard demo: " << report.stopped_by << '\n';
   return code;
 }
