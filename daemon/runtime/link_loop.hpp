@@ -2,7 +2,7 @@
 
 // The link thread's loop body (docs/protocol.md), for the ORCA-style interface and for ABB EGM alike:
 // receives the controller's datagrams through the protocol's LinkWire, runs the one set of link rules
-// (orca::OrcaLink), hands each fresh robot state to the control thread
+// (orca::SessionRules), hands each fresh robot state to the control thread
 // and sends the command that answers it as soon as the control thread has computed it. When the answer is
 // late or says hold, the link brakes from its last reference; too many late answers in a row are a
 // controlled stop with the fault "control answers late".
@@ -18,7 +18,7 @@
 #include "daemon/rt/wake_signal.hpp"
 #include "daemon/runtime/handoff_types.hpp"
 #include "daemon/runtime/link_wire.hpp"
-#include "drivers/orca/link.hpp"
+#include "drivers/orca/session_rules.hpp"
 #include "drivers/udp/udp_socket.hpp"
 
 namespace cellguard::runtime {
@@ -73,7 +73,7 @@ class LinkLoop {
   // Sends a bye (if the protocol has one) and leaves commanding (shutdown).
   void end_session(std::int64_t now_ns) noexcept;
 
-  const orca::OrcaLink& link() const noexcept { return link_; }
+  const orca::SessionRules& link() const noexcept { return link_; }
   WireProtocol protocol() const noexcept { return protocol_; }
   std::uint64_t late_answers() const noexcept { return late_answers_; }
   std::uint64_t send_failures() const noexcept { return send_failures_; }
@@ -100,7 +100,7 @@ class LinkLoop {
   void publish_status(std::int64_t now_ns) noexcept;
 
   std::unique_ptr<LinkWire> wire_;
-  orca::OrcaLink& link_;  // the wire's
+  orca::SessionRules& link_;  // the wire's
   WireProtocol protocol_;
   udp::UdpSocket& socket_;
   LinkLoopIo io_;

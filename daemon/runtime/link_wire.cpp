@@ -34,7 +34,7 @@ class OrcaWire final : public LinkWire {
  public:
   explicit OrcaWire(const orca::LinkConfig& config) : link_(config), period_us_(config.period_us) {}
 
-  orca::OrcaLink& link() noexcept override { return link_; }
+  orca::SessionRules& link() noexcept override { return link_; }
 
   WireReceipt receive(std::span<const std::uint8_t> datagram, orca::Endpoint from, std::int64_t now_us,
                       std::span<std::uint8_t> reply) noexcept override {
@@ -69,7 +69,7 @@ class OrcaWire final : public LinkWire {
   }
 
  private:
-  orca::OrcaLink link_;
+  orca::SessionRules link_;
   orca::DaemonCodec codec_;
   orca::Session session_reply_{};
   std::int32_t period_us_;
@@ -81,7 +81,7 @@ class EgmWire final : public LinkWire {
   EgmWire(const WireConfig& wire, const orca::LinkConfig& config)
       : link_(config), framing_(config.period_us, wire.egm_speed_filter_s), speed_ref_(wire.egm_speed_ref) {}
 
-  orca::OrcaLink& link() noexcept override { return link_; }
+  orca::SessionRules& link() noexcept override { return link_; }
 
   WireReceipt receive(std::span<const std::uint8_t> datagram, orca::Endpoint from, std::int64_t now_us,
                       std::span<std::uint8_t> /*reply*/) noexcept override {
@@ -99,7 +99,7 @@ class EgmWire final : public LinkWire {
   }
 
  private:
-  orca::OrcaLink link_;
+  orca::SessionRules link_;
   egm::EgmFraming framing_;
   bool speed_ref_;
 };

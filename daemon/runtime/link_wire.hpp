@@ -1,7 +1,7 @@
 #pragma once
 
 // The protocol half of the link thread: how the controller's datagrams reach the link rules
-// (orca::OrcaLink, the same for every protocol) and how the answers are written. LinkLoop owns one; the
+// (orca::SessionRules, the same for every protocol) and how the answers are written. LinkLoop owns one; the
 // ORCA-style link (LabComm) and ABB EGM (protobuf) each implement it. Set-up allocates; after that no call
 // allocates, blocks or throws.
 #include <cstddef>
@@ -9,8 +9,8 @@
 #include <memory>
 #include <span>
 
-#include "drivers/orca/link.hpp"
 #include "drivers/orca/link_config.hpp"
+#include "drivers/orca/session_rules.hpp"
 
 namespace cellguard::runtime {
 
@@ -36,7 +36,7 @@ class LinkWire {
  public:
   virtual ~LinkWire() = default;
 
-  [[nodiscard]] virtual orca::OrcaLink& link() noexcept = 0;
+  [[nodiscard]] virtual orca::SessionRules& link() noexcept = 0;
 
   // One datagram (empty: it was cut), decoded and given to the link. A message to send at once (ORCA's
   // answer to a hello) is written to `reply`. A state that starts a session (EGM) is both: verdict

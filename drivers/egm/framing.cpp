@@ -13,7 +13,7 @@ EgmFraming::EgmFraming(std::int32_t period_us, double speed_filter_s) noexcept
 }
 
 EgmRxVerdict EgmFraming::receive(orca::Endpoint from, std::span<const std::uint8_t> bytes,
-                                 std::int64_t now_us, orca::OrcaLink& link) noexcept {
+                                 std::int64_t now_us, orca::SessionRules& link) noexcept {
   // Strangers are not decoded at all: while a session lives only its peer speaks for the robot.
   if (!link.may_decode(from)) {
     (void)link.on_malformed(from);  // counted as wrong source

@@ -2,7 +2,7 @@
 
 // EGM datagrams onto the link rules. EGM has no session messages: the first EgmRobot, one with seqno 0, and
 // one from a new port after the session timed out start a session. EgmFraming turns each into the hello that
-// orca::OrcaLink expects (with a session id of its own counting), then hands the state over, so that one
+// orca::SessionRules expects (with a session id of its own counting), then hands the state over, so that one
 // state machine decides for both protocols: sessions and peer pinning, stale and forged sequence numbers,
 // bad datagrams in a row, timeouts, commanding, braking stops and the operator's re-arm
 // (docs/protocol.md). EgmRobot carries no joint speeds: they are estimated from the positions.
@@ -15,7 +15,7 @@
 
 #include "drivers/egm/codec.hpp"
 #include "drivers/egm/joint_speed_estimator.hpp"
-#include "drivers/orca/link.hpp"
+#include "drivers/orca/session_rules.hpp"
 
 namespace cellguard::egm {
 
@@ -37,7 +37,7 @@ class EgmFraming {
 
   // One datagram with its source, decoded and given to `link`.
   EgmRxVerdict receive(orca::Endpoint from, std::span<const std::uint8_t> bytes, std::int64_t now_us,
-                       orca::OrcaLink& link) noexcept;
+                       orca::SessionRules& link) noexcept;
 
   // The EgmSensor carrying `command` (planned joints, and speedRef joints when `with_speed_ref`).
   EncodeResult write(const orca::JointCommand& command, bool with_speed_ref,

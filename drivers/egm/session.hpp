@@ -1,6 +1,6 @@
 #pragma once
 
-// The daemon side of an EGM link in one object: the link rules (orca::OrcaLink, shared with the ORCA
+// The daemon side of an EGM link in one object: the link rules (orca::SessionRules, shared with the ORCA
 // link) fed through EgmFraming. It is fed raw datagrams with their source and one tick per control cycle;
 // every call takes the current CLOCK_MONOTONIC time in microseconds, so tests drive the clock. It owns no
 // socket, thread or clock (the caller binds config.listen_port and sends each reply to reply_to()), and
@@ -17,10 +17,10 @@
 
 #include "drivers/egm/codec.hpp"
 #include "drivers/egm/framing.hpp"
-#include "drivers/orca/link.hpp"
 #include "drivers/orca/link_config.hpp"
 #include "drivers/orca/link_status.hpp"
 #include "drivers/orca/samples.hpp"
+#include "drivers/orca/session_rules.hpp"
 
 namespace cellguard::egm {
 
@@ -103,12 +103,12 @@ class EgmSession {
   [[nodiscard]] DecodeError last_decode_error() const noexcept { return framing_.last_decode_error(); }
   [[nodiscard]] EgmCounters counters() const noexcept;
   [[nodiscard]] const EgmConfig& config() const noexcept { return config_; }
-  [[nodiscard]] orca::OrcaLink& link() noexcept { return link_; }
-  [[nodiscard]] const orca::OrcaLink& link() const noexcept { return link_; }
+  [[nodiscard]] orca::SessionRules& link() noexcept { return link_; }
+  [[nodiscard]] const orca::SessionRules& link() const noexcept { return link_; }
 
  private:
   EgmConfig config_;
-  orca::OrcaLink link_;
+  orca::SessionRules link_;
   EgmFraming framing_;
   bool commanding_requested_ = false;
   orca::JointCommand command_;

@@ -1,7 +1,7 @@
 # ORCA-style controller link (daemon side): samples, link state machine, quality, LabComm glue. No sockets.
 add_library(cellguard_orca STATIC
   daemon_codec.cpp
-  link.cpp
+  session_rules.cpp
   link_config.cpp
   link_quality.cpp
   link_status.cpp

@@ -9,7 +9,7 @@ DaemonCodec::DaemonCodec()
       rx_session_(decoder_.add<Session>()) {}
 
 RxVerdict DaemonCodec::receive(std::span<const std::uint8_t> datagram, Endpoint from, std::int64_t now_us,
-                               OrcaLink& link, Session& reply) noexcept {
+                               SessionRules& link, Session& reply) noexcept {
   // Strangers are not decoded at all, so they cannot teach the decoder sample definitions.
   if (!link.may_decode(from)) return link.on_malformed(from);  // counted as wrong source
   labcomm::Received rx;

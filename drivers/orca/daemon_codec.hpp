@@ -1,7 +1,7 @@
 #pragma once
 
 // The daemon's LabComm endpoints for the ORCA link: decodes robot_state and session from the controller,
-// encodes joint_command and session for it, and hands each received datagram to an OrcaLink. Set-up
+// encodes joint_command and session for it, and hands each received datagram to an SessionRules. Set-up
 // allocates; receive() and the writers do not.
 
 #include <cstddef>
@@ -9,8 +9,8 @@
 #include <span>
 
 #include "drivers/labcomm/labcomm.hpp"
-#include "drivers/orca/link.hpp"
 #include "drivers/orca/samples.hpp"
+#include "drivers/orca/session_rules.hpp"
 
 namespace cellguard::orca {
 
@@ -25,9 +25,9 @@ class DaemonCodec {
   DaemonCodec();
 
   // Decodes one datagram from `from` and passes it to `link`. Datagrams from other sources are not decoded
-  // at all, so they cannot teach the decoder sample definitions. `reply` as for OrcaLink::on_session.
+  // at all, so they cannot teach the decoder sample definitions. `reply` as for SessionRules::on_session.
   RxVerdict receive(std::span<const std::uint8_t> datagram, Endpoint from, std::int64_t now_us,
-                    OrcaLink& link, Session& reply) noexcept;
+                    SessionRules& link, Session& reply) noexcept;
 
   labcomm::EncodeResult write_version(std::span<std::uint8_t> out) const noexcept;
   // The daemon sends two samples: index 0 joint_command, 1 session.

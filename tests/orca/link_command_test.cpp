@@ -135,7 +135,7 @@ TEST(OrcaLinkConfig, InvalidConfigurationIsRefused) {
   EXPECT_TRUE(validate(config).empty());
   config.max_joint_speed[4] = 0.0;
   EXPECT_FALSE(validate(config).empty());
-  EXPECT_THROW(OrcaLink{config}, std::invalid_argument);
+  EXPECT_THROW(SessionRules{config}, std::invalid_argument);
   config = test_config();
   config.timeout_periods = 2;
   EXPECT_FALSE(validate(config).empty());

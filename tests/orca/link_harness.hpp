@@ -1,11 +1,11 @@
 #pragma once
 
-// Drives an OrcaLink the way the link and control threads will: a simulated controller clock, one state
+// Drives an SessionRules the way the link and control threads will: a simulated controller clock, one state
 // per period, one command answering it, one tick per cycle.
 
 #include <cstdint>
 
-#include "drivers/orca/link.hpp"
+#include "drivers/orca/session_rules.hpp"
 
 namespace cellguard::orca::test {
 
@@ -93,7 +93,7 @@ class LinkHarness {
     return static_cast<std::int32_t>(static_cast<std::uint32_t>(s) + 1U);
   }
 
-  OrcaLink link;
+  SessionRules link;
   std::int64_t now_us = 1'000'000;
   std::int32_t session = kSession;
   std::int32_t seq = 100;

@@ -113,7 +113,7 @@ TEST(OrcaSamples, DaemonCodecFeedsTheLink) {
   LinkConfig config;
   config.controller_address = 0x7f000001;
   config.max_joint_speed.fill(1.0);
-  OrcaLink link(config);
+  SessionRules link(config);
   DaemonCodec codec;
   const Endpoint controller{0x7f000001, 5000};
 

@@ -49,7 +49,7 @@ orca::LinkConfig loopback_link_config(std::uint16_t controller_port) {
 LoopbackDaemon::LoopbackDaemon() : socket_(udp::Address{udp::kLoopback, 0}) {}
 
 void LoopbackDaemon::run(const orca::LinkConfig& config, double duration_s, const TargetFunction& target) {
-  orca::OrcaLink link(config);
+  orca::SessionRules link(config);
   orca::DaemonCodec codec;
   std::array<std::uint8_t, 2048> rx{};
   std::array<std::uint8_t, orca::DaemonCodec::kMaxDatagram + 64> tx{};

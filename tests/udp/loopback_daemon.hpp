@@ -1,7 +1,7 @@
 #pragma once
 
 // A minimal daemon side for the loopback tests: the link thread and the control thread of the real
-// daemon folded into one loop. It receives datagrams with cellguard_udp, runs DaemonCodec + OrcaLink,
+// daemon folded into one loop. It receives datagrams with cellguard_udp, runs DaemonCodec + SessionRules,
 // answers each fresh state at once with a command and ticks once per cycle (after the answer, or at its
 // own deadline when no state came). It records what the tests check: link state changes, ticks, the
 // first command of each commanding phase.
@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "drivers/orca/daemon_codec.hpp"
-#include "drivers/orca/link.hpp"
+#include "drivers/orca/session_rules.hpp"
 #include "drivers/udp/udp_socket.hpp"
 
 namespace cellguard::test {

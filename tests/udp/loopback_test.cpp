@@ -1,4 +1,4 @@
-// The daemon side of the ORCA link (DaemonCodec + OrcaLink over cellguard_udp) against the simulated
+// The daemon side of the ORCA link (DaemonCodec + SessionRules over cellguard_udp) against the simulated
 // controller over 127.0.0.1: session start, steady state, faults, timeout, restart, strangers.
 
 #include <gtest/gtest.h>

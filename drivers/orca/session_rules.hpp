@@ -1,8 +1,11 @@
 #pragma once
 
-// The daemon side of the ORCA-style link as a pure state machine (docs/protocol.md). It is fed decoded
-// datagrams (or the news that one failed to decode) with their source address, and one tick per control
-// cycle; every call takes the current CLOCK_MONOTONIC time in microseconds, so tests drive the clock.
+// The session rules of the controller link, the daemon's side, as a pure state machine (docs/protocol.md):
+// who may start a session, which datagrams count, the comm timeout, the link quality, when commanding may
+// start and what a fault stops. Protocol-neutral: the ORCA-style codec and the EGM framing both feed it
+// (it lives here because the ORCA-style link came first and its types are the rules' vocabulary). It is fed
+// decoded datagrams (or the news that one failed to decode) with their source address, and one tick per
+// control cycle; every call takes the current CLOCK_MONOTONIC time in microseconds, so tests drive the clock.
 // It owns no socket, thread or clock, and after construction it never allocates, throws or logs.
 
 #include <array>
@@ -28,10 +31,10 @@ struct TickResult {
   int missing_periods = 0;  // whole periods since the last fresh state
 };
 
-class OrcaLink {
+class SessionRules {
  public:
   // Throws std::invalid_argument if validate(config) reports a problem (set-up only).
-  explicit OrcaLink(const LinkConfig& config);
+  explicit SessionRules(const LinkConfig& config);
 
   // --- datagrams, each with its source ---------------------------------------------------------------
   RxVerdict on_robot_state(Endpoint from, const RobotState& state, std::int64_t now_us) noexcept;

@@ -1,4 +1,4 @@
-#include "drivers/orca/link.hpp"
+#include "drivers/orca/session_rules.hpp"
 
 #include <cmath>
 #include <stdexcept>
@@ -35,42 +35,44 @@ const LinkConfig& checked(const LinkConfig& config) {
 
 }  // namespace
 
-OrcaLink::OrcaLink(const LinkConfig& config)
+SessionRules::SessionRules(const LinkConfig& config)
     : config_(checked(config)),
       period_s_(static_cast<double>(config.period_us) * 1e-6),
       timeout_us_(static_cast<std::int64_t>(config.timeout_periods) * config.period_us) {}
 
-bool OrcaLink::accepts_source(Endpoint from) const noexcept {
+bool SessionRules::accepts_source(Endpoint from) const noexcept {
   return from.address == config_.controller_address &&
          (config_.controller_port == 0 || from.port == config_.controller_port);
 }
 
-bool OrcaLink::session_active() const noexcept {
+bool SessionRules::session_active() const noexcept {
   return state_ == LinkState::monitoring || state_ == LinkState::commanding;
 }
 
 // A session lives until it ends or times out; a timed-out one may be replaced by a new peer's hello.
-bool OrcaLink::session_live() const noexcept { return session_id_ != 0 && fault_ != LinkFault::comm_timeout; }
+bool SessionRules::session_live() const noexcept {
+  return session_id_ != 0 && fault_ != LinkFault::comm_timeout;
+}
 
-bool OrcaLink::from_peer(Endpoint from) const noexcept {
+bool SessionRules::from_peer(Endpoint from) const noexcept {
   return accepts_source(from) && (session_id_ == 0 || from == peer_);
 }
 
-bool OrcaLink::may_decode(Endpoint from) const noexcept {
+bool SessionRules::may_decode(Endpoint from) const noexcept {
   return accepts_source(from) && (!session_live() || from == peer_);
 }
 
 // Strangers never count towards a fault: they must not be able to end or disturb a session.
-RxVerdict OrcaLink::drop_stranger() noexcept {
+RxVerdict SessionRules::drop_stranger() noexcept {
   ++counters_.wrong_source;
   return RxVerdict::dropped_wrong_source;
 }
 
-std::int64_t OrcaLink::timeout_due_us() const noexcept {
+std::int64_t SessionRules::timeout_due_us() const noexcept {
   return session_active() ? last_state_us_ + timeout_us_ : 0;
 }
 
-RxVerdict OrcaLink::on_robot_state(Endpoint from, const RobotState& state, std::int64_t now_us) noexcept {
+RxVerdict SessionRules::on_robot_state(Endpoint from, const RobotState& state, std::int64_t now_us) noexcept {
   if (!from_peer(from)) return drop_stranger();
   if (session_id_ == 0 || state.session_id != session_id_) {
     ++counters_.wrong_session;
@@ -118,7 +120,7 @@ RxVerdict OrcaLink::on_robot_state(Endpoint from, const RobotState& state, std::
   return RxVerdict::state_accepted;
 }
 
-RejectReason OrcaLink::check_hello(const Session& hello) const noexcept {
+RejectReason SessionRules::check_hello(const Session& hello) const noexcept {
   if (hello.session_id == 0) return RejectReason::invalid_session_id;
   if (hello.protocol_version != config_.protocol_version) return RejectReason::wrong_protocol_version;
   if (hello.n_joints != static_cast<std::int32_t>(kJoints)) return RejectReason::wrong_joint_count;
@@ -126,8 +128,8 @@ RejectReason OrcaLink::check_hello(const Session& hello) const noexcept {
   return RejectReason::none;
 }
 
-RxVerdict OrcaLink::on_session(Endpoint from, const Session& message, std::int64_t now_us,
-                               Session& reply) noexcept {
+RxVerdict SessionRules::on_session(Endpoint from, const Session& message, std::int64_t now_us,
+                                   Session& reply) noexcept {
   const auto kind = static_cast<SessionKind>(message.kind);
   // Only the session's peer speaks for it; a new peer's hello only once the session has timed out.
   if (kind == SessionKind::hello ? !may_decode(from) : !from_peer(from)) return drop_stranger();
@@ -170,27 +172,27 @@ RxVerdict OrcaLink::on_session(Endpoint from, const Session& message, std::int64
   }
 }
 
-RxVerdict OrcaLink::on_definitions(Endpoint from) noexcept {
+RxVerdict SessionRules::on_definitions(Endpoint from) noexcept {
   if (!may_decode(from)) return drop_stranger();
   // Deliberately no reset of bad_in_a_row_: periodic definitions between bad states must not hide them.
   return RxVerdict::definitions;
 }
 
-RxVerdict OrcaLink::on_malformed(Endpoint from) noexcept {
+RxVerdict SessionRules::on_malformed(Endpoint from) noexcept {
   if (!from_peer(from)) return drop_stranger();
   ++counters_.malformed;
   count_bad();
   return RxVerdict::dropped_malformed;
 }
 
-RxVerdict OrcaLink::on_not_finite(Endpoint from) noexcept {
+RxVerdict SessionRules::on_not_finite(Endpoint from) noexcept {
   if (!from_peer(from)) return drop_stranger();
   ++counters_.not_finite;
   count_bad();
   return RxVerdict::dropped_not_finite;
 }
 
-TickResult OrcaLink::tick(std::int64_t now_us) noexcept {
+TickResult SessionRules::tick(std::int64_t now_us) noexcept {
   if (state_ == LinkState::idle) return {TickAction::none, 0};
   const bool fresh = fresh_since_tick_;
   quality_.record(fresh, cycle_late_, cycle_rtt_us_);
@@ -216,8 +218,8 @@ TickResult OrcaLink::tick(std::int64_t now_us) noexcept {
   return {TickAction::hold, missing};
 }
 
-CommandOutcome OrcaLink::make_command(const JointTarget& target, std::int64_t now_us,
-                                      JointCommand& out) noexcept {
+CommandOutcome SessionRules::make_command(const JointTarget& target, std::int64_t now_us,
+                                          JointCommand& out) noexcept {
   if (!unanswered_) return CommandOutcome::no_state;
   unanswered_ = false;
 
@@ -267,7 +269,7 @@ CommandOutcome OrcaLink::make_command(const JointTarget& target, std::int64_t no
   return outcome;
 }
 
-CommandingOutcome OrcaLink::start_commanding() noexcept {
+CommandingOutcome SessionRules::start_commanding() noexcept {
   if (state_ == LinkState::commanding) return CommandingOutcome::started;
   if (state_ != LinkState::monitoring) return CommandingOutcome::not_monitoring;
   if (!has_state_ || !status_allows_commanding(latest_.status)) return CommandingOutcome::status_not_ready;
@@ -277,12 +279,12 @@ CommandingOutcome OrcaLink::start_commanding() noexcept {
   return CommandingOutcome::started;
 }
 
-void OrcaLink::stop_commanding() noexcept {
+void SessionRules::stop_commanding() noexcept {
   reference_valid_ = false;  // also ends the braking after fault_stop(): hold from here on
   if (state_ == LinkState::commanding) state_ = LinkState::monitoring;
 }
 
-bool OrcaLink::clear_fault(std::int64_t now_us) noexcept {
+bool SessionRules::clear_fault(std::int64_t now_us) noexcept {
   if (state_ != LinkState::fault) return false;
   fault_ = LinkFault::none;
   bad_in_a_row_ = 0;
@@ -292,7 +294,7 @@ bool OrcaLink::clear_fault(std::int64_t now_us) noexcept {
   return true;
 }
 
-RearmOutcome OrcaLink::rearm(std::int64_t now_us) noexcept {
+RearmOutcome SessionRules::rearm(std::int64_t now_us) noexcept {
   if (state_ != LinkState::fault) return RearmOutcome::not_in_fault;
   if (session_id_ == 0 || !state_since_fault_ || now_us - last_state_us_ >= timeout_us_) {
     return RearmOutcome::states_missing;
@@ -305,18 +307,18 @@ RearmOutcome OrcaLink::rearm(std::int64_t now_us) noexcept {
   return RearmOutcome::rearmed;
 }
 
-void OrcaLink::fault_stop(LinkFault fault) noexcept {
+void SessionRules::fault_stop(LinkFault fault) noexcept {
   if (state_ == LinkState::fault) return;
   state_ = LinkState::fault;
   fault_ = fault;
   state_since_fault_ = false;
 }
 
-bool OrcaLink::definitions_due(std::int64_t now_us) const noexcept {
+bool SessionRules::definitions_due(std::int64_t now_us) const noexcept {
   return state_ != LinkState::idle && definitions_.due(now_us);
 }
 
-void OrcaLink::start_session(Endpoint from, std::int32_t session_id, std::int64_t now_us) noexcept {
+void SessionRules::start_session(Endpoint from, std::int32_t session_id, std::int64_t now_us) noexcept {
   state_ = LinkState::monitoring;
   fault_ = LinkFault::none;
   session_id_ = session_id;
@@ -338,7 +340,7 @@ void OrcaLink::start_session(Endpoint from, std::int32_t session_id, std::int64_
   ++counters_.hellos_accepted;
 }
 
-void OrcaLink::end_session() noexcept {
+void SessionRules::end_session() noexcept {
   // A fault outlives its session: only clear_fault() or a new hello leaves it.
   if (state_ != LinkState::fault) state_ = LinkState::idle;
   session_id_ = 0;
@@ -350,7 +352,7 @@ void OrcaLink::end_session() noexcept {
   quality_.reset();
 }
 
-void OrcaLink::measure_round_trip(const RobotState& state, std::int64_t now_us) noexcept {
+void SessionRules::measure_round_trip(const RobotState& state, std::int64_t now_us) noexcept {
   if (has_state_ && seq_distance(latest_.seq, state.seq) != 1) forget_in_flight();
   for (SentCommand& c : in_flight_) {
     if (!c.pending) continue;
@@ -360,11 +362,11 @@ void OrcaLink::measure_round_trip(const RobotState& state, std::int64_t now_us) 
   }
 }
 
-void OrcaLink::forget_in_flight() noexcept {
+void SessionRules::forget_in_flight() noexcept {
   for (SentCommand& c : in_flight_) c.pending = false;
 }
 
-void OrcaLink::count_bad() noexcept {
+void SessionRules::count_bad() noexcept {
   // Without a session there is nothing to protect; drops are still counted by the caller. In fault the
   // run is still counted: rearm() refuses while the peer's datagrams are bad.
   if (session_id_ == 0) return;
@@ -375,7 +377,7 @@ void OrcaLink::count_bad() noexcept {
   }
 }
 
-void OrcaLink::raise_fault(LinkFault fault) noexcept {
+void SessionRules::raise_fault(LinkFault fault) noexcept {
   if (state_ == LinkState::fault) return;
   state_ = LinkState::fault;
   fault_ = fault;
@@ -383,8 +385,8 @@ void OrcaLink::raise_fault(LinkFault fault) noexcept {
   state_since_fault_ = false;
 }
 
-void OrcaLink::fill_reply(SessionKind kind, std::int32_t session_id, RejectReason reason,
-                          Session& reply) const noexcept {
+void SessionRules::fill_reply(SessionKind kind, std::int32_t session_id, RejectReason reason,
+                              Session& reply) const noexcept {
   reply.kind = static_cast<std::int32_t>(kind);
   reply.session_id = session_id;
   reply.protocol_version = config_.protocol_version;
