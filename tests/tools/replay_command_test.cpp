@@ -1,6 +1,6 @@
 // `cellguard replay` through the executable: a simulation's log replays bit for bit; a changed output, a
-// changed input, a truncated tail, a what-if configuration and an unusable file each give their exit code
-// and say what they found.
+// changed output below the tolerance of another build (--exact), a changed input, a truncated tail, a
+// what-if configuration and an unusable file each give their exit code and say what they found.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -26,13 +26,16 @@ using cellguard::testing::run_cellguard;
 
 using cellguard::testing::read_file;
 
-// Copies a log record by record, letting `edit` change the record of one cycle.
-template <class Edit>
-void copy_log(const fs::path& from, const fs::path& to, std::int64_t cycle, Edit edit) {
+// Copies a log record by record, letting `edit` change the record of one cycle and `edit_header` the header.
+template <class Edit, class EditHeader>
+void copy_log(const fs::path& from, const fs::path& to, std::int64_t cycle, Edit edit,
+              EditHeader edit_header) {
   cyclelog::LogReader reader(from.string());
+  auto header = std::make_unique<cyclelog::LogHeader>(reader.header());
+  edit_header(*header);
   std::vector<std::uint8_t> buffer(1 << 16);
   cyclelog::LogWriter writer(buffer);
-  ASSERT_EQ(writer.open(to.string(), reader.header()), cyclelog::WriteStatus::kOk);
+  ASSERT_EQ(writer.open(to.string(), *header), cyclelog::WriteStatus::kOk);
   auto record = std::make_unique<cyclelog::CycleRecord>();
   for (cyclelog::LogReader::Item item; (item = reader.next()) != cyclelog::LogReader::Item::kEnd;) {
     if (item == cyclelog::LogReader::Item::kEvent) {
@@ -44,6 +47,11 @@ void copy_log(const fs::path& from, const fs::path& to, std::int64_t cycle, Edit
     ASSERT_EQ(writer.write(*record), cyclelog::WriteStatus::kOk);
   }
   ASSERT_EQ(writer.close(), cyclelog::WriteStatus::kOk);
+}
+
+template <class Edit>
+void copy_log(const fs::path& from, const fs::path& to, std::int64_t cycle, Edit edit) {
+  copy_log(from, to, cycle, edit, [](cyclelog::LogHeader&) {});
 }
 
 class ReplayCommand : public ::testing::Test {
@@ -94,6 +102,47 @@ TEST_F(ReplayCommand, AChangedOutputIsTheFirstDivergence) {
   EXPECT_EQ(summary["first_divergence"]["cycle"], 1500);
   EXPECT_EQ(summary["first_divergence"]["field"], "m");
   EXPECT_EQ(summary["match"], "exact");
+}
+
+TEST_F(ReplayCommand, ExactRefusesADifferenceThatTheToleranceOfAnotherBuildAccepts) {
+  // A log of another build with one output 1 nrad off, far below the tolerance of q_ref (1 urad).
+  copy_log(
+      log(), file("other-build.cglog"), 1500,
+      [](cyclelog::CycleRecord& r) {
+        r.q_ref[2] += 1e-9;
+        return true;
+      },
+      [](cyclelog::LogHeader& h) { ASSERT_TRUE(h.build_commit.assign("another-commit")); });
+
+  const CommandResult tolerant = run_cellguard("replay --quiet " + file("other-build.cglog").string());
+  EXPECT_EQ(tolerant.exit_code, 0) << tolerant.out;
+  EXPECT_NE(tolerant.out.find("the log was written by another build"), std::string::npos) << tolerant.out;
+  EXPECT_NE(tolerant.out.find("3000 records, 3000 checked, 0 divergent"), std::string::npos) << tolerant.out;
+  EXPECT_NE(tolerant.out.find("every checked cycle matched within the tolerances"), std::string::npos)
+      << tolerant.out;
+
+  const CommandResult exact = run_cellguard("replay --quiet --exact " + file("other-build.cglog").string());
+  EXPECT_EQ(exact.exit_code, 1) << exact.out;
+  EXPECT_NE(exact.out.find("--exact: every output must still match bit for bit"), std::string::npos)
+      << exact.out;
+  EXPECT_NE(exact.out.find("3000 records, 3000 checked, 1 divergent"), std::string::npos) << exact.out;
+  EXPECT_NE(exact.out.find("first divergence: cycle 1500, "), std::string::npos) << exact.out;
+  EXPECT_NE(exact.out.find(", q_ref[2]: recorded "), std::string::npos) << exact.out;
+  EXPECT_NE(exact.out.find("DIVERGED"), std::string::npos) << exact.out;
+
+  const CommandResult json =
+      run_cellguard("replay --quiet --exact --json " + file("other-build.cglog").string());
+  EXPECT_EQ(json.exit_code, 1) << json.out;
+  const auto summary = nlohmann::json::parse(json.out.substr(json.out.find('{')));
+  EXPECT_EQ(summary["match"], "exact");
+  EXPECT_EQ(summary["divergent_cycles"], 1);
+  EXPECT_EQ(summary["first_divergence"]["cycle"], 1500);
+  EXPECT_EQ(summary["first_divergence"]["field"], "q_ref[2]");
+
+  // The unchanged log of this build replays with --exact as without it.
+  const CommandResult same = run_cellguard("replay --quiet --exact " + log().string());
+  EXPECT_EQ(same.exit_code, 0) << same.out;
+  EXPECT_NE(same.out.find("every checked cycle matched bit for bit"), std::string::npos) << same.out;
 }
 
 TEST_F(ReplayCommand, AChangedInputDivergesFromItsCycleOn) {

@@ -42,6 +42,7 @@ struct ReplayOptions {
   std::string report_path;
   bool json = false;
   bool quiet = false;
+  bool exact = false;  // bit for bit also for a log of another build
 };
 
 [[noreturn]] void refuse(const std::string& message) {
@@ -223,7 +224,8 @@ int run_replay(const ReplayOptions& options) {
       choose_file("scenario", options.scenario_path, header.scenario_path.view(), header.scenario_text.view(),
                   "--scenario", [&]() -> const std::vector<std::string>& { return reloaded_of(false); });
   const bool what_if = config_file.what_if || scenario_file.what_if;
-  const bool exact = same_build(header);
+  const bool other_build = !same_build(header);
+  const bool exact = options.exact || !other_build;
 
   std::unique_ptr<control::ControllerConfig> config;
   try {
@@ -245,10 +247,12 @@ int run_replay(const ReplayOptions& options) {
   text << "replay of " << options.log_path << " through " << config_file.path
        << (scenario_file.path.empty() ? "" : " and " + scenario_file.path)
        << (what_if ? " (what-if: not the recorded configuration)" : "") << '\n';
-  if (!exact) {
+  if (other_build) {
     text << "the log was written by another build (" << header.build_version.view() << ", commit "
          << header.build_commit.view() << ", " << header.build_compiler.view() << ", "
-         << header.build_type.view() << "): doubles are compared within the tolerances of docs/replay.md\n";
+         << header.build_type.view() << "): "
+         << (exact ? "--exact: every output must still match bit for bit\n"
+                   : "doubles are compared within the tolerances of docs/replay.md\n");
   }
 
   replay::LogReplay replay(*config, exact ? replay::Match::kExact : replay::Match::kTolerant,
@@ -399,7 +403,8 @@ void add_replay_command(CLI::App& app) {
   CLI::App* command = app.add_subcommand(
       "replay",
       "Run the safety controller again over a cycle log's recorded inputs and compare every cycle's outputs "
-      "with the recorded ones (exit 0: all matched, 1: a divergence, 2: unusable log or configuration)");
+      "with the recorded ones, bit for bit (a log of another build: within tolerances, unless --exact) (exit "
+      "0: all matched, 1: a divergence, 2: unusable log or configuration)");
   command->add_option("log", options->log_path, "cycle log of cellguardd or cellguard simulate")->required();
   command->add_option("--config", options->config_path,
                       "cell configuration to replay through (default: the recorded one, which must be "
@@ -410,6 +415,9 @@ void add_replay_command(CLI::App& app) {
   command->add_option("--report", options->report_path,
                       "CSV, one row per record: recorded and replayed level, CDF_n, m, f, the largest q_ref "
                       "change and the differing fields");
+  command->add_flag("--exact", options->exact,
+                    "every output bit for bit equal also when another build wrote the log (the proof that a "
+                    "change keeps behaviour); default: within the tolerances of docs/replay.md then");
   command->add_flag("--json", options->json, "print the summary as one JSON object on stdout");
   command->add_flag("--quiet", options->quiet, "no progress on stderr");
   command->callback([options] {
