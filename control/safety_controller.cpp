@@ -144,6 +144,29 @@ ClikParams clik_params(const ControllerParams& params) noexcept {
 
 }  // namespace
 
+ControllerModel make_controller_model(const ControllerConfig& config) noexcept {
+  const ControllerParams& params = config.params;
+  const double period = params.period_s;
+  ControllerModel model;
+  model.limits = make_reference_limits(config.cell.robot, params.velocity_scale, params.position_margin,
+                                       params.max_acceleration);
+  model.evasion.lower = model.limits.lower;
+  model.evasion.upper = model.limits.upper;
+  model.evasion.margin = params.evasion_joint_margin;
+  model.evasion.max_offset = params.evasion_max_offset;
+  model.clik = clik_params(params);
+  model.cdf_release_decay = params.cdf_release_s > 0.0 ? std::exp(-period / params.cdf_release_s) : 0.0;
+  model.reading_lag_cycles = reading_lag_cycles(config.cell.detection.reading_lag, period);
+  model.cover_window_cycles = period > 0.0 ? static_cast<int>(std::ceil(kCoverWindow / period)) : 0;
+  const int confirm_cycles =
+      period > 0.0 ? static_cast<int>(std::ceil(params.presence.confirm_s / period - 1e-9)) : 1;
+  model.presence_confirm_cycles = std::max(1, confirm_cycles);
+  const MotionLimits& task_limits = config.task.spec().limits;
+  model.task_ramp_s = std::max(task_limits.linear_speed / task_limits.linear_accel,
+                               task_limits.angular_speed / task_limits.angular_accel);
+  return model;
+}
+
 void SafetyController::reset(ControllerState& state, const JointVector& q_measured) noexcept {
   state = ControllerState{};
   state.initialised = true;
@@ -161,7 +184,7 @@ bool SafetyController::recovery_would_release(const ControllerConfig& config, co
   const double length = way.norm();
   if (!(length > kRecoveryPositionTolerance)) return false;
   // The rate the recovery would start with: the tool along the way back at the recovery speed.
-  ClikParams clik = clik_params(params);
+  const ClikParams& clik = model_.clik;
   const Jacobian selected = select_rows(frame_jacobian(commanded_, kTcpFrame), clik.high_rows);
   damped_pseudo_inverse(selected, count_rows(clik.high_rows), clik.damping, recovery_inverse_);
   TaskVector velocity = TaskVector::Zero();
@@ -184,13 +207,14 @@ bool SafetyController::recovery_would_release(const ControllerConfig& config, co
 void SafetyController::step(const ControllerConfig& config, const CycleInput& input, ControllerState& state,
                             CycleOutput& output) noexcept {
   output = CycleOutput{};
+  if (&config != model_source_) {
+    model_ = make_controller_model(config);
+    model_source_ = &config;
+  }
   if (!start_bumpless(input, state, output)) return;
   const bool joints_finite = input.q.allFinite() && input.qd.allFinite();
   const bool readings_usable = sense(config, input, joints_finite, state, output);
-  const ReferenceLimits limits =
-      make_reference_limits(config.cell.robot, config.params.velocity_scale, config.params.position_margin,
-                            config.params.max_acceleration);
-  const JointVector qd_evasion = evade(config, readings_usable, limits, state, output);
+  const JointVector qd_evasion = evade(config, readings_usable, state, output);
   const ReleaseFactors release = release_task(config, state, output);
 
   // The CLIK closes its loop on the commanded pose (paper Fig. 5).
@@ -198,9 +222,9 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
   const TaskPose commanded = tcp_pose(commanded_);
   output.x_pos = commanded.position;
 
-  if (answered_by_override(config, input, joints_finite, limits, state, output)) return;
+  if (answered_by_override(config, input, joints_finite, state, output)) return;
   const ChosenReference chosen = choose_reference(config, input, commanded, release, state, output);
-  form_command(config, input, limits, qd_evasion, release, commanded, chosen, state, output);
+  form_command(config, input, qd_evasion, release, commanded, chosen, state, output);
 }
 
 bool SafetyController::start_bumpless(const CycleInput& input, ControllerState& state,
@@ -218,7 +242,6 @@ bool SafetyController::start_bumpless(const CycleInput& input, ControllerState& 
 
 bool SafetyController::sense(const ControllerConfig& config, const CycleInput& input, bool joints_finite,
                              ControllerState& state, CycleOutput& output) noexcept {
-  const ControllerParams& params = config.params;
   const CellModel& cell = config.cell;
   // 1. Kinematics at the measured state: frames, wire-model segments (the Jacobians of (14) follow in 4).
   const int configured = static_cast<int>(cell.spots.spots.size());
@@ -232,9 +255,8 @@ bool SafetyController::sense(const ControllerConfig& config, const CycleInput& i
 
   // 2.-3. Detected points, danger field, per-link vectors (8) and CDF_n.
   if (readings_usable) {
-    state.spot_memory.lag_cycles = reading_lag_cycles(cell.detection.reading_lag, params.period_s);
-    state.spot_memory.cover_window_cycles =
-        params.period_s > 0.0 ? static_cast<int>(std::ceil(kCoverWindow / params.period_s)) : 0;
+    state.spot_memory.lag_cycles = model_.reading_lag_cycles;
+    state.spot_memory.cover_window_cycles = model_.cover_window_cycles;
     evaluate_detections(
         cell, measured_, segments_,
         std::span<const SpotDistance>(input.spots.data(), static_cast<std::size_t>(configured)),
@@ -256,21 +278,15 @@ bool SafetyController::sense(const ControllerConfig& config, const CycleInput& i
 }
 
 JointVector SafetyController::evade(const ControllerConfig& config, bool readings_usable,
-                                    const ReferenceLimits& limits, const ControllerState& state,
-                                    CycleOutput& output) noexcept {
+                                    const ControllerState& state, CycleOutput& output) noexcept {
   const ControllerParams& params = config.params;
   // 4. Evasion: virtual torques (14)(15) at the measured state, admittance filter (16).
   output.sigma = readings_usable
                      ? virtual_torques(measured_, config.cell.wire, segments_, detection_.link_vector)
                      : JointVector::Zero();
-  EvasionBounds bounds;
-  bounds.lower = limits.lower;
-  bounds.upper = limits.upper;
-  bounds.margin = params.evasion_joint_margin;
-  bounds.max_offset = params.evasion_max_offset;
   return bound_evasion(
       admittance_step(state.qd_evasion, output.sigma, params.mass, params.damping, params.period_s),
-      state.q_ref, state.q_task, bounds);
+      state.q_ref, state.q_task, model_.evasion);
 }
 
 SafetyController::ReleaseFactors SafetyController::release_task(const ControllerConfig& config,
@@ -281,7 +297,7 @@ SafetyController::ReleaseFactors SafetyController::release_task(const Controller
   // counts at once, a fall only as fast as the hold decays. A point flickering at the edge of the range,
   // or a person stepping from one spot's beam into the gap next to it, does not give the task back for a
   // cycle and take it away again.
-  const double decay = params.cdf_release_s > 0.0 ? std::exp(-params.period_s / params.cdf_release_s) : 0.0;
+  const double decay = model_.cdf_release_decay;
   // Hysteresis as a backlash: the held value stays until the measured one has fallen the hysteresis
   // fraction below it, so a level is left only that far below its boundary; entering one never waits.
   const double measured = detection_.cdf_n;
@@ -301,9 +317,10 @@ SafetyController::ReleaseFactors SafetyController::release_task(const Controller
 }
 
 bool SafetyController::answered_by_override(const ControllerConfig& config, const CycleInput& input,
-                                            bool joints_finite, const ReferenceLimits& limits,
-                                            ControllerState& state, CycleOutput& output) noexcept {
+                                            bool joints_finite, ControllerState& state,
+                                            CycleOutput& output) noexcept {
   const ControllerParams& params = config.params;
+  const ReferenceLimits& limits = model_.limits;
   const double period = params.period_s;
   // 8. (decided here, before a command is formed) Safety overrides: a cause latches the protective stop;
   // it is released once every cause has stayed clear for stop_clear_s, through the recovery phase.
@@ -431,9 +448,7 @@ SafetyController::ChosenReference SafetyController::choose_reference(
     case TaskPhase::kRunning: {
       // After a recovery the task may restart in the middle of a move: its clock speeds up from 0 to 1
       // within the task's own acceleration limits instead of asking for the path speed at once.
-      const MotionLimits& task_limits = config.task.spec().limits;
-      const double ramp_s = std::max(task_limits.linear_speed / task_limits.linear_accel,
-                                     task_limits.angular_speed / task_limits.angular_accel);
+      const double ramp_s = model_.task_ramp_s;
       state.task_rate = ramp_s > 0.0 ? std::min(1.0, state.task_rate + period / ramp_s) : 1.0;
       chosen.reference = config.task.sample(state.task_time_s);
       chosen.reference.linear_velocity *= state.task_rate;
@@ -453,10 +468,9 @@ SafetyController::ChosenReference SafetyController::choose_reference(
 }
 
 void SafetyController::form_command(const ControllerConfig& config, const CycleInput& input,
-                                    const ReferenceLimits& limits, const JointVector& qd_evasion,
-                                    const ReleaseFactors& release, const TaskPose& commanded,
-                                    const ChosenReference& chosen, ControllerState& state,
-                                    CycleOutput& output) noexcept {
+                                    const JointVector& qd_evasion, const ReleaseFactors& release,
+                                    const TaskPose& commanded, const ChosenReference& chosen,
+                                    ControllerState& state, CycleOutput& output) noexcept {
   const ControllerParams& params = config.params;
   const CellModel& cell = config.cell;
   const double period = params.period_s;
@@ -474,7 +488,7 @@ void SafetyController::form_command(const ControllerConfig& config, const CycleI
   clik_input.m = m;
   clik_input.f = f;
   ClikOutput clik_output;
-  clik_.compute(clik_params(params), clik_input, clik_output);
+  clik_.compute(model_.clik, clik_input, clik_output);
 
   // 7. Reference limiting: first the presence limit (a person counted within reach in the last hold_s:
   // every robot point below the contact speed of the body regions that can be at its height), a factor on
@@ -487,9 +501,7 @@ void SafetyController::form_command(const ControllerConfig& config, const CycleI
   const bool within_reach =
       presence.enabled && person_within_reach(cell.robot, commanded_, detection_, presence.reach_m);
   state.presence_streak = within_reach ? state.presence_streak + 1 : 0;
-  const int confirm_cycles =
-      period > 0.0 ? static_cast<int>(std::ceil(presence.confirm_s / period - 1e-9)) : 1;
-  if (state.presence_streak >= std::max(1, confirm_cycles)) {
+  if (state.presence_streak >= model_.presence_confirm_cycles) {
     state.presence_seen = true;
     state.presence_seen_s = input.time_s;
   }
@@ -514,7 +526,8 @@ void SafetyController::form_command(const ControllerConfig& config, const CycleI
     state.task_time_s += chosen.task_clock_step * (presence_factor - 1.0);
     state.recovery_time_s += chosen.recovery_clock_step * (presence_factor - 1.0);
   }
-  const LimitedReference limited = limit_reference(limits, period, state.q_ref, state.qd_ref, qd_desired);
+  const LimitedReference limited =
+      limit_reference(model_.limits, period, state.q_ref, state.qd_ref, qd_desired);
   state.q_ref = limited.q;
   state.qd_ref = limited.qd;
   state.qd_evasion = qd_evasion;

@@ -6,6 +6,7 @@
 #include "control/cycle.hpp"
 #include "control/damped_pseudoinverse.hpp"
 #include "control/detection.hpp"
+#include "control/evasion.hpp"
 #include "control/kinematics.hpp"
 #include "control/presence_limit.hpp"
 #include "control/prioritized_clik.hpp"
@@ -89,6 +90,21 @@ struct ControllerConfig {
   TaskTrajectory task;
 };
 
+// The constants of a cycle that follow from the configuration alone (the model of the model/data split):
+// built once per configuration snapshot, read by every cycle, never written by one.
+struct ControllerModel {
+  ReferenceLimits limits;           // the reference limiter's bounds (position margin, velocity scale)
+  EvasionBounds evasion;            // where evasion may take the arm, inside `limits`
+  ClikParams clik;                  // the CLIK's gains and damping; its corrections at the recovery speeds
+  double cdf_release_decay = 0.0;   // per cycle, of the held CDF_n (cdf_release_s); 0: the raw CDF_n
+  int reading_lag_cycles = 0;       // past cycles that detection.reading_lag spans
+  int cover_window_cycles = 0;      // cycles that kCoverWindow spans
+  int presence_confirm_cycles = 1;  // cycles in a row a person must be counted within reach (confirm_s)
+  double task_ramp_s = 0.0;         // how long the task's clock takes from 0 to 1 after a recovery
+};
+
+ControllerModel make_controller_model(const ControllerConfig& config) noexcept;
+
 // Everything the controller carries from one cycle to the next. A value type: copying it (or logging
 // it) captures the controller completely.
 struct ControllerState {
@@ -121,9 +137,9 @@ struct ControllerState {
   JointVector presence_withheld = JointVector::Zero();
 };
 
-// The work buffers of the model/data split: sized once, overwritten every cycle, no meaning across
-// cycles. step() is a pure function of (config, input, state): the same arguments give bit-identical
-// results.
+// The data of the model/data split: the constants derived from the last configuration (ControllerModel),
+// and work buffers sized once, overwritten every cycle, with no meaning across cycles. step() is a pure
+// function of (config, input, state): the same arguments give bit-identical results.
 class SafetyController {
  public:
   SafetyController() = default;
@@ -131,7 +147,9 @@ class SafetyController {
   // Starts bumpless at the measured pose: q_ref = q, at rest, phase kWaiting until the sensing is ready.
   static void reset(ControllerState& state, const JointVector& q_measured) noexcept;
 
-  // One control cycle. Does not allocate, throw or touch anything outside its arguments and buffers.
+  // One control cycle. Does not allocate, throw or touch anything outside its arguments and buffers. The
+  // constants derived from `config` are rebuilt when it is another object than the last step's: a
+  // configuration is an immutable snapshot, replaced as a whole, never changed in place.
   void step(const ControllerConfig& config, const CycleInput& input, ControllerState& state,
             CycleOutput& output) noexcept;
 
@@ -154,29 +172,30 @@ class SafetyController {
   bool sense(const ControllerConfig& config, const CycleInput& input, bool joints_finite,
              ControllerState& state, CycleOutput& output) noexcept;
   // 4. The evasion rate (14)-(16), bounded.
-  JointVector evade(const ControllerConfig& config, bool readings_usable, const ReferenceLimits& limits,
-                    const ControllerState& state, CycleOutput& output) noexcept;
+  JointVector evade(const ControllerConfig& config, bool readings_usable, const ControllerState& state,
+                    CycleOutput& output) noexcept;
   // 5. (first half) m and f on the held CDF_n.
   ReleaseFactors release_task(const ControllerConfig& config, ControllerState& state,
                               CycleOutput& output) noexcept;
   // 8. The safety overrides; true when one answers the cycle (waiting, stale robot state, protective stop).
   bool answered_by_override(const ControllerConfig& config, const CycleInput& input, bool joints_finite,
-                            const ReferenceLimits& limits, ControllerState& state,
-                            CycleOutput& output) noexcept;
+                            ControllerState& state, CycleOutput& output) noexcept;
   // 6. Suspension and recovery: the reference fed to the CLIK.
   ChosenReference choose_reference(const ControllerConfig& config, const CycleInput& input,
                                    const TaskPose& commanded, const ReleaseFactors& release,
                                    ControllerState& state, CycleOutput& output) noexcept;
   // 5. (second half) and 7. The prioritised CLIK, the presence limit and the reference limiter.
-  void form_command(const ControllerConfig& config, const CycleInput& input, const ReferenceLimits& limits,
-                    const JointVector& qd_evasion, const ReleaseFactors& release, const TaskPose& commanded,
-                    const ChosenReference& chosen, ControllerState& state, CycleOutput& output) noexcept;
+  void form_command(const ControllerConfig& config, const CycleInput& input, const JointVector& qd_evasion,
+                    const ReleaseFactors& release, const TaskPose& commanded, const ChosenReference& chosen,
+                    ControllerState& state, CycleOutput& output) noexcept;
 
   // True when the first rate of a recovery from `from` back to `to` would give, at one of this cycle's
   // counted points, a danger field that releases the position task below `m` again.
   bool recovery_would_release(const ControllerConfig& config, const JointVector& q, const Vector3& from,
                               const Vector3& to, double m) noexcept;
 
+  ControllerModel model_;                           // of model_source_
+  const ControllerConfig* model_source_ = nullptr;  // the snapshot model_ was built from
   KinematicsData measured_;   // at the measured q, qd: danger field and evasion Jacobians
   KinematicsData commanded_;  // at q_ref: the CLIK loop
   WireSegments segments_;
