@@ -70,9 +70,9 @@ void remember(SpotMemory& memory, int i, const ExpectedBeam& beam) noexcept {
 }
 
 // The nearest range the model expected over the past cycles of the reading lag, and what it was.
-RecentNearest recent_nearest(const SpotMemory& memory, int i) noexcept {
+RecentNearest recent_nearest(const SpotMemory& memory, int lag_cycles, int i) noexcept {
   RecentNearest recent;
-  const int past = std::min(memory.lag_cycles, memory.held - 1);
+  const int past = std::min(lag_cycles, memory.held - 1);
   for (int k = 1; k <= past; ++k) {
     const int at = (memory.newest - k + kExpectationHistory) % kExpectationHistory;
     if (memory.nearest_m[i][at] < recent.range_m) {
@@ -167,7 +167,8 @@ ReadingVerdict follow_fold_back(const DetectionParams& params, const ReadingVerd
 // body within a few centimetres; while such readings rise, it may be closing in: if nothing in range
 // follows, a hand may be on the sensor (covered_spot_rule).
 void follow_cover_band(const DetectionParams& params, const ReadingVerdict& verdict,
-                       const SpotDistance& reading, bool robot_still, int i, SpotMemory& memory) noexcept {
+                       const SpotDistance& reading, bool robot_still, int cover_window_cycles, int i,
+                       SpotMemory& memory) noexcept {
   const bool suspect = memory.fold_back_suspect[i];
   // Only while the robot stands still do the readings move with the person alone: a moving arm changes
   // them by itself (its own motion past an arm or a torso at 0.3-0.6 m).
@@ -187,7 +188,7 @@ void follow_cover_band(const DetectionParams& params, const ReadingVerdict& verd
     memory.near_reading[i] = 0.0;
     memory.since_rise[i] = kNeverRose;
   }
-  memory.last_near[i] = in_band && memory.since_rise[i] <= memory.cover_window_cycles;
+  memory.last_near[i] = in_band && memory.since_rise[i] <= cover_window_cycles;
 }
 
 bool covered_spot_rule(const DetectionParams& params, const ReadingVerdict& verdict, bool suspect,
@@ -202,7 +203,8 @@ bool covered_spot_rule(const DetectionParams& params, const ReadingVerdict& verd
 }
 
 void evaluate_detections(const CellModel& cell, const KinematicsData& data, const WireSegments& segments,
-                         std::span<const SpotDistance> readings, SpotMemory& memory, DetectionResult& out) {
+                         std::span<const SpotDistance> readings, const DetectionWindows& windows,
+                         SpotMemory& memory, DetectionResult& out) {
   const DetectionParams& params = cell.detection;
   out.count = 0;
   out.cdf_n = 0.0;
@@ -253,10 +255,11 @@ void evaluate_detections(const CellModel& cell, const KinematicsData& data, cons
     } else {
       const ExpectedBeam beam = expect_beam(cell.robot, envelope, cell.obstacles, data, spot, params.beam);
       remember(memory, i, beam);
-      verdict = classify_reading(params, reading, beam, memory.steady_fate[i], recent_nearest(memory, i));
+      verdict = classify_reading(params, reading, beam, memory.steady_fate[i],
+                                 recent_nearest(memory, windows.reading_lag_cycles, i));
       covered_now[i] = covered_spot_rule(params, verdict, memory.fold_back_suspect[i],
                                          robot_still && memory.last_near[i], memory.covered[i]);
-      follow_cover_band(params, verdict, reading, robot_still, i, memory);
+      follow_cover_band(params, verdict, reading, robot_still, windows.cover_window_cycles, i, memory);
       // A covered spot stays suspect; what it becomes is decided once the other spots are known (below).
       if (!covered_now[i]) verdict = follow_fold_back(params, verdict, memory.fold_back_suspect[i]);
       out.expected_m[i] = beam.range[0];
@@ -287,7 +290,7 @@ void evaluate_detections(const CellModel& cell, const KinematicsData& data, cons
       someone = (out.point[k].position - origin).norm() <= kCoveredReach;
     }
     memory.covered_quiet[i] = someone ? 0 : memory.covered_quiet[i] + 1;
-    if (memory.covered_quiet[i] <= memory.cover_window_cycles) {
+    if (memory.covered_quiet[i] <= windows.cover_window_cycles) {
       out.fate[i] = PointFate::kCounted;
       memory.steady_fate[i] = PointFate::kCounted;
       add_point(i, {PointFate::kCounted, params.d_min, true});
@@ -309,7 +312,7 @@ void evaluate_detections(const CellModel& cell, const KinematicsData& data, cons
 void evaluate_detections(const CellModel& cell, const KinematicsData& data, const WireSegments& segments,
                          std::span<const SpotDistance> readings, DetectionResult& out) {
   SpotMemory memory;
-  evaluate_detections(cell, data, segments, readings, memory, out);
+  evaluate_detections(cell, data, segments, readings, DetectionWindows{}, memory, out);
 }
 
 }  // namespace cellguard::control

@@ -72,8 +72,6 @@ struct SpotMemory {
   // m: the last such reading (d_min after a forced one, 0 when none)
   std::array<double, kMaxSpots> near_reading = filled(0.0);
   std::array<int, kMaxSpots> since_rise = filled(kNeverRose);  // cycles since such a reading rose
-  // Cycles that kCoverWindow spans, set by the owner from the control period like lag_cycles.
-  int cover_window_cycles = 75;
   // The spot went from a person within the fold-back range straight to "nothing in range" and has read
   // nothing since: a hand on the sensor reads like that (at contact a Sharp spot's output falls to what an
   // empty beam gives), and so does an arm drawn away sideways. See covered_spot_rule().
@@ -88,8 +86,6 @@ struct SpotMemory {
   std::array<std::array<BeamTarget, kExpectationHistory>, kMaxSpots> nearest_target{};
   int newest = 0;
   int held = 0;  // cycles in the ring (at most kExpectationHistory)
-  // Past cycles that reading_lag spans, set by the owner from the control period (0: this cycle only).
-  int lag_cycles = 0;
 
  private:
   template <typename T>
@@ -103,6 +99,13 @@ struct SpotMemory {
 // The past cycles that a reading lag of `reading_lag_s` spans at control period `period_s`, at most
 // kExpectationHistory - 1.
 int reading_lag_cycles(double reading_lag_s, double period_s) noexcept;
+
+// The detection's time windows in control cycles: constants of the configuration (its control period and
+// detection.reading_lag), which the controller derives once per snapshot (ControllerModel).
+struct DetectionWindows {
+  int reading_lag_cycles = 0;    // past cycles that reading_lag spans (0: this cycle only)
+  int cover_window_cycles = 75;  // cycles that kCoverWindow spans (75 at 250 Hz)
+};
 
 struct DetectedPoint {
   int spot = 0;   // index into the spot table
@@ -130,9 +133,10 @@ struct DetectionResult {
 // Allocation-free. `readings` has one entry per spot of the cell's table; `memory` is carried from cycle to
 // cycle (a fresh SpotMemory for the first).
 void evaluate_detections(const CellModel& cell, const KinematicsData& data, const WireSegments& segments,
-                         std::span<const SpotDistance> readings, SpotMemory& memory, DetectionResult& out);
+                         std::span<const SpotDistance> readings, const DetectionWindows& windows,
+                         SpotMemory& memory, DetectionResult& out);
 
-// The same without memory: every jump is unexplained.
+// The same without memory (and so without a reading lag): every jump is unexplained.
 void evaluate_detections(const CellModel& cell, const KinematicsData& data, const WireSegments& segments,
                          std::span<const SpotDistance> readings, DetectionResult& out);
 

@@ -156,8 +156,8 @@ ControllerModel make_controller_model(const ControllerConfig& config) noexcept {
   model.evasion.max_offset = params.evasion_max_offset;
   model.clik = clik_params(params);
   model.cdf_release_decay = params.cdf_release_s > 0.0 ? std::exp(-period / params.cdf_release_s) : 0.0;
-  model.reading_lag_cycles = reading_lag_cycles(config.cell.detection.reading_lag, period);
-  model.cover_window_cycles = period > 0.0 ? static_cast<int>(std::ceil(kCoverWindow / period)) : 0;
+  model.detection.reading_lag_cycles = reading_lag_cycles(config.cell.detection.reading_lag, period);
+  model.detection.cover_window_cycles = period > 0.0 ? static_cast<int>(std::ceil(kCoverWindow / period)) : 0;
   const int confirm_cycles =
       period > 0.0 ? static_cast<int>(std::ceil(params.presence.confirm_s / period - 1e-9)) : 1;
   model.presence_confirm_cycles = std::max(1, confirm_cycles);
@@ -255,12 +255,10 @@ bool SafetyController::sense(const ControllerConfig& config, const CycleInput& i
 
   // 2.-3. Detected points, danger field, per-link vectors (8) and CDF_n.
   if (readings_usable) {
-    state.spot_memory.lag_cycles = model_.reading_lag_cycles;
-    state.spot_memory.cover_window_cycles = model_.cover_window_cycles;
     evaluate_detections(
         cell, measured_, segments_,
         std::span<const SpotDistance>(input.spots.data(), static_cast<std::size_t>(configured)),
-        state.spot_memory, detection_);
+        model_.detection, state.spot_memory, detection_);
   } else {
     clear_detection(std::min(configured, kMaxSpots), detection_);
   }

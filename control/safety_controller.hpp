@@ -97,8 +97,7 @@ struct ControllerModel {
   EvasionBounds evasion;            // where evasion may take the arm, inside `limits`
   ClikParams clik;                  // the CLIK's gains and damping; its corrections at the recovery speeds
   double cdf_release_decay = 0.0;   // per cycle, of the held CDF_n (cdf_release_s); 0: the raw CDF_n
-  int reading_lag_cycles = 0;       // past cycles that detection.reading_lag spans
-  int cover_window_cycles = 0;      // cycles that kCoverWindow spans
+  DetectionWindows detection;       // the reading lag and kCoverWindow in cycles
   int presence_confirm_cycles = 1;  // cycles in a row a person must be counted within reach (confirm_s)
   double task_ramp_s = 0.0;         // how long the task's clock takes from 0 to 1 after a recovery
 };

@@ -252,7 +252,7 @@ class CellModelDetection : public ::testing::Test {
   }
   DetectionResult evaluate() {
     DetectionResult result;
-    evaluate_detections(cell(), data_, segments_, readings_, memory_, result);
+    evaluate_detections(cell(), data_, segments_, readings_, windows_, memory_, result);
     return result;
   }
   // The first spot whose whole beam meets `target` between the given ranges (kNothing: meets nothing).
@@ -293,6 +293,7 @@ class CellModelDetection : public ::testing::Test {
   config::CellConfig config_;
   KinematicsData data_;
   WireSegments segments_;
+  DetectionWindows windows_;  // 250 Hz, no reading lag unless a test sets one
   SpotMemory memory_;
   std::vector<SpotDistance> readings_;
 };
@@ -411,12 +412,12 @@ TEST_F(CellModelDetection, AHandComingOntoASpotHoldsTheStopWhileThePersonIsStill
   readings_[j] = valid(0.7);
   EXPECT_EQ(evaluate().forced_spot, i);
   readings_[j] = {ReadingKind::kFault, 0.0, 0.0};  // nor does a faulty spot, which may be seeing him
-  for (int k = 0; k < 2 * memory_.cover_window_cycles; ++k) evaluate();
+  for (int k = 0; k < 2 * windows_.cover_window_cycles; ++k) evaluate();
   readings_[j] = nothing;
   EXPECT_EQ(evaluate().forced_spot, i);
   readings_[j] = nothing;  // the person is gone from every beam for kCoverWindow: the spot is clear
   DetectionResult gone;
-  for (int k = 0; k <= memory_.cover_window_cycles; ++k) gone = evaluate();
+  for (int k = 0; k <= windows_.cover_window_cycles; ++k) gone = evaluate();
   EXPECT_EQ(gone.fate[i], PointFate::kNoReading);
   EXPECT_EQ(gone.forced_spot, -1);
   EXPECT_EQ(gone.count, 0);
@@ -427,7 +428,7 @@ TEST_F(CellModelDetection, AHandComingOntoASpotHoldsTheStopWhileThePersonIsStill
   const auto cleared_after_window = [&](const DetectionResult& first) {
     if (first.forced_spot != i) return false;
     DetectionResult r;
-    for (int k = 0; k < memory_.cover_window_cycles; ++k) r = evaluate();
+    for (int k = 0; k < windows_.cover_window_cycles; ++k) r = evaluate();
     return r.forced_spot == -1;
   };
   EXPECT_TRUE(cleared_after_window(hand_onto_i(false, 0)));
@@ -438,7 +439,7 @@ TEST_F(CellModelDetection, AHandComingOntoASpotHoldsTheStopWhileThePersonIsStill
   EXPECT_TRUE(cleared_after_window(hand_onto_i(true, 0)));
   j = near_one;
   // A reading that stood still for longer than the window is a body that stays put, then drew away.
-  EXPECT_EQ(hand_onto_i(true, memory_.cover_window_cycles + 1).forced_spot, -1);
+  EXPECT_EQ(hand_onto_i(true, windows_.cover_window_cycles + 1).forced_spot, -1);
   // A reading that appears in the band without a minimum range before it is where a body stands: no rise.
   memory_ = SpotMemory{};
   readings_.assign(cell().spots.spots.size(), nothing);
@@ -517,12 +518,13 @@ TEST_F(CellModelDetection, AMinimumRangeStaysTheBlockerForTheReadingLagAfterTheA
   ASSERT_GT(beam(i).nearest_m, 0.35);
   pose(touching);
   readings_[i] = {ReadingKind::kMinimumRange, cell().detection.d_min, 0.005};
-  memory_.lag_cycles = reading_lag_cycles(cell().detection.reading_lag, 0.004);
-  ASSERT_EQ(memory_.lag_cycles, 15);
+  windows_.reading_lag_cycles = reading_lag_cycles(cell().detection.reading_lag, 0.004);
+  ASSERT_EQ(windows_.reading_lag_cycles, 15);
   EXPECT_EQ(evaluate().fate[i], PointFate::kKnownObstacle);
   // Away: the reading's value may still show the table for the reading lag.
   pose(away);
-  for (int k = 0; k < memory_.lag_cycles; ++k) EXPECT_EQ(evaluate().fate[i], PointFate::kKnownObstacle) << k;
+  for (int k = 0; k < windows_.reading_lag_cycles; ++k)
+    EXPECT_EQ(evaluate().fate[i], PointFate::kKnownObstacle) << k;
   // Older than the reading lag: the minimum range is unexplained now, a person at d_min.
   const DetectionResult r = evaluate();
   EXPECT_EQ(r.fate[i], PointFate::kCounted);
@@ -531,10 +533,10 @@ TEST_F(CellModelDetection, AMinimumRangeStaysTheBlockerForTheReadingLagAfterTheA
   SpotMemory no_lag;
   DetectionResult at_once;
   pose(touching);
-  evaluate_detections(cell(), data_, segments_, readings_, no_lag, at_once);
+  evaluate_detections(cell(), data_, segments_, readings_, DetectionWindows{}, no_lag, at_once);
   ASSERT_EQ(at_once.fate[i], PointFate::kKnownObstacle);
   pose(away);
-  evaluate_detections(cell(), data_, segments_, readings_, no_lag, at_once);
+  evaluate_detections(cell(), data_, segments_, readings_, DetectionWindows{}, no_lag, at_once);
   EXPECT_EQ(at_once.fate[i], PointFate::kCounted);
 }
 
