@@ -93,6 +93,13 @@ struct CycleInput {
   std::array<SpotDistance, kMaxSpots> spots{};
 
   int consecutive_overruns = 0;  // control deadlines missed in a row (counted by the daemon)
+
+  // The link braked on its own (the answer to the last state came late or said hold): the reference it
+  // sent instead, which the step continues from, so that the next command is bumpless and within the
+  // reference limiter's acceleration limits. Ignored before the controller has a pose to start from.
+  bool link_reference = false;
+  JointVector link_q_ref = JointVector::Zero();   // rad
+  JointVector link_qd_ref = JointVector::Zero();  // rad/s
 };
 
 struct CycleOutput {

@@ -229,7 +229,14 @@ void SafetyController::step(const ControllerConfig& config, const CycleInput& in
 
 bool SafetyController::start_bumpless(const CycleInput& input, ControllerState& state,
                                       CycleOutput& output) noexcept {
-  if (state.initialised) return true;
+  if (state.initialised) {
+    // The reference the robot was really sent, when the link sent its own in place of the last answer.
+    if (input.link_reference) {
+      state.q_ref = input.link_q_ref;
+      state.qd_ref = input.link_qd_ref;
+    }
+    return true;
+  }
   if (!input.q.allFinite()) {
     // No pose to start bumpless from: nothing may be commanded.
     answer_hold(JointVector::Zero(), OverrideReason::kInvalidInput, -1, DangerLevel::kStop,

@@ -166,6 +166,8 @@ class SafetyController {
   };
 
   // The phases of step(), in the paper's order. False: the cycle is answered (a hold) already.
+  // Continues from the link's reference when it sent its own (CycleInput::link_reference); resets at the
+  // measured pose on the first cycle.
   bool start_bumpless(const CycleInput& input, ControllerState& state, CycleOutput& output) noexcept;
   // 1.-3. Kinematics at the measured state, the detected points and CDF_n; true when the readings are usable.
   bool sense(const ControllerConfig& config, const CycleInput& input, bool joints_finite,

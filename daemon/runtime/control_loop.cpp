@@ -68,17 +68,19 @@ void ControlLoop::compute(std::int64_t release_ns, std::int64_t woke_ns, bool fr
     }
     input_.q = orca::to_control(robot.state.q);
     input_.qd = orca::to_control(robot.state.qd);
-    // The link braked on its own (this thread answered late or said hold): continue from what was sent,
-    // so that the next command is bumpless and within the acceleration limits of the reference limiter.
-    if (robot.sent_substituted && state_.initialised) {
-      state_.q_ref = orca::to_control(robot.sent_q_ref);
-      state_.qd_ref = orca::to_control(robot.sent_qd_ref);
+    // The link braked on its own (this thread answered late or said hold): the step continues from what
+    // was sent (CycleInput::link_reference).
+    input_.link_reference = robot.sent_substituted && state_.initialised;
+    if (input_.link_reference) {
+      input_.link_q_ref = orca::to_control(robot.sent_q_ref);
+      input_.link_qd_ref = orca::to_control(robot.sent_qd_ref);
       raw.link_reference = true;
       raw.link_q_ref = robot.sent_q_ref;
       raw.link_qd_ref = robot.sent_qd_ref;
       ++adopted_references_;
     }
   } else {
+    input_.link_reference = false;  // only a fresh state says what the link sent
     ++stale_cycles_;
     io_.stats.add_missed_messages();
   }

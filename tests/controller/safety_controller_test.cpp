@@ -40,6 +40,45 @@ Loop moving_loop(double run_s, ControllerParams params = test_params()) {
   return loop;
 }
 
+// The link braked on its own and says what it sent (CycleInput::link_reference): the step continues from
+// that reference, exactly as from a state that held it, and not from its own.
+TEST(SafetyController, TheStepContinuesFromTheLinksReference) {
+  Loop loop = moving_loop(1.0);
+  CycleInput in = loop.input();
+  in.link_reference = true;
+  in.link_q_ref = loop.state.q_ref + JointVector::Constant(1e-3);
+  in.link_qd_ref = 0.5 * loop.state.qd_ref;
+  CycleInput own = in;
+  own.link_reference = false;
+
+  ControllerState holding = loop.state;
+  holding.q_ref = in.link_q_ref;
+  holding.qd_ref = in.link_qd_ref;
+  SafetyController from_state;
+  CycleOutput expected;
+  from_state.step(loop.config, own, holding, expected);
+  ControllerState unchanged = loop.state;
+  SafetyController from_own;
+  CycleOutput own_out;
+  from_own.step(loop.config, own, unchanged, own_out);
+
+  const CycleOutput& out = loop.step(in);
+  EXPECT_EQ(out.q_ref, expected.q_ref);
+  EXPECT_EQ(out.qd_ref, expected.qd_ref);
+  EXPECT_EQ(loop.state.q_ref, holding.q_ref);
+  EXPECT_NE(out.q_ref, own_out.q_ref);
+}
+
+TEST(SafetyController, ALinkReferenceBeforeTheFirstPoseIsIgnored) {
+  Loop loop = fixed_loop();
+  CycleInput in = loop.input();
+  in.link_reference = true;
+  in.link_q_ref = working_pose() + JointVector::Constant(0.1);
+  const CycleOutput& out = loop.step(in);
+  EXPECT_TRUE(loop.state.initialised);
+  EXPECT_EQ(out.q_ref, working_pose());  // bumpless at the measured pose
+}
+
 TEST(SafetyController, FirstCycleStartsBumplessAtTheMeasuredPose) {
   Loop loop = fixed_loop();
   JointVector q = working_pose();

@@ -103,14 +103,8 @@ const cyclelog::CycleRecord& LogReplay::replay(const cyclelog::CycleRecord& reco
         "fates and everything after them may differ");
   }
   // What the daemon's control thread did before the step (format version 4): a reset at the measured pose
-  // (a new session), and the reference the link sent on its own, which the step continues from.
+  // (a new session). The link's own reference, which the step continues from, is part of the input.
   if (recorded.controller_reset) control::SafetyController::reset(c.state, c.input.q);
-  if (recorded.link_q_ref.size() == cyclelog::kJoints && recorded.link_qd_ref.size() == cyclelog::kJoints) {
-    for (int j = 0; j < control::kNumJoints; ++j) {
-      c.state.q_ref(j) = recorded.link_q_ref[static_cast<std::size_t>(j)];
-      c.state.qd_ref(j) = recorded.link_qd_ref[static_cast<std::size_t>(j)];
-    }
-  }
   if (before_first_robot_state(recorded) && !c.state.initialised) {
     c.output = output_without_robot_state();
   } else {

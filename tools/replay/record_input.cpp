@@ -26,6 +26,13 @@ bool input_of(const cyclelog::CycleRecord& record, control::CycleInput& input) n
   }
   for (std::size_t i = spots; i < input.spots.size(); ++i) input.spots[i] = control::SpotDistance{};
   input.consecutive_overruns = record.consecutive_overruns;
+  // Format version 4: the link's own reference that the daemon's step continued from.
+  input.link_reference =
+      record.link_q_ref.size() == cyclelog::kJoints && record.link_qd_ref.size() == cyclelog::kJoints;
+  for (int j = 0; input.link_reference && j < control::kNumJoints; ++j) {
+    input.link_q_ref(j) = record.link_q_ref[static_cast<std::size_t>(j)];
+    input.link_qd_ref(j) = record.link_qd_ref[static_cast<std::size_t>(j)];
+  }
   return has_sigma && record.spot_input_m.size() == record.spot_kind.size();
 }
 
