@@ -207,6 +207,8 @@ bool SafetyController::recovery_would_release(const ControllerConfig& config, co
 void SafetyController::step(const ControllerConfig& config, const CycleInput& input, ControllerState& state,
                             CycleOutput& output) noexcept {
   output = CycleOutput{};
+  // Another snapshot is another object: the daemon frees a snapshot only once the control thread has moved
+  // past it (daemon/handoff/snapshot.hpp), so a new one never takes the address of the one in use.
   if (&config != model_source_) {
     model_ = make_controller_model(config);
     model_source_ = &config;
