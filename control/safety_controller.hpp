@@ -195,8 +195,6 @@ class SafetyController {
   bool recovery_would_release(const ControllerConfig& config, const JointVector& q, const Vector3& from,
                               const Vector3& to, double m) noexcept;
 
-  ControllerModel model_;                           // of model_source_
-  const ControllerConfig* model_source_ = nullptr;  // the snapshot model_ was built from
   KinematicsData measured_;   // at the measured q, qd: danger field and evasion Jacobians
   KinematicsData commanded_;  // at q_ref: the CLIK loop
   WireSegments segments_;
@@ -205,6 +203,8 @@ class SafetyController {
   DampedInverse recovery_inverse_;  // of the TCP's position rows, for that rate
   DetectionResult detection_;
   PrioritizedClik clik_;
+  ControllerModel model_;                           // of model_source_
+  const ControllerConfig* model_source_ = nullptr;  // the snapshot model_ was built from
 };
 
 }  // namespace cellguard::control
