@@ -34,6 +34,17 @@ void ControlLoop::cycle() noexcept {
   compute(release_ns, woke_ns, fresh);
 }
 
+void ControlLoop::run(const std::atomic<bool>& stop, const std::atomic<bool>& stall) noexcept {
+  while (!stop.load(std::memory_order_relaxed)) {
+    if (stall.load(std::memory_order_relaxed)) {
+      clock_.sleep_until_ns(clock_.now_ns() + kStallStepNs);
+      continue;
+    }
+    cycle();
+  }
+  io_.stats.publish(clock_.now_ns());  // the final figures, for the status after the stop
+}
+
 void ControlLoop::compute(std::int64_t release_ns, std::int64_t woke_ns, bool fresh) noexcept {
   // The configuration snapshot is taken once per cycle: a reload takes effect at a cycle boundary.
   const handoff::SnapshotView<control::ControllerConfig> config = io_.config.acquire();

@@ -43,6 +43,13 @@ class ControlLoop {
   // Waits for the next state or the own deadline, then runs one cycle.
   void cycle() noexcept;
 
+  // The control thread's body, on its SCHED_FIFO thread: real-time rules from the first line on (no
+  // allocation, lock, log or file; docs/architecture.md). Cycles until `stop` is set, then publishes its
+  // final figures. While `stall` is set (a test hook) it sleeps in steps of kStallStepNs instead of
+  // cycling, as a thread held up by the host.
+  void run(const std::atomic<bool>& stop, const std::atomic<bool>& stall) noexcept;
+  static constexpr std::int64_t kStallStepNs = 1'000'000;
+
   // Test hook (from any thread): the next `cycles` cycles each hand their command to the link `late_ns`
   // after the step (a sleep), as a control thread held up by the host would. Unused: one relaxed load
   // per cycle.

@@ -695,32 +695,12 @@ void Daemon::Impl::start_threads(std::vector<rt::RealtimeThread>& threads, std::
     return !result.report.must_stop;
   };
   const auto& t = configuration.daemon.threads;
-  // The three bodies below run on the SCHED_FIFO threads: real-time rules (docs/architecture.md section 1)
-  // from their first line on: no allocation, lock, log or file; they touch only their loop, its hand-offs,
-  // the clock and their test hooks.
-  // A thread stalled by its test hook sleeps in 1 ms steps instead of running its cycle.
-  const auto stalled = [this](const std::atomic<bool>& hook) noexcept {
-    if (!hook.load(std::memory_order_relaxed)) return false;
-    clock.sleep_until_ns(clock.now_ns() + 1'000'000);
-    return true;
-  };
+  // The three bodies are the loops' own run(): the real-time rules apply from their first line
+  // (daemon/runtime/sensor_loop.cpp, control_loop.cpp, link_loop.cpp).
   const bool ok = start("cg-sensor", t.sensor,
-                        [this, stalled] {
-                          while (!handoffs.stop_sensor.load(std::memory_order_relaxed)) {
-                            if (stalled(test_hooks.sensor_stalled)) continue;
-                            if (loops.sensor->cycle() == SensorLoop::Outcome::kSourceEnded) break;
-                          }
-                          // The final figures, for the status after the stop.
-                          handoffs.sensor_recorder.publish(clock.now_ns());
-                        }) &&
+                        [this] { loops.sensor->run(handoffs.stop_sensor, test_hooks.sensor_stalled); }) &&
                   start("cg-control", t.control,
-                        [this, stalled] {
-                          while (!handoffs.stop_control.load(std::memory_order_relaxed)) {
-                            if (!stalled(test_hooks.control_stalled)) loops.control->cycle();
-                          }
-                          // The final figures, for the status after the stop.
-                          handoffs.control_recorder.publish(clock.now_ns());
-                        }) &&
+                        [this] { loops.control->run(handoffs.stop_control, test_hooks.control_stalled); }) &&
                   start("cg-link", t.link, [this] { loops.link->run(handoffs.stop_link); });
   if (!ok) supervision.realtime.must_stop = true;
 }

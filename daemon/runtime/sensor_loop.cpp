@@ -86,4 +86,15 @@ void SensorLoop::process_scan() noexcept {
                       done_ns - woke_ns, skipped, 0);
 }
 
+void SensorLoop::run(const std::atomic<bool>& stop, const std::atomic<bool>& stall) noexcept {
+  while (!stop.load(std::memory_order_relaxed)) {
+    if (stall.load(std::memory_order_relaxed)) {
+      clock_.sleep_until_ns(clock_.now_ns() + kStallStepNs);
+      continue;
+    }
+    if (cycle() == Outcome::kSourceEnded) break;
+  }
+  stats_.publish(clock_.now_ns());  // the final figures, for the status after the stop
+}
+
 }  // namespace cellguard::runtime

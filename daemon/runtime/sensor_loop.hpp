@@ -45,6 +45,13 @@ class SensorLoop {
   // the CPU busy. kSourceEnded: the source was stopped or has no more data.
   Outcome cycle() noexcept;
 
+  // The sensor thread's body, on its SCHED_FIFO thread: real-time rules from the first line on (no
+  // allocation, lock, log or file; docs/architecture.md). Cycles until `stop` is set or the source ends,
+  // then publishes its final figures. While `stall` is set (a test hook) it sleeps in steps of
+  // kStallStepNs instead of reading, as a thread held up by the host.
+  void run(const std::atomic<bool>& stop, const std::atomic<bool>& stall) noexcept;
+  static constexpr std::int64_t kStallStepNs = 1'000'000;
+
   std::uint64_t invalid_scans() const noexcept { return invalid_scans_; }
 
  private:

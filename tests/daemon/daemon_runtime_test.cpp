@@ -163,9 +163,7 @@ TEST_F(DaemonRuntimeTest, StartsCommandsSteadilyAndRecordsItsCycles) {
   const bool steady = s1.link.state == "commanding" && on_time > 0.9 && std::abs(rate - 250.0) <= 12.5 &&
                       fresh_share > 0.9 &&
                       std::abs(status_cycles - 250.0 * window_s) <= 250.0 + 12.5 * window_s;
-  if (!steady && worst_stall_ms >= kInconclusiveStallMs) {
-    GTEST_SKIP() << "the host stalled " << worst_stall_ms << " ms: timing inconclusive";
-  }
+  CG_SKIP_IF_A_STALL_EXPLAINS(!steady, worst_stall_ms, "timing");
   EXPECT_EQ(s1.link.state, "commanding");
   EXPECT_EQ(s1.link.fault, "none");
   EXPECT_GT(on_time, 0.9);
@@ -463,9 +461,7 @@ TEST_F(DaemonRuntimeTest, FivePercentLossKeepsCommanding) {
   std::cout << "controller: " << stats.states_lost << " of " << stats.cycles << " states lost, "
             << stats.commands << " commands; daemon missed " << s.link.missed_periods
             << " periods; host stalled up to " << worst_stall_ms << " ms\n";
-  if (left && worst_stall_ms >= kInconclusiveStallMs) {
-    GTEST_SKIP() << "the host stalled " << worst_stall_ms << " ms: run inconclusive";
-  }
+  CG_SKIP_IF_A_STALL_EXPLAINS(left, worst_stall_ms, "the link left commanding");
   EXPECT_FALSE(left) << "5 % loss (single losses) made the link leave commanding: " << s.link.fault;
   EXPECT_EQ(stats.sessions, 1u);
   EXPECT_GT(s.link.missed_periods, 0u);
@@ -510,10 +506,8 @@ TEST_F(DaemonRuntimeTest, StalledSensorThreadStopsTheRobotWithinTwoSensorPeriods
     if (!stale_stop && first_stop == nullptr) last_scan_s = std::max(last_scan_s, r.scan_time_s);
     if (stale_stop && first_stop == nullptr) first_stop = &r;
   }
-  if (stopped_at_stall && worst_stall_ms >= kInconclusiveStallMs) {
-    GTEST_SKIP() << "the host stalled " << worst_stall_ms
-                 << " ms and a stale-frame stop was already latched when the sensor thread was stalled";
-  }
+  CG_SKIP_IF_A_STALL_EXPLAINS(stopped_at_stall, worst_stall_ms,
+                              "a stale-frame stop was already latched when the sensor thread was stalled");
   ASSERT_FALSE(stopped_at_stall) << "a stale-frame stop was active before the sensor thread was stalled";
   ASSERT_NE(first_stop, nullptr) << "no record stops for a stale sensor frame";
   EXPECT_EQ(first_stop->level, static_cast<std::uint8_t>(control::DangerLevel::kStop));
@@ -538,9 +532,7 @@ TEST_F(DaemonRuntimeTest, StalledSensorThreadStopsTheRobotWithinTwoSensorPeriods
   const double max_reaction_s = sensor_period_s + max_age_s;
   EXPECT_LE(before.sensor_age_s, params.sensor_stale_s + 1e-6);
   const bool in_time = reaction_s < max_reaction_s && first_stop->sensor_age_s < max_age_s;
-  if (!in_time && worst_stall_ms >= kInconclusiveStallMs) {
-    GTEST_SKIP() << "the host stalled " << worst_stall_ms << " ms: timing inconclusive";
-  }
+  CG_SKIP_IF_A_STALL_EXPLAINS(!in_time, worst_stall_ms, "timing");
   EXPECT_LT(reaction_s, max_reaction_s);
   EXPECT_LT(first_stop->sensor_age_s, max_age_s);
 }
@@ -656,9 +648,7 @@ TEST_F(DaemonRuntimeTest, StalledControlThreadIsBrakedByTheLinkAndEndsInAControl
                               static_cast<double>(runtime::kAnswerDeadlineNs) * 1e-6;
   const bool in_time = rest_ms <= braking_ms && fault_ns != 0 && fault_ms <= max_fault_ms;
   const std::size_t min_in_stall = static_cast<std::size_t>(0.1 / period_s) - 2;
-  if ((!in_time || in_stall < min_in_stall) && worst_stall_ms >= kInconclusiveStallMs) {
-    GTEST_SKIP() << "the host stalled " << worst_stall_ms << " ms: timing inconclusive";
-  }
+  CG_SKIP_IF_A_STALL_EXPLAINS(!in_time || in_stall < min_in_stall, worst_stall_ms, "timing");
   EXPECT_GE(in_stall, min_in_stall) << "the link did not answer every state on its own";
   EXPECT_LE(rest_ms, braking_ms);
   EXPECT_NE(fault_ns, 0) << "no fault during the stall";

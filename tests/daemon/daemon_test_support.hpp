@@ -171,11 +171,15 @@ class StallMonitor {
 // inconclusive (skipped, and counted by tools/run-tests).
 constexpr double kInconclusiveStallMs = 2 * 4.0 + 1.5;
 
-// Skips (reported as skipped) when the host stalled long enough to explain what the test saw.
-#define CG_SKIP_IF_HOST_STALLED(stalls, what)                                                        \
-  if ((stalls).worst_ms() >= ::cellguard::daemon_test::kInconclusiveStallMs) {                       \
-    GTEST_SKIP() << what << "; the host stalled " << (stalls).worst_ms() << " ms: run inconclusive"; \
+// Skips (reported as skipped) when `failed` (a check the test is about to make would fail) and the host
+// stalled for `worst_stall_ms` (a stopped StallWitness' figure), long enough to explain it.
+#define CG_SKIP_IF_A_STALL_EXPLAINS(failed, worst_stall_ms, what)                                         \
+  if ((failed) && (worst_stall_ms) >= ::cellguard::daemon_test::kInconclusiveStallMs) {                   \
+    GTEST_SKIP() << what << "; the host stalled " << (worst_stall_ms) << " ms: run inconclusive";         \
   }
+
+// Skips (reported as skipped) when the host stalled long enough to explain what the test saw.
+#define CG_SKIP_IF_HOST_STALLED(stalls, what) CG_SKIP_IF_A_STALL_EXPLAINS(true, (stalls).worst_ms(), what)
 
 // Waits up to `limit` for `done`; when it does not come, a host stall that explains it skips the test,
 // else it fails with `what`. A stall can time the link out, or fault it ("control answers late") so that
