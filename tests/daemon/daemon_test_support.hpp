@@ -173,9 +173,9 @@ constexpr double kInconclusiveStallMs = 2 * 4.0 + 1.5;
 
 // Skips (reported as skipped) when `failed` (a check the test is about to make would fail) and the host
 // stalled for `worst_stall_ms` (a stopped StallWitness' figure), long enough to explain it.
-#define CG_SKIP_IF_A_STALL_EXPLAINS(failed, worst_stall_ms, what)                                         \
-  if ((failed) && (worst_stall_ms) >= ::cellguard::daemon_test::kInconclusiveStallMs) {                   \
-    GTEST_SKIP() << what << "; the host stalled " << (worst_stall_ms) << " ms: run inconclusive";         \
+#define CG_SKIP_IF_A_STALL_EXPLAINS(failed, worst_stall_ms, what)                                 \
+  if ((failed) && (worst_stall_ms) >= ::cellguard::daemon_test::kInconclusiveStallMs) {           \
+    GTEST_SKIP() << what << "; the host stalled " << (worst_stall_ms) << " ms: run inconclusive"; \
   }
 
 // Skips (reported as skipped) when the host stalled long enough to explain what the test saw.
