@@ -149,12 +149,7 @@ std::string prometheus_text(const supervisor::DaemonStatus& s) {
   // The daemon's share of state -> command, by stage (docs/performance.md, "State to command").
   w.family("state_to_command_seconds", "gauge",
            "the daemon's time from a robot state to its command, by stage");
-  for (const auto& [stage, member] :
-       {std::pair{"receive", &supervisor::StatePath::receive},
-        std::pair{"to_control", &supervisor::StatePath::to_control},
-        std::pair{"step", &supervisor::StatePath::step},
-        std::pair{"to_link", &supervisor::StatePath::to_link},
-        std::pair{"send", &supervisor::StatePath::send}, std::pair{"total", &supervisor::StatePath::total}}) {
+  for (const auto& [stage, member] : supervisor::kStatePathStages) {
     if (s.link.path.count == 0) break;
     const supervisor::DurationStats& d = s.link.path.*member;
     const std::string labels = Writer::label_text("stage", stage);

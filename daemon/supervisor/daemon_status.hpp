@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -49,6 +50,20 @@ struct StatePath {
   DurationStats send;        // -> the command sent
   DurationStats total;       // link thread awake -> command sent
 };
+
+// The stages by the names the status JSON and the metrics give them, in the path's order.
+struct StatePathStage {
+  const char* name;
+  DurationStats StatePath::*member;
+};
+inline constexpr std::array<StatePathStage, 6> kStatePathStages{{
+    {"receive", &StatePath::receive},
+    {"to_control", &StatePath::to_control},
+    {"step", &StatePath::step},
+    {"to_link", &StatePath::to_link},
+    {"send", &StatePath::send},
+    {"total", &StatePath::total},
+}};
 
 struct LinkSummary {
   std::string protocol;       // "orca", "egm", "sim" ...

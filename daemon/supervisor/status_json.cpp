@@ -1,6 +1,5 @@
 #include "daemon/supervisor/status_json.hpp"
 
-#include <array>
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -25,18 +24,9 @@ json stats_to_json(const DurationStats& d) {
           {"p50_s", real(d.p50_s)}};
 }
 
-const std::array<std::pair<const char*, DurationStats StatePath::*>, 6> kPathStages{{
-    {"receive", &StatePath::receive},
-    {"to_control", &StatePath::to_control},
-    {"step", &StatePath::step},
-    {"to_link", &StatePath::to_link},
-    {"send", &StatePath::send},
-    {"total", &StatePath::total},
-}};
-
 json path_to_json(const StatePath& path) {
   json out{{"count", path.count}};
-  for (const auto& [name, member] : kPathStages) out[name] = stats_to_json(path.*member);
+  for (const auto& [name, member] : kStatePathStages) out[name] = stats_to_json(path.*member);
   return out;
 }
 
@@ -124,7 +114,7 @@ DurationStats stats_from(const Reader& r) {
 StatePath path_from(const Reader& r) {
   StatePath path;
   path.count = r.integer<std::uint64_t>("count");
-  for (const auto& [name, member] : kPathStages) path.*member = stats_from(r.object(name));
+  for (const auto& [name, member] : kStatePathStages) path.*member = stats_from(r.object(name));
   return path;
 }
 
