@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,13 @@ struct Spot {
 
 struct SpotTable {
   std::vector<Spot> spots;  // at most kMaxSpots
+
+  // The id of the spot at table position `index` (what a person reads, never the position); -1 for none.
+  int id_at(int index) const noexcept {
+    return index >= 0 && static_cast<std::size_t>(index) < spots.size()
+               ? spots[static_cast<std::size_t>(index)].id
+               : -1;
+  }
 };
 
 // Eq. (7): the detected point in the base frame for a reading of `distance` metres.

@@ -212,14 +212,8 @@ void add_control_status(supervisor::DaemonStatus& s, const handoff::LatestValue<
   s.limited = reasons;
   if (!c.robot_state_seen) s.state_detail = "waiting for the robot controller";
   const auto& spots = cell.spots.spots;
-  // A person reads spot ids (the spot table's `id`), never table positions.
-  const auto spot_id = [&spots](int index) {
-    return index >= 0 && static_cast<std::size_t>(index) < spots.size()
-               ? spots[static_cast<std::size_t>(index)].id
-               : -1;
-  };
-  s.override_spot = spot_id(c.override_spot);
-  s.cdf_n_spot = spot_id(c.cdf_n_spot);
+  s.override_spot = cell.spots.id_at(c.override_spot);
+  s.cdf_n_spot = cell.spots.id_at(c.cdf_n_spot);
   for (std::uint32_t i = 0; i < c.spot_count && i < spots.size(); ++i) {
     supervisor::SpotHealth h;
     h.id = spots[i].id;

@@ -58,13 +58,7 @@ ViewFrame frame_from_record(const cyclelog::CycleRecord& r, const control::CellM
   f.f = r.f;
   const std::string override_reason = cyclelog::override_name(r.override_reason);
   f.override_reason = override_reason.empty() ? "none" : override_reason;
-  const auto& spots = cell.spots.spots;
-  const auto spot_id = [&spots](int index) {
-    return index >= 0 && static_cast<std::size_t>(index) < spots.size()
-               ? spots[static_cast<std::size_t>(index)].id
-               : -1;
-  };
-  f.override_spot = spot_id(r.override_spot);
+  f.override_spot = cell.spots.id_at(r.override_spot);
   f.limited = r.limited ? "yes" : "";
   f.link_state = r.robot_fresh ? "fresh state" : "no fresh state";
   f.link_quality = "recorded";
@@ -73,6 +67,7 @@ ViewFrame frame_from_record(const cyclelog::CycleRecord& r, const control::CellM
     f.faults.push_back("override: " + override_reason +
                        (f.override_spot >= 0 ? " (spot " + std::to_string(f.override_spot) + ")" : ""));
   }
+  const auto& spots = cell.spots.spots;
   for (std::size_t i = 0; i < spots.size() && i < r.distance_m.size(); ++i) {
     ViewSpot s;
     s.id = spots[i].id;
